@@ -1,0 +1,71 @@
+"""The one controller interface every controller family implements.
+
+The loop (app.sim.loop) samples a controller every ``dt`` seconds and holds
+its output until the next sample (zero-order hold, seed 001 §7.5). A
+controller sees only what a real controller could measure (`Measurement`:
+time, q, qd) and the desired motion (`Setpoint`: q_d, qd_d, qdd_d), and
+computes with its OWN model of the robot, never with the plant's.
+
+Its output is the plant input: the servo command voltages U_s [V] of seed 000
+§4.2 when the robot has a drive, joint torques/forces tau otherwise.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Controller", "Measurement", "Setpoint"]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the controller measures at a sample: t [s], q (n,), qd (n,)."""
+
+    t: float
+    q: np.ndarray
+    qd: np.ndarray
+
+
+@dataclass(frozen=True)
+class Setpoint:
+    """The desired motion at a sample: q_d, qd_d, qdd_d, each (n,)."""
+
+    q_d: np.ndarray
+    qd_d: np.ndarray
+    qdd_d: np.ndarray
+
+    @classmethod
+    def hold(cls, q_d: np.ndarray) -> Setpoint:
+        q_d = np.asarray(q_d, dtype=float)
+        return cls(q_d, np.zeros_like(q_d), np.zeros_like(q_d))
+
+
+class Controller(ABC):
+    """A sampled controller. Subclasses cite the equations they implement.
+
+    dt:      sampling period [s] (the loop's zero-order hold period).
+    """
+
+    dt: float = 1e-3
+
+    @abstractmethod
+    def reset(self, meas: Measurement) -> None:
+        """Forget internal state (integrators, adapted gains, reference model)."""
+
+    @abstractmethod
+    def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
+        """(n,) plant input for this sample."""
+
+    def signals(self) -> dict[str, np.ndarray | float]:
+        """Internal signals worth recording (q_ref, K_P, eps, ...), by name."""
+        return {}
+
+    def set_gains(self, **gains: float) -> None:
+        """Change tuning live, without a reset (sliders). Unknown names raise KeyError."""
+        for k, v in gains.items():
+            if not hasattr(self, k):
+                raise KeyError(f"{type(self).__name__} has no gain {k!r}")
+            setattr(self, k, v)
