@@ -1,0 +1,319 @@
+"""The plant: a Robot simulated in MuJoCo, driven by motor voltages U_s or joint torques tau.
+
+`Plant` owns one ``mujoco.MjModel``/``MjData`` pair built by `app.sim.mjcf.build_spec`
+(DH factorisation A_i = J(q_i) C_i, inertia exactly as the Robot, drives as fixed
+tendons; see that module). With a drive the equations of motion are seed 000
+eq. (4.13)/(4.17),
+
+    M(q) qdd + b(q, qd) = S_G [K_M U_s - M_R(Omega) - J_A dOmega],  Omega = S_G^T qd,
+
+and without one M(q) qdd + b(q, qd) = tau (eq. 4.4a, 4.5), b including the viscous
+joint friction F_D qd of eq. (4.2).
+
+Integrator: "implicitfast" (default). It integrates the velocity-dependent forces
+(joint damping F_D, tendon damping S_G F_v S_G^T, which reflects the motor friction
+through the gear ratio squared and is the stiffest term of a geared arm) implicitly,
+so a 1 ms step stays stable where explicit Euler diverges (dt F_v r^2 / M > 2), at
+the cost of one Euler step (RK4 costs four). The reflected motor inertia is tendon
+armature, i.e. part of the mass matrix, exact for every integrator. "implicitfast"
+drops only the Coriolis-term derivatives, which are small at arm speeds.
+
+Contacts are disabled (the floor is for looks). MuJoCo's auto-reset is disabled too:
+a diverged state stays in place so `check` can report it and the session can pause.
+
+State accessors ``q``, ``qd``, ``qacc`` and ``t`` return COPIES (safe to keep).
+After ``step``, ``qacc`` is the acceleration MuJoCo computed for the state at the
+start of the last step (MuJoCo integrates after computing it); after ``set_state``
+or ``reset`` it belongs to the new state.
+
+Runtime changes: `set_payload` (mass and offset of a point mass welded at K_n),
+`rebuild` (new DH/inertial/drive parameters; keeps time, state, payload and input).
+``model`` and ``data`` are replaced by `rebuild`: don't keep references to them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from app.arm.robot import Robot
+from app.sim.mjcf import apply_exact_inertia, build_spec, constant_transform
+
+__all__ = ["Plant"]
+
+_WARNINGS = {
+    mujoco.mjtWarning.mjWARN_INERTIA: "singular or indefinite mass matrix at DOF {}",
+    mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full",
+    mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
+    mujoco.mjtWarning.mjWARN_BADQPOS: "NaN, Inf or huge joint position at DOF {}",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "NaN, Inf or huge joint velocity at DOF {}",
+    mujoco.mjtWarning.mjWARN_BADQACC: "NaN, Inf or huge joint acceleration at DOF {}",
+    mujoco.mjtWarning.mjWARN_BADCTRL: "NaN, Inf or huge input at actuator {} (ignored by MuJoCo)",
+}
+
+
+class Plant:
+    """A Robot in MuJoCo (seed 000 §4.1-4.3): the simulated arm the controllers drive.
+
+    robot:   the arm (`app.arm.robot.Robot`).
+    dt:      physics step [s].
+    drives:  if True and robot.drive is set, the input is U_s [V] (n,) through the
+             motors and gear train; else it is tau (n,) [N m | N] on the joints.
+    payload_mass, payload_offset: point mass [kg] at payload_offset (3,) in K_n [m].
+    floor:   True (plane at world z = 0), a height [m], or False; visual only.
+    integrator: "implicitfast" (default, see module docstring), "implicit", "euler", "rk4".
+    limits:  enforce the joint ranges link.q_min/q_max (soft MuJoCo limits).
+    qacc_limit: |qacc| above this [rad/s^2 | m/s^2] counts as divergence in `check`.
+
+    A 2R arm with a 1 kg point mass at 1 m hanging straight down stays put:
+
+    >>> r = Robot.from_dh([[0, 0, 1.0, 0]], masses=[1.0], name="pendulum")
+    >>> p = Plant(r)
+    >>> p.set_state([0.0], [0.0]); p.step([0.0], nsteps=10)
+    >>> p.input_kind, round(p.t, 6), p.q.round(9).tolist(), p.check()
+    ('tau', 0.01, [0.0], None)
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        dt: float = 1e-3,
+        drives: bool = True,
+        payload_mass: float = 0.0,
+        payload_offset: Sequence[float] = (0.0, 0.0, 0.0),
+        floor: bool | float = True,
+        integrator: str = "implicitfast",
+        limits: bool = False,
+        qacc_limit: float = 1e6,
+    ) -> None:
+        self._opts = dict(dt=float(dt), drives=bool(drives), floor=floor,
+                          integrator=integrator, limits=bool(limits))
+        self.qacc_limit = float(qacc_limit)
+        self._payload_mass = 0.0
+        self._payload_offset = _offset(payload_offset)
+        self._compile(robot)
+        self.set_payload(payload_mass)
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- construction --------------------------------------------------------
+    def _compile(self, robot: Robot) -> None:
+        spec = build_spec(robot, payload_offset=self._payload_offset, **self._opts)
+        model = spec.compile()
+        apply_exact_inertia(model, robot, mujoco.MjData(model))
+        self.robot = robot
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.n = robot.n
+        self.input_kind = "U_s" if (self._opts["drives"] and robot.drive is not None) else "tau"
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._qacc, self._ctrl = self.data.qacc, self.data.ctrl
+        self._site_ids = np.array([model.site(f"K{i}").id for i in range(self.n + 1)])
+        self._tcp_id = model.site("tcp").id
+        self._payload_id = model.body("payload").id
+        self._payload_geom = model.geom("payload").id
+        self._C_n = constant_transform(robot.links[-1])
+        self._warn_seen = np.zeros(len(_WARNINGS), dtype=int)
+
+    def rebuild(self, robot: Robot) -> None:
+        """Rebuild the MuJoCo model for new DH/inertial/drive parameters of ``robot``.
+
+        Keeps t, the payload (mass and offset) and, where the dimensions match, q, qd
+        and the held input; otherwise the state and input start at zero. Replaces
+        ``model`` and ``data``.
+        """
+        t = self.data.time
+        q, qd, ctrl = self.q, self.qd, self._ctrl.copy()
+        self._compile(robot)
+        self.set_payload(self._payload_mass)
+        self.data.time = t
+        if q.size == self.n:
+            self._qpos[:] = q
+            self._qvel[:] = qd
+        if ctrl.size == self._ctrl.size:
+            self._ctrl[:] = ctrl
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- state ----------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Physics step [s]."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def t(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    @property
+    def q(self) -> np.ndarray:
+        """(n,) joint positions [rad | m] (copy)."""
+        return self._qpos.copy()
+
+    @property
+    def qd(self) -> np.ndarray:
+        """(n,) joint velocities [rad/s | m/s] (copy)."""
+        return self._qvel.copy()
+
+    @property
+    def qacc(self) -> np.ndarray:
+        """(n,) joint accelerations of the last step's start state (copy)."""
+        return self._qacc.copy()
+
+    @property
+    def u(self) -> np.ndarray:
+        """(n,) the input held now, U_s [V] or tau [N m | N] (copy, before MuJoCo's clamp)."""
+        return self._ctrl.copy()
+
+    def set_state(self, q: Sequence[float], qd: Sequence[float] | None = None) -> None:
+        """Set q (n,) and qd (n,) (zeros if None); keeps t and input; recomputes qacc."""
+        self._qpos[:] = np.asarray(q, dtype=float).reshape(self.n)
+        self._qvel[:] = 0.0 if qd is None else np.asarray(qd, dtype=float).reshape(self.n)
+        mujoco.mj_forward(self.model, self.data)
+
+    def reset(self, q: Sequence[float] | None = None, qd: Sequence[float] | None = None) -> None:
+        """t = 0, input 0, warnings cleared, state (q, qd) (zeros if None); keeps the payload."""
+        mujoco.mj_resetData(self.model, self.data)
+        self._warn_seen[:] = 0
+        self.set_state(np.zeros(self.n) if q is None else q, qd)
+
+    def step(self, u: Sequence[float] | np.ndarray | float, nsteps: int = 1) -> None:
+        """Hold input u (n,) (U_s [V] or tau, see ``input_kind``) for nsteps physics steps.
+
+        U_s is clamped to +-U_max by MuJoCo. A NaN/Inf input does not raise: MuJoCo
+        ignores it and `check` reports it.
+        """
+        self._ctrl[:] = u
+        mujoco.mj_step(self.model, self.data, nsteps)
+
+    # -- payload -----------------------------------------------------------------
+    @property
+    def payload_mass(self) -> float:
+        """Payload point mass [kg]."""
+        return self._payload_mass
+
+    @property
+    def payload_offset(self) -> np.ndarray:
+        """(3,) payload position in K_n [m] (copy)."""
+        return self._payload_offset.copy()
+
+    def set_payload(self, mass: float, offset: Sequence[float] | None = None) -> None:
+        """Change the payload at run time: point mass [kg] >= 0 at offset (3,) in K_n [m].
+
+        The payload is a separate body welded to link n; mass 0 is an exactly
+        massless body (allowed for a body without joints). Body mass and position
+        are written into the model and the derived constants refreshed with
+        mj_setConst on a scratch MjData (the live state is untouched). The result is
+        the rigid-body model of ``robot.with_payload(mass, offset)``.
+        """
+        mass = float(mass)
+        if not (np.isfinite(mass) and mass >= 0.0):
+            raise ValueError(f"payload mass must be a finite value >= 0 kg, got {mass}")
+        if offset is not None:
+            self._payload_offset = _offset(offset)
+        p = self._C_n @ np.r_[self._payload_offset, 1.0]
+        self.model.body_pos[self._payload_id] = p[:3]
+        self.model.body_mass[self._payload_id] = mass
+        self.model.body_inertia[self._payload_id] = 0.0
+        self.model.geom_rgba[self._payload_geom, 3] = 1.0 if mass > 0 else 0.0
+        self._payload_mass = mass
+        mujoco.mj_setConst(self.model, mujoco.MjData(self.model))
+
+    # -- poses ---------------------------------------------------------------------
+    def _kinematics(self) -> None:
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def frames(self) -> np.ndarray:
+        """(n+1, 4, 4) world poses of the DH frames K_0..K_n at the current q."""
+        self._kinematics()
+        ids = self._site_ids
+        out = np.zeros((ids.size, 4, 4))
+        out[:, :3, :3] = self.data.site_xmat[ids].reshape(-1, 3, 3)
+        out[:, :3, 3] = self.data.site_xpos[ids]
+        out[:, 3, 3] = 1.0
+        return out
+
+    def tcp(self) -> np.ndarray:
+        """(4, 4) world pose of the tool frame K_n at the current q."""
+        self._kinematics()
+        out = np.eye(4)
+        out[:3, :3] = self.data.site_xmat[self._tcp_id].reshape(3, 3)
+        out[:3, 3] = self.data.site_xpos[self._tcp_id]
+        return out
+
+    def payload_pose(self) -> np.ndarray:
+        """(4, 4) world pose of the payload point (axes of link n's body)."""
+        self._kinematics()
+        out = np.eye(4)
+        out[:3, :3] = self.data.xmat[self._payload_id].reshape(3, 3)
+        out[:3, 3] = self.data.xpos[self._payload_id]
+        return out
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """World poses (n, 4, 4) and lengths (n,) [m] of the link capsules, for rendering.
+
+        Capsule i runs from the origin of K_{i-1} to the origin of K_i (it stretches
+        with a prismatic joint); its pose has the origin at the midpoint and z along
+        the link (x, y from K_i; z_i itself for zero-length links).
+        """
+        F = self.frames()
+        n = self.n
+        start, end = F[:-1, :3, 3], F[1:, :3, 3]
+        seg = end - start
+        length = np.sqrt(np.einsum("ij,ij->i", seg, seg))
+        poses = np.zeros((n, 4, 4))
+        poses[:, 3, 3] = 1.0
+        poses[:, :3, 3] = 0.5 * (start + end)
+        for i in range(n):
+            R = F[i + 1, :3, :3]
+            if length[i] < 1e-9:
+                poses[i, :3, :3] = R
+                continue
+            z = seg[i] / length[i]
+            x = R[:, 0] - (R[:, 0] @ z) * z
+            if x @ x < 1e-12:
+                x = R[:, 1] - (R[:, 1] @ z) * z
+            x /= np.sqrt(x @ x)
+            y = np.array([z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2],
+                          z[0] * x[1] - z[1] * x[0]])
+            poses[i, :3, 0], poses[i, :3, 1], poses[i, :3, 2] = x, y, z
+        return poses, length
+
+    # -- divergence guard -----------------------------------------------------------
+    def check(self) -> str | None:
+        """None if the simulation is healthy, else a message naming the cause.
+
+        Causes: new MuJoCo warnings since the last check (NaN/Inf/huge input, position,
+        velocity or acceleration, singular mass matrix), non-finite q/qd/qacc, or
+        |qacc| above ``qacc_limit``. Never raises.
+        """
+        d = self.data
+        problems = []
+        for k, (kind, text) in enumerate(_WARNINGS.items()):
+            w = d.warning[kind]
+            if w.number > self._warn_seen[k]:
+                problems.append(f"MuJoCo: {text.format(w.lastinfo)} "
+                                f"({w.number - self._warn_seen[k]}x since last check)")
+                self._warn_seen[k] = w.number
+        for name, v in (("q", self._qpos), ("qd", self._qvel), ("qacc", self._qacc)):
+            if not np.isfinite(v @ v):
+                bad = np.flatnonzero(~np.isfinite(v))
+                idx = int(bad[0]) if bad.size else int(np.argmax(np.abs(v)))
+                problems.append(f"{name} is not finite (joint {idx + 1})")
+        a = np.abs(self._qacc)
+        if np.isfinite(a).all() and a.max(initial=0.0) > self.qacc_limit:
+            j = int(np.argmax(a))
+            problems.append(f"|qacc| = {a[j]:.3g} at joint {j + 1} exceeds the limit "
+                            f"{self.qacc_limit:.3g} (input too large or model unstable)")
+        if not problems:
+            return None
+        return f"simulation diverged at t = {d.time:.4f} s: " + "; ".join(problems)
+
+
+def _offset(v: Sequence[float]) -> np.ndarray:
+    a = np.asarray(v, dtype=float).reshape(3)
+    if not np.isfinite(a).all():
+        raise ValueError(f"payload offset must be finite, got {a.tolist()}")
+    return a
