@@ -1,0 +1,304 @@
+"""The manipulator Jacobian and what it tells (seed 000 §3.5.2-3.5.3, seed 001 §3.2-3.3).
+
+Geometric Jacobian (seed 001 §3.2.2-3.2.4), linear rows first, all in K_0:
+
+    [v_n; omega_0n] = J(q) qd,   column i = [z_{i-1} x (o_n - o_{i-1}); z_{i-1}]  revolute
+                                           [z_{i-1}; 0]                           prismatic
+
+Analytic Jacobian (seed 001 §3.2.5, seed 000 eq. (3.4)): the same rows with the
+angular velocity replaced by the rates of three orientation angles alpha,
+omega = B(alpha) alpha_dot, so J_a = diag(I, B(alpha)^-1) J. Three angle sets:
+
+- "zyz": seed 001 ZYZ Euler angles (phi, theta, psi), R = Rz(phi) Ry(theta) Rz(psi).
+- "abc": seed 000 Z-Y-X angles (A, B, C) of eq. (2.12), R = Rz(A) Ry(-B) Rx(C).
+- "rpy": seed 001 roll-pitch-yaw (phi, theta, psi), R = Rz(phi) Ry(theta) Rx(psi).
+
+Units: linear rows m/s per joint rate, angular rows rad/s per joint rate; a
+joint rate is rad/s (revolute) or m/s (prismatic).
+
+Planar elbow of seed 001 §1.4.3 (a1 = 1 m, a2 = 0.5 m): its Jacobian is
+singular at theta2 = 0 (stretched arm):
+
+>>> from app.arm.robot import Robot
+>>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]], name="elbow")
+>>> is_singular(elbow, [0.4, 0.0]), is_singular(elbow, [0.4, 1.0])
+(True, False)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+
+from app.arm.dh import _walk
+from app.arm.robot import Robot
+
+__all__ = [
+    "RepresentationSingularityError",
+    "jacobian",
+    "analytic_jacobian",
+    "angle_rate_matrix",
+    "joint_torques_from_wrench",
+    "manipulability",
+    "velocity_ellipsoid",
+    "is_singular",
+]
+
+Convention = Literal["zyz", "abc", "rpy"]
+Part = Literal["auto", "full", "linear", "angular"]
+
+
+class RepresentationSingularityError(ValueError):
+    """The orientation angles are singular here: B(alpha) cannot be inverted."""
+
+
+def jacobian(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(6, n) geometric Jacobian J(q) in K_0, seed 001 §3.2.3-3.2.4.
+
+    Rows: linear velocity of the origin o_n of K_n [m/s], then angular
+    velocity of K_n [rad/s], both in K_0, per unit joint rate. Column i is
+    [z_{i-1} x (o_n - o_{i-1}); z_{i-1}] for a revolute joint and
+    [z_{i-1}; 0] for a prismatic one, with z_{i-1}, o_{i-1} from T_0_{i-1}.
+
+    Planar elbow, seed 001 §1.4.3: the x, y rows are the printed closed form
+    [[-a1 s1 - a2 s12, -a2 s12], [a1 c1 + a2 c12, a2 c12]]:
+
+    >>> from app.arm.robot import Robot
+    >>> a1, a2, t1, t2 = 1.0, 0.5, 0.3, 0.7
+    >>> elbow = Robot.from_dh([[0, 0, a1, 0], [0, 0, a2, 0]])
+    >>> s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t1 + t2), np.cos(t1 + t2)
+    >>> printed = np.array([[-a1 * s1 - a2 * s12, -a2 * s12], [a1 * c1 + a2 * c12, a2 * c12]])
+    >>> J = jacobian(elbow, [t1, t2])
+    >>> bool(np.allclose(J[:2], printed, atol=1e-15)), J[5].tolist()
+    (True, [1.0, 1.0])
+    """
+    fs = _walk(robot, q, keep=True)
+    ox, oy, oz = fs[-1][9:12]
+    cols = []
+    for f, lk in zip(fs[:-1], robot.links, strict=True):
+        zx, zy, zz = f[6:9]
+        if lk.kind == "R":
+            rx, ry, rz = ox - f[9], oy - f[10], oz - f[11]
+            cols.append((zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx, zx, zy, zz))
+        else:
+            cols.append((zx, zy, zz, 0.0, 0.0, 0.0))
+    return np.array(cols).T.copy()
+
+
+def _orientation_angles(R: np.ndarray, convention: Convention) -> np.ndarray:
+    """(3,) orientation angles [rad] of the rotation matrix R (3, 3).
+
+    "abc": seed 000 eq. (2.14), A = atan2(l_y, l_x), B = asin(l_z),
+    C = atan2(m_z, n_z) with l, m, n the columns of R (B in [-pi/2, pi/2]).
+    "zyz": seed 001 §2.1.4 with sin(theta) >= 0: theta = atan2(sqrt(r13^2 + r23^2), r33),
+    phi = atan2(r23, r13), psi = atan2(r32, -r31). (The seed prints
+    phi = atan2(-r23, -r13) next to psi = atan2(r32, -r31), mixing the two
+    branches; the pair here is the sin(theta) > 0 branch, derived from R_ZYZ.)
+    At theta = 0 or pi only phi +- psi is defined; phi = 0 is returned.
+    "rpy": R = Rz(phi) Ry(theta) Rx(psi): phi = atan2(r21, r11),
+    theta = atan2(-r31, sqrt(r11^2 + r21^2)), psi = atan2(r32, r33).
+
+    >>> R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # Rz(90 deg)
+    >>> np.degrees(_orientation_angles(R, "abc")).round(9).tolist()
+    [90.0, 0.0, 0.0]
+    """
+    R = np.asarray(R, dtype=float)
+    if convention == "abc":
+        return np.array([math.atan2(R[1, 0], R[0, 0]),
+                         math.atan2(R[2, 0], math.hypot(R[0, 0], R[1, 0])),
+                         math.atan2(R[2, 1], R[2, 2])])
+    if convention == "rpy":
+        return np.array([math.atan2(R[1, 0], R[0, 0]),
+                         math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0])),
+                         math.atan2(R[2, 1], R[2, 2])])
+    if convention == "zyz":
+        s_theta = math.hypot(R[0, 2], R[1, 2])
+        theta = math.atan2(s_theta, R[2, 2])
+        if s_theta < 1e-12:
+            # theta = 0: R = Rz(phi + psi); theta = pi: R[:2, :2] = -Rz(phi - psi) diag(1, -1).
+            psi = math.atan2(R[1, 0], R[0, 0]) if R[2, 2] > 0 else math.atan2(R[1, 0], -R[0, 0])
+            return np.array([0.0, theta, psi])
+        return np.array([math.atan2(R[1, 2], R[0, 2]), theta, math.atan2(R[2, 1], -R[2, 0])])
+    raise ValueError(f"unknown orientation convention {convention!r}; use 'zyz', 'abc' or 'rpy'")
+
+
+def angle_rate_matrix(angles: Sequence[float] | np.ndarray, convention: Convention) -> np.ndarray:
+    """(3, 3) B(alpha) with omega = B(alpha) alpha_dot (seed 001 §3.2.5), omega in K_0.
+
+    Each column is the axis of one elementary rotation, expressed in K_0 after
+    the rotations before it:
+
+    - "zyz" (seed 001 §3.2.5, printed there): [[0, -s_phi, c_phi s_theta],
+      [0, c_phi, s_phi s_theta], [1, 0, c_theta]], det = -sin(theta).
+    - "abc" (derived for seed 000 eq. (2.12), R = Rz(A) Ry(-B) Rx(C)): the axes
+      z_0, Rz(A)(-y) and Rz(A) Ry(-B) x = l (first column of R):
+      [[0, s_A, c_A c_B], [0, -c_A, s_A c_B], [1, 0, s_B]], det = cos(B).
+    - "rpy" (R = Rz(phi) Ry(theta) Rx(psi)): [[0, -s_phi, c_phi c_theta],
+      [0, c_phi, s_phi c_theta], [1, 0, -s_theta]], det = -cos(theta).
+
+    >>> angle_rate_matrix([0.0, 0.0, 0.0], "abc").tolist()
+    [[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]
+    """
+    a1, a2, _ = (float(v) for v in angles)
+    c1, s1, c2, s2 = math.cos(a1), math.sin(a1), math.cos(a2), math.sin(a2)
+    if convention == "zyz":
+        return np.array([[0.0, -s1, c1 * s2], [0.0, c1, s1 * s2], [1.0, 0.0, c2]])
+    if convention == "abc":
+        return np.array([[0.0, s1, c1 * c2], [0.0, -c1, s1 * c2], [1.0, 0.0, s2]])
+    if convention == "rpy":
+        return np.array([[0.0, -s1, c1 * c2], [0.0, c1, s1 * c2], [1.0, 0.0, -s2]])
+    raise ValueError(f"unknown orientation convention {convention!r}; use 'zyz', 'abc' or 'rpy'")
+
+
+def analytic_jacobian(
+    robot: Robot,
+    q: Sequence[float] | np.ndarray,
+    convention: Convention = "zyz",
+    *,
+    singular_tol: float = 1e-6,
+) -> np.ndarray:
+    """(6, n) analytic Jacobian J_a = diag(I, B(alpha)^-1) J, seed 001 §3.2.5.
+
+    Rows: p_dot of o_n [m/s], then the rates of the orientation angles of
+    R_0_n [rad/s] in ``convention`` (extracted as in `_orientation_angles`); with "abc"
+    this is the J_0 of seed 000 eq. (3.4), x_dot = (p_x, p_y, p_z, A, B, C)_dot.
+    Raises `RepresentationSingularityError` where |det B(alpha)| < singular_tol
+    (zyz: sin(theta) = 0; abc: B = +-90 deg; rpy: theta = +-90 deg).
+
+    Planar elbow (z_0 = z_1 = z_2): only A moves, at the rate qd_1 + qd_2:
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> analytic_jacobian(elbow, [0.3, 0.7], "abc")[3:].round(12).tolist()
+    [[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
+    """
+    J = jacobian(robot, q)
+    R = _walk(robot, q, keep=False)[0]
+    R_0_n = np.array(R[:9]).reshape(3, 3).T
+    angles = _orientation_angles(R_0_n, convention)
+    B = angle_rate_matrix(angles, convention)
+    det = float(np.linalg.det(B))
+    if abs(det) < singular_tol:
+        raise RepresentationSingularityError(
+            f"{convention} angles {np.degrees(angles).round(3).tolist()} deg are at their "
+            f"representation singularity (det B = {det:.2e}); the angle rates are undefined "
+            "here - use the geometric Jacobian or another angle set")
+    J[3:] = np.linalg.solve(B, J[3:])
+    return J
+
+
+def joint_torques_from_wrench(
+    robot: Robot,
+    q: Sequence[float] | np.ndarray,
+    f: Sequence[float] | np.ndarray,
+    n: Sequence[float] | np.ndarray,
+    frame: Literal["0", "tool"] = "0",
+) -> np.ndarray:
+    """(n,) joint torques tau_ex = J^T [f; n], seed 000 eq. (3.6) / (3.7).
+
+    f [N] is the external force acting at the tool point o_n, n [N m] the
+    external torque on the tool. frame "0": f and n in K_0 (eq. (3.6));
+    frame "tool": in the tool frame K_n = K_W, mapped with
+    blockdiag(R_0_W, R_0_W) (eq. (3.7), J_W^T = J_0^T blockdiag(R_0_W, R_0_W)).
+    tau_ex is what the wrench does to the joints [N m or N]; holding the arm
+    still against it takes motor torques -tau_ex.
+
+    Planar elbow stretched along x_0 (a1 = 1, a2 = 0.5), 10 N along y_0 at the
+    tip: joint 1 feels 10 N x 1.5 m, joint 2 10 N x 0.5 m:
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> joint_torques_from_wrench(elbow, [0.0, 0.0], [0, 10.0, 0], [0, 0, 0]).round(12).tolist()
+    [15.0, 5.0]
+    """
+    wrench = np.concatenate([np.asarray(f, dtype=float).reshape(3),
+                             np.asarray(n, dtype=float).reshape(3)])
+    if frame == "tool":
+        R_0_W = np.array(_walk(robot, q, keep=False)[0][:9]).reshape(3, 3).T
+        wrench = np.concatenate([R_0_W @ wrench[:3], R_0_W @ wrench[3:]])
+    elif frame != "0":
+        raise ValueError(f"frame must be '0' (base K_0) or 'tool' (K_W), got {frame!r}")
+    return jacobian(robot, q).T @ wrench
+
+
+def _part(robot: Robot, J: np.ndarray, part: Part) -> np.ndarray:
+    if part == "auto":
+        part = "full" if robot.n >= 6 else "linear"
+    if part == "full":
+        return J
+    if part == "linear":
+        return J[:3]
+    if part == "angular":
+        return J[3:]
+    raise ValueError(f"part must be 'auto', 'full', 'linear' or 'angular', got {part!r}")
+
+
+def manipulability(
+    robot: Robot, q: Sequence[float] | np.ndarray, part: Part = "auto"
+) -> float:
+    """Yoshikawa's manipulability w = sqrt(det(J J^T)) (seed 001 §3.3.3).
+
+    ``part`` picks the rows of J: "full" (6 x n), "linear" (J_v, 3 x n),
+    "angular" (J_omega), or "auto" = "full" for n >= 6 joints and "linear"
+    otherwise. w is the product of the singular values of that matrix, i.e.
+    the volume of the velocity ellipsoid up to a constant; for a square J it
+    is |det J|, and for fewer joints than rows (J J^T is then rank deficient)
+    it is sqrt(det(J^T J)), which vanishes exactly where J loses rank.
+
+    Planar elbow: w = a1 a2 |sin theta2| (seed 001 §1.4.3, det J = a1 a2 s2):
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> round(manipulability(elbow, [0.3, np.pi / 2]), 12)
+    0.5
+    """
+    sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
+    return float(np.prod(sigma))
+
+
+def velocity_ellipsoid(
+    robot: Robot, q: Sequence[float] | np.ndarray, part: Literal["linear", "angular"] = "linear"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Principal semi-axes of the manipulability ellipsoid (seed 001 §3.3.3).
+
+    The joint rates with ||qd|| <= 1 map to the ellipsoid
+    xi^T (J J^T)^-1 xi <= 1 of tool velocities. With the SVD J_v = U S V^T
+    its semi-axes have lengths sigma_i along the columns u_i of U.
+
+    Returns (lengths (k,), directions (3, k)) with k = min(3, n), longest
+    first; lengths in m/s per unit joint rate ("linear") or rad/s ("angular").
+
+    Planar elbow (a1 = 1, a2 = 0.5) at theta2 = 0: one axis of length
+    sqrt(a2^2 + (a1 + a2)^2) = 1.58 across the arm, the one along the arm is 0:
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> lengths, dirs = velocity_ellipsoid(elbow, [0.0, 0.0])
+    >>> lengths.round(4).tolist(), np.abs(dirs[:, 0]).round(12).tolist()
+    ([1.5811, 0.0], [0.0, 1.0, 0.0])
+    """
+    if part not in ("linear", "angular"):
+        raise ValueError(f"part must be 'linear' or 'angular', got {part!r}")
+    U, sigma, _ = np.linalg.svd(_part(robot, jacobian(robot, q), part))
+    k = sigma.size
+    return sigma, U[:, :k]
+
+
+def is_singular(
+    robot: Robot, q: Sequence[float] | np.ndarray, tol: float = 1e-6, part: Part = "auto"
+) -> bool:
+    """True where J (rows as in `manipulability`) loses rank (seed 001 §3.2.6).
+
+    The test is sigma_min / sigma_max < tol on the singular values of the
+    chosen part of J (a unit-free, scale-free rank test).
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> is_singular(elbow, [0.0, np.pi]), is_singular(elbow, [0.0, 0.1])
+    (True, False)
+    """
+    sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
+    return bool(sigma[-1] < tol * sigma[0]) if sigma[0] > 0 else True
