@@ -305,7 +305,9 @@ def abc_frames(A: float, B: float, C: float) -> EulerFrames:
     the negative y' direction (-> K'', with x'' = x_W), then about x'' by C
     (-> K_W).  Rotations about the current axes multiply from the right:
     ``R_R_1 = Rz(A)``, ``R_R_2 = Rz(A) Ry(-B)``, ``R_R_W = Rz(A) Ry(-B) Rx(C)``
-    (eq. 2.12).
+    (eq. 2.12).  The seed asks that x' "should be perpendicular if possible to
+    the z_W-axis"; with (2.12) it is y' that is perpendicular to x_W (x' lies in
+    the plane of z_R and x_W, A = atan2(l_y, l_x)), and x' . z_W = -sin B cos C.
 
     >>> F = abc_frames(0.3, 0.2, 0.1)
     >>> bool(np.allclose(F.R_R_W, euler_abc(0.3, 0.2, 0.1)))
@@ -518,7 +520,7 @@ def angle_axis(k: np.ndarray, theta: float) -> np.ndarray:
     return kkT + np.cos(theta) * (np.eye(3) - kkT) + np.sin(theta) * skew(k)
 
 
-def angle_axis_from_matrix(R: np.ndarray, *, tol: float = SINGULAR_TOL) -> AngleAxis:
+def angle_axis_from_matrix(R: np.ndarray, *, tol: float = 1e-12) -> AngleAxis:
     """Axis k (3,) and angle theta in [0, pi] of a rotation matrix (3, 3) -> `AngleAxis`.
 
     Seed 001 §2.1.4: ``cos(theta) = (trace R - 1) / 2`` and
@@ -529,9 +531,11 @@ def angle_axis_from_matrix(R: np.ndarray, *, tol: float = SINGULAR_TOL) -> Angle
     symmetric part ``(R + R^T)/2 - cos(theta) I = (1 - cos theta) k k^T`` (its
     largest column), with the sign of w.
 
-    Singular (``singular`` True): theta < tol, the axis is arbitrary: k = z,
-    theta = 0; theta = pi (|w| < tol), k and -k are both valid: the largest
-    component of k is made positive.
+    Singular (``singular`` True) when sin theta = |w| < tol: at theta = 0 the
+    axis is arbitrary: k = z, theta = 0; at theta = pi, k and -k are both
+    valid: theta = pi and the largest component of k is made positive.  The
+    default tol is small (1e-12) because both formulas stay accurate for tiny
+    sin theta: R rebuilt from the result is within about tol of R.
 
     >>> aa = angle_axis_from_matrix(rot_y(0.5))
     >>> aa.k.tolist(), round(aa.theta, 12), aa.singular
@@ -546,7 +550,7 @@ def angle_axis_from_matrix(R: np.ndarray, *, tol: float = SINGULAR_TOL) -> Angle
     c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
     theta = float(np.arctan2(s, c))
     if c >= 0.0:
-        if theta < tol:
+        if s < tol:
             return AngleAxis(np.array([0.0, 0.0, 1.0]), 0.0, True)
         return AngleAxis(w / s, theta, False)
     B = 0.5 * (R + R.T) - c * np.eye(3)
