@@ -164,6 +164,7 @@ def build_spec(
     opt.gravity = [0.0, 0.0, -float(robot.g)]
     opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ISLAND)  # one tree: islands cost only
 
     size = reach(robot)
     radius = float(np.clip(0.03 * size, 0.006, 0.05))

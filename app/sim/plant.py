@@ -40,19 +40,9 @@ import numpy as np
 
 from app.arm.robot import Robot
 from app.sim.mjcf import apply_exact_inertia, build_spec, constant_transform
+from app.sim.plant_guard import DivergenceGuard
 
 __all__ = ["Plant"]
-
-_WARNINGS = {
-    mujoco.mjtWarning.mjWARN_INERTIA: "singular or indefinite mass matrix at DOF {}",
-    mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full",
-    mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
-    mujoco.mjtWarning.mjWARN_BADQPOS: "NaN, Inf or huge joint position at DOF {}",
-    mujoco.mjtWarning.mjWARN_BADQVEL: "NaN, Inf or huge joint velocity at DOF {}",
-    mujoco.mjtWarning.mjWARN_BADQACC: "NaN, Inf or huge joint acceleration at DOF {}",
-    mujoco.mjtWarning.mjWARN_BADCTRL: "NaN, Inf or huge input at actuator {} (ignored by MuJoCo)",
-}
-
 
 class Plant:
     """A Robot in MuJoCo (seed 000 §4.1-4.3): the simulated arm the controllers drive.
@@ -67,7 +57,7 @@ class Plant:
     limits:  enforce the joint ranges link.q_min/q_max (soft MuJoCo limits).
     qacc_limit: |qacc| above this [rad/s^2 | m/s^2] counts as divergence in `check`.
 
-    A 2R arm with a 1 kg point mass at 1 m hanging straight down stays put:
+    A link turning about the vertical z_0 axis feels no gravity torque and stays put:
 
     >>> r = Robot.from_dh([[0, 0, 1.0, 0]], masses=[1.0], name="pendulum")
     >>> p = Plant(r)
@@ -91,7 +81,7 @@ class Plant:
     ) -> None:
         self._opts = dict(dt=float(dt), drives=bool(drives), floor=floor,
                           integrator=integrator, limits=bool(limits))
-        self.qacc_limit = float(qacc_limit)
+        self._guard = DivergenceGuard(qacc_limit)
         self._payload_mass = 0.0
         self._payload_offset = _offset(payload_offset)
         self._compile(robot)
@@ -115,7 +105,7 @@ class Plant:
         self._payload_id = model.body("payload").id
         self._payload_geom = model.geom("payload").id
         self._C_n = constant_transform(robot.links[-1])
-        self._warn_seen = np.zeros(len(_WARNINGS), dtype=int)
+        self._guard.reset()
 
     def rebuild(self, robot: Robot) -> None:
         """Rebuild the MuJoCo model for new DH/inertial/drive parameters of ``robot``.
@@ -176,7 +166,7 @@ class Plant:
     def reset(self, q: Sequence[float] | None = None, qd: Sequence[float] | None = None) -> None:
         """t = 0, input 0, warnings cleared, state (q, qd) (zeros if None); keeps the payload."""
         mujoco.mj_resetData(self.model, self.data)
-        self._warn_seen[:] = 0
+        self._guard.reset()
         self.set_state(np.zeros(self.n) if q is None else q, qd)
 
     def step(self, u: Sequence[float] | np.ndarray | float, nsteps: int = 1) -> None:
@@ -282,34 +272,23 @@ class Plant:
         return poses, length
 
     # -- divergence guard -----------------------------------------------------------
+    @property
+    def qacc_limit(self) -> float:
+        """|qacc| above this [rad/s^2 | m/s^2] counts as divergence in `check`."""
+        return self._guard.qacc_limit
+
+    @qacc_limit.setter
+    def qacc_limit(self, value: float) -> None:
+        self._guard.qacc_limit = float(value)
+
     def check(self) -> str | None:
         """None if the simulation is healthy, else a message naming the cause.
 
         Causes: new MuJoCo warnings since the last check (NaN/Inf/huge input, position,
         velocity or acceleration, singular mass matrix), non-finite q/qd/qacc, or
-        |qacc| above ``qacc_limit``. Never raises.
+        |qacc| above ``qacc_limit`` (see `app.sim.plant_guard`). Never raises; ~2 us.
         """
-        d = self.data
-        problems = []
-        for k, (kind, text) in enumerate(_WARNINGS.items()):
-            w = d.warning[kind]
-            if w.number > self._warn_seen[k]:
-                problems.append(f"MuJoCo: {text.format(w.lastinfo)} "
-                                f"({w.number - self._warn_seen[k]}x since last check)")
-                self._warn_seen[k] = w.number
-        for name, v in (("q", self._qpos), ("qd", self._qvel), ("qacc", self._qacc)):
-            if not np.isfinite(v @ v):
-                bad = np.flatnonzero(~np.isfinite(v))
-                idx = int(bad[0]) if bad.size else int(np.argmax(np.abs(v)))
-                problems.append(f"{name} is not finite (joint {idx + 1})")
-        a = np.abs(self._qacc)
-        if np.isfinite(a).all() and a.max(initial=0.0) > self.qacc_limit:
-            j = int(np.argmax(a))
-            problems.append(f"|qacc| = {a[j]:.3g} at joint {j + 1} exceeds the limit "
-                            f"{self.qacc_limit:.3g} (input too large or model unstable)")
-        if not problems:
-            return None
-        return f"simulation diverged at t = {d.time:.4f} s: " + "; ".join(problems)
+        return self._guard.check(self.data, self._qpos, self._qvel, self._qacc)
 
 
 def _offset(v: Sequence[float]) -> np.ndarray:
