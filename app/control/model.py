@@ -1,0 +1,123 @@
+"""The controller's OWN model of the robot: M, b, g, inverse model; M*, b* with a drive.
+
+A controller computes with the robot it believes in (the ``robot`` given
+here), which may differ from the plant (payload, model errors): that is the
+"~" of seed 000 eq. (5.14). Pinocchio (``app.robots.pinocchio_model``) is the
+engine; viscous joint friction F_D qd, which Pinocchio does not model, is
+added here.
+
+Equations:
+- rigid arm, seed 000 eq. (4.4a): tau = M(q) qdd + b(q, qd), b = G + C + F_D qd;
+- whole electromechanical plant, seed 000 eq. (4.15a/b):
+  U_s = M*(q) qdd + b*(q, qd),
+  M* = K_M^-1 [S_G^-1 M(q) + J_A T_G^-1],
+  b* = K_M^-1 [S_G^-1 b(q, qd) + M_R(T_G^-1 qd)];
+- the same inverse model evaluated as eq. (4.16), U_s = K_M^-1 S_G^-1 tau +
+  K_M^-1 [J_A T_G^-1 qdd + M_R], with tau from one RNE pass: `inverse`, the fast
+  path every model-based control law (5.13), (5.14) uses.
+
+Public API
+----------
+``RobotModel(robot)``
+    ``.robot``, ``.n``, ``.model`` (pin.Model), ``.data`` (pin.Data, reused),
+    ``.fd`` (n,) viscous joint friction, ``.has_drive``, ``.input_map`` (`InputMap`);
+    ``M(q) -> (n, n)``, ``b(q, qd) -> (n,)``, ``g(q) -> (n,)``, ``tau(q, qd, qdd) -> (n,)``;
+    with a drive: ``M_star(q) -> (n, n)``, ``b_star(q, qd) -> (n,)`` (ValueError without);
+    plant-input forms (U_s with a drive, tau without):
+    ``inertia(q)`` (M* or M), ``bias(q, qd)`` (b* or b), ``gravity_input(q)``
+    (K_M^-1 S_G^-1 g or g), ``inverse(q, qd, qdd)`` (M* qdd + b* or M qdd + b),
+    ``friction_diag`` (n,) diagonal viscous friction in plant-input units
+    (F_D* of seed 000 eq. (5.25): K_M^-1 (S_G^-1 F_D + F_v T_G^-1) diagonal, or F_D).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from app.arm.robot import Robot
+from app.control.output import InputMap
+from app.robots.pinocchio_model import build_model
+
+__all__ = ["RobotModel"]
+
+
+class RobotModel:
+    """The controller's model of ``robot`` (Pinocchio + friction + drive).
+
+    robot: the robot as the controller believes it (may differ from the plant).
+    All methods take (n,) float arrays; results are fresh arrays.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.n = robot.n
+        self.model = build_model(robot)
+        self.data = self.model.createData()
+        self.fd = np.array([lk.fd for lk in robot.links], dtype=float)
+        self.input_map = InputMap(robot)
+        self.has_drive = self.input_map.has_drive
+        self._lower = np.tril_indices(self.n, -1)
+        # F_D* (eq. 5.25): viscous friction seen at the plant input, diagonal part.
+        self.friction_diag = np.diag(self.input_map.A_tau * self.fd[None, :]).copy() \
+            + self.input_map.friction_diag
+
+    # -- the rigid arm, seed 000 eq. (4.4a) ----------------------------------
+    def M(self, q: np.ndarray) -> np.ndarray:
+        """(n, n) joint-space inertia matrix M(q) [kg m^2 | kg] (pin.crba, symmetrised)."""
+        M = pin.crba(self.model, self.data, q)
+        M[self._lower] = M.T[self._lower]
+        return M
+
+    def b(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """(n,) b(q, qd) = C(q, qd) + G(q) + F_D qd [N m | N], seed 000 eq. (4.4a/b)."""
+        return pin.nonLinearEffects(self.model, self.data, q, qd) + self.fd * qd
+
+    def g(self, q: np.ndarray) -> np.ndarray:
+        """(n,) gravity torques G(q) [N m | N], seed 000 eq. (4.4b)."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def tau(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """(n,) tau = M(q) qdd + b(q, qd) by RNE, seed 000 eq. (4.1), (4.2), (4.4a)."""
+        return pin.rnea(self.model, self.data, q, qd, qdd) + self.fd * qd
+
+    # -- the whole electromechanical plant, seed 000 eq. (4.15b) -----------
+    def _need_drive(self) -> None:
+        if not self.has_drive:
+            raise ValueError(f"robot {self.robot.name!r} has no drive: M*, b* undefined")
+
+    def M_star(self, q: np.ndarray) -> np.ndarray:
+        """(n, n) M*(q) = K_M^-1 [S_G^-1 M(q) + J_A T_G^-1] [V s^2/rad], seed 000 eq. (4.15b)."""
+        self._need_drive()
+        return self.input_map.A_tau @ self.M(q) + self.input_map.A_acc
+
+    def b_star(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """(n,) b*(q, qd) = K_M^-1 [S_G^-1 b(q, qd) + M_R(T_G^-1 qd)] [V], seed 000 eq. (4.15b)."""
+        self._need_drive()
+        return self.input_map.A_tau @ self.b(q, qd) + self.input_map.motor_friction(qd)
+
+    # -- plant-input forms (U_s with a drive, tau without) -----------------
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        """(n, n) M*(q) with a drive, else M(q): the plant's input-side inertia."""
+        return self.M_star(q) if self.has_drive else self.M(q)
+
+    def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """(n,) b*(q, qd) with a drive, else b(q, qd)."""
+        return self.b_star(q, qd) if self.has_drive else self.b(q, qd)
+
+    def gravity_input(self, q: np.ndarray) -> np.ndarray:
+        """(n,) the plant input that holds gravity: K_M^-1 S_G^-1 G(q) (drive) or G(q)."""
+        g = pin.computeGeneralizedGravity(self.model, self.data, q)
+        return self.input_map.A_tau @ g if self.has_drive else g.copy()
+
+    def inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """(n,) plant input causing qdd at (q, qd): M* qdd + b* or M qdd + b.
+
+        Seed 000 eq. (4.15a) evaluated as (4.16): one RNE pass for
+        tau = M qdd + b (eq. 4.4a), then U_s = K_M^-1 S_G^-1 tau +
+        K_M^-1 [J_A T_G^-1 qdd + M_R(T_G^-1 qd)]. Without a drive: tau.
+        """
+        tau = pin.rnea(self.model, self.data, q, qd, qdd) + self.fd * qd
+        if not self.has_drive:
+            return tau
+        return self.input_map(tau, qd, qdd)

@@ -1,0 +1,100 @@
+"""Joint torque -> plant input: the servo voltages U_s of a drive plant, seed 000 eq. (4.16).
+
+A controller that designs a joint torque tau must hand the plant its own
+input. For a torque-driven arm that is tau itself. For an arm with motors and
+gears (`app.arm.robot.Drive`, seed 000 §4.2-4.3) it is the servo command
+voltage vector
+
+    U_s = K_M^-1 S_G^-1 tau + K_M^-1 [J_A T_G^-1 qdd + M_R(Omega)],   Omega = T_G^-1 qd
+
+(seed 000 eq. (4.16), with T_G = (S_G^T)^-1 from (4.11), so T_G^-1 = S_G^T), where
+M_R(Omega) = F_v Omega + F_c sign(Omega) is the motor friction of eq. (4.7). The
+first term is the gear and motor-constant map; the bracket is the motor-side
+inertia and friction, added when the controller knows the motion qd, qdd.
+
+The constant matrices K_M^-1 S_G^-1 and K_M^-1 J_A T_G^-1 are formed once at
+construction (no inverse inside the loop).
+
+Public API
+----------
+``InputMap(robot)``
+    ``.has_drive`` (bool), ``.n`` (int),
+    ``.A_tau`` (n, n) = K_M^-1 S_G^-1 (identity without a drive),
+    ``.A_acc`` (n, n) = K_M^-1 J_A T_G^-1 (zeros without a drive),
+    ``.motor_friction(qd) -> (n,)`` K_M^-1 M_R(T_G^-1 qd) [V] (zeros without a drive),
+    ``.friction_diag`` (n,) diagonal of the viscous part d(K_M^-1 M_R)/d qd,
+    ``__call__(tau, qd=None, qdd=None) -> (n,)`` plant input (eq. 4.16).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.arm.robot import Robot
+
+__all__ = ["InputMap"]
+
+
+class InputMap:
+    """The map from a joint torque to the plant input, seed 000 eq. (4.16).
+
+    robot:  the robot as the controller believes it; ``robot.drive`` decides
+            whether the plant input is U_s [V] (drive) or tau [N m | N].
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.n = robot.n
+        drive = robot.drive
+        self.has_drive = drive is not None
+        if drive is None:
+            self.A_tau = np.eye(self.n)
+            self.A_acc = np.zeros((self.n, self.n))
+            self._Omega_of_qd = np.zeros((self.n, self.n))
+            self._Fv_K = np.zeros(self.n)
+            self._Fc_K = np.zeros(self.n)
+            self.U_max = np.full(self.n, np.inf)
+        else:
+            K_inv = 1.0 / drive.K_M
+            # K_M^-1 S_G^-1: solve S_G X = I once, then scale rows by 1/K_M (eq. 4.16).
+            self.A_tau = K_inv[:, None] * np.linalg.solve(drive.S_G, np.eye(self.n))
+            # T_G^-1 = S_G^T (eq. 4.11); K_M^-1 J_A T_G^-1 (eq. 4.14).
+            self._Omega_of_qd = np.array(drive.S_G.T)
+            self.A_acc = (K_inv * drive.J_A)[:, None] * self._Omega_of_qd
+            self._Fv_K = K_inv * drive.F_v
+            self._Fc_K = K_inv * drive.F_c
+            self.U_max = np.array(drive.U_max)
+        self.has_coulomb = bool(np.any(self._Fc_K != 0.0))
+        # Viscous part of K_M^-1 M_R(T_G^-1 qd) as a matrix: K_M^-1 F_v S_G^T.
+        self._Fv_matrix = self._Fv_K[:, None] * self._Omega_of_qd
+        self.friction_diag = np.diag(self._Fv_matrix).copy()
+
+    def motor_friction(self, qd: np.ndarray) -> np.ndarray:
+        """(n,) K_M^-1 M_R(Omega) [V], Omega = T_G^-1 qd (seed 000 eq. 4.7, 4.8, 4.15b).
+
+        qd: (n,) joint velocities [rad/s | m/s]. Zeros for a torque plant.
+        """
+        u = self._Fv_matrix @ qd
+        if self.has_coulomb:
+            u += self._Fc_K * np.sign(self._Omega_of_qd @ qd)
+        return u
+
+    def __call__(
+        self,
+        tau: np.ndarray,
+        qd: np.ndarray | None = None,
+        qdd: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """(n,) plant input for the joint torque tau (n,), seed 000 eq. (4.16).
+
+        Without a drive this is tau (a copy). With a drive:
+        U_s = K_M^-1 S_G^-1 tau [+ K_M^-1 J_A T_G^-1 qdd] [+ K_M^-1 M_R(T_G^-1 qd)],
+        the bracketed motor terms added when qdd resp. qd is given.
+        """
+        if not self.has_drive:
+            return np.array(tau, dtype=float)
+        u = self.A_tau @ tau
+        if qdd is not None:
+            u += self.A_acc @ qdd
+        if qd is not None:
+            u += self.motor_friction(qd)
+        return u

@@ -1,0 +1,228 @@
+"""Model-based control with a reference model, seed 000 §5.1 (eq. 5.2-5.14).
+
+Per joint i a linear reference behaviour between q_d and q is chosen (5.2):
+
+    qdd_i + a1_i qd_i + a0_i q_i = b2_i qdd_d,i + b1_i qd_d,i + b0_i q_d,i
+
+- PT2 (time constant T_i, damping d_i), eq. (5.4)/(5.9):
+  a0 = b0 = 1/T^2, a1 = 2 d/T, b1 = b2 = 0; Q/Q_d = 1/(1 + 2 d T s + T^2 s^2) (5.5).
+- PT1 (time constant T_i), eq. (5.6)/(5.10):
+  a0 = b0 = 1/T^2, a1 = 2/T, b1 = 1/T, b2 = 0; Q/Q_d = 1/(1 + T s) (5.7).
+
+Solved for qdd this is the control vector (5.11)
+
+    r0 = B2 qdd_d + B1 qd_d + B0 q_d - A0 q - A1 qd
+
+and the control law (5.14), with the controller's own model M*~, b*~:
+
+    U_s = M*~(q) r0 + b*~(q, qd)        (torque plant: tau = M~(q) r0 + b~(q, qd))
+
+evaluated as seed 000 eq. (4.16) by `RobotModel.inverse` (one RNE pass).
+
+PT1 and a step in q_d. (5.7) is (5.6) with the zero (1 + T s)/T^2 cancelling
+one of the double pole at -1/T. The zero needs qd_d: for a step of height D in
+q_d at t0, qd_d = D delta(t - t0), and the term B1 qd_d = (D/T) delta makes qd
+jump by D/T at t0; from the state (q0, D/T) the critically damped loop
+qdd + 2/T qd + q/T^2 = q_d/T^2 moves exactly along q0 + D (1 - exp(-(t - t0)/T)),
+no overshoot. Without that impulse (qd_d = 0) the loop is the critically damped
+PT2 1/(1 + T s)^2 instead. A sampled controller cannot emit an impulse; with
+``pt1_qd="difference"`` (default) it uses the backward difference
+(q_d[k] - q_d[k-1]) / h for qd_d, a pulse of area D over one sample, so qd
+reaches D/T within one sample and the loop follows 1/(1 + T s) to O(h/T),
+delayed by about h/2 (q_d[-1] is the measured q at reset: an initial offset
+counts as a step at t = 0). ``pt1_qd="setpoint"`` takes qd_d from the setpoint
+(a smooth trajectory that supplies its own derivative).
+
+The reference model's OWN response q_ref (the ghost arm, e = q_ref - q) is
+integrated exactly for a zero-order-held q_d (both B1 = B2 = 0 for PT2, and for
+PT1 the transfer function is first order):
+- PT2: x = (q_ref, qd_ref), x' = [[0, 1], [-a0, -a1]] x + [0, a0]^T q_d,
+  x[k+1] = Phi x[k] + Gamma q_d[k], Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B
+  (matrix exponential of the augmented matrix, per joint, on each gain change);
+- PT1: q_ref[k+1] = q_d[k] + (q_ref[k] - q_d[k]) e^{-h/T}, qd_ref = (q_d - q_ref)/T;
+state initialised at the measured q (and qd for PT2) on reset.
+
+Public API
+----------
+``ReferenceModelController(model, *, kind="PT2", T=0.1, d=1.0, pt1_qd="difference",
+dt=1e-3)`` (model: `RobotModel`; T [s] and d scalar or (n,)).
+    ``set_gains(T=..., d=..., kind=...)`` live (kind "PT1" | "PT2"); ``coefficients()``
+    -> dict A0, A1, B0, B1, B2 (each (n,), the diagonals of (5.9)/(5.10)).
+    Signals: q_ref, qd_ref, e (= q_ref - q), r0, U_s (= u, the plant input).
+``pt2_step(t, T, d) / pt1_step(t, T)``: the closed-form unit step responses of
+(5.5) / (5.7) (for plots and tests). ``pt2_zoh(a0, a1, h) -> (Phi (n,2,2), Gamma (n,2))``:
+the exact ZOH discretisation used for q_ref (also by `app.control.mrac`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+from app.control.base import Controller, Measurement, Setpoint
+from app.control.model import RobotModel
+
+__all__ = ["ReferenceModelController", "pt2_step", "pt1_step", "pt2_zoh"]
+
+_KINDS = ("PT1", "PT2")
+
+
+def pt2_step(t: np.ndarray | float, T: float, d: float) -> np.ndarray:
+    """Unit step response of 1/(1 + 2 d T s + T^2 s^2), seed 000 eq. (5.5).
+
+    t [s] (any shape), T > 0 [s], d > 0. Under-, critically and over-damped
+    closed forms (omega_0 = 1/T).
+    """
+    t = np.asarray(t, dtype=float)
+    w = 1.0 / T
+    if abs(d - 1.0) < 1e-9:
+        return 1.0 - (1.0 + w * t) * np.exp(-w * t)
+    if d < 1.0:
+        wd = w * np.sqrt(1.0 - d * d)
+        return 1.0 - np.exp(-d * w * t) * (np.cos(wd * t) + d * w / wd * np.sin(wd * t))
+    r = np.sqrt(d * d - 1.0)
+    s1, s2 = -w * (d - r), -w * (d + r)
+    return 1.0 + (s2 * np.exp(s1 * t) - s1 * np.exp(s2 * t)) / (s1 - s2)
+
+
+def pt2_zoh(a0: np.ndarray, a1: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact ZOH discretisation of x'' + a1 x' + a0 x = a0 u per joint (seed 000 eq. 5.4).
+
+    a0, a1: (n,) [1/s^2], [1/s]; h: sample period [s]. Returns Phi (n, 2, 2) and
+    Gamma (n, 2) with (x, x')[k+1] = Phi (x, x')[k] + Gamma u[k] for u held over
+    the sample: the blocks of expm([[A, B], [0, 0]] h), A = [[0, 1], [-a0, -a1]],
+    B = (0, a0).
+    """
+    a0, a1 = np.atleast_1d(a0), np.atleast_1d(a1)
+    n = a0.size
+    Phi = np.empty((n, 2, 2))
+    Gam = np.empty((n, 2))
+    for i in range(n):
+        aug = np.zeros((3, 3))
+        aug[0, 1] = 1.0
+        aug[1, 0], aug[1, 1], aug[1, 2] = -a0[i], -a1[i], a0[i]
+        E = expm(aug * h)
+        Phi[i], Gam[i] = E[:2, :2], E[:2, 2]
+    return Phi, Gam
+
+
+def pt1_step(t: np.ndarray | float, T: float) -> np.ndarray:
+    """Unit step response 1 - exp(-t/T) of 1/(1 + T s), seed 000 eq. (5.7)."""
+    return 1.0 - np.exp(-np.asarray(t, dtype=float) / T)
+
+
+class ReferenceModelController(Controller):
+    """U_s = M*~(q) r0 + b*~(q, qd) with a PT2 / PT1 reference model, seed 000 §5.1.
+
+    model:   the controller's `RobotModel`.
+    kind:    "PT2" (eq. 5.4, 5.9) or "PT1" (eq. 5.6, 5.10).
+    T:       time constant(s) T_i [s], scalar or (n,).
+    d:       damping d_i (PT2), scalar or (n,).
+    pt1_qd:  "difference" | "setpoint": where PT1 takes qd_d from (module docstring).
+    dt:      sampling period h [s].
+    """
+
+    def __init__(self, model: RobotModel, *, kind: str = "PT2", T=0.1, d=1.0,
+                 pt1_qd: str = "difference", dt: float = 1e-3) -> None:
+        if pt1_qd not in ("difference", "setpoint"):
+            raise ValueError(f"pt1_qd must be 'difference' or 'setpoint', got {pt1_qd!r}")
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        self.model = model
+        self.n = model.n
+        self.dt = float(dt)
+        self.pt1_qd = pt1_qd
+        self.kind = self._kind(kind)
+        self.T = self._vec("T", T)
+        self.d = self._vec("d", d)
+        self._derive()
+        zero = np.zeros(self.n)
+        self.reset(Measurement(0.0, zero, zero))
+
+    # -- tuning ---------------------------------------------------------------
+    @staticmethod
+    def _kind(kind: str) -> str:
+        k = str(kind).upper()
+        if k not in _KINDS:
+            raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
+        return k
+
+    def _vec(self, name: str, v) -> np.ndarray:
+        a = np.array(np.broadcast_to(np.asarray(v, dtype=float), (self.n,)))
+        if not np.all(np.isfinite(a)) or np.any(a <= 0):
+            raise ValueError(f"{name} must be finite and > 0, got {v}")
+        return a
+
+    def _derive(self) -> None:
+        """A0, A1, B0, B1, B2 of (5.9) / (5.10) and the exact ZOH q_ref update."""
+        T, h = self.T, self.dt
+        self.A0 = 1.0 / T**2
+        self.B0 = self.A0.copy()
+        self.B2 = np.zeros(self.n)
+        if self.kind == "PT2":
+            self.A1 = 2.0 * self.d / T
+            self.B1 = np.zeros(self.n)
+            self._Phi, self._Gam = pt2_zoh(self.A0, self.A1, h)
+        else:
+            self.A1 = 2.0 / T
+            self.B1 = 1.0 / T
+            self._decay = np.exp(-h / T)
+
+    def coefficients(self) -> dict[str, np.ndarray]:
+        """The diagonals of A0, A1, B0, B1, B2 (eq. 5.8-5.10), each (n,)."""
+        return {k: getattr(self, k).copy() for k in ("A0", "A1", "B0", "B1", "B2")}
+
+    def set_gains(self, **gains) -> None:
+        """Change T, d (scalar shared or (n,)) and/or kind live, without a reset."""
+        new = {}
+        for k, v in gains.items():
+            if k in ("T", "d"):
+                new[k] = self._vec(k, v)
+            elif k == "kind":
+                new[k] = self._kind(v)
+            else:
+                raise KeyError(f"ReferenceModelController has no gain {k!r}")
+        old_kind = self.kind
+        for k, v in new.items():
+            setattr(self, k, v)
+        self._derive()
+        if self.kind != old_kind and self.kind == "PT2":
+            # the ghost arm keeps its place and the PT1 velocity it last showed
+            self._qdR = np.array(self._qdR_out, dtype=float)
+
+    # -- the loop ---------------------------------------------------------------
+    def reset(self, meas: Measurement) -> None:
+        self._qR = np.array(meas.q, dtype=float)
+        self._qdR = np.array(meas.qd, dtype=float)
+        self._qd_prev = np.array(meas.q, dtype=float)
+        zero = np.zeros(self.n)
+        self._r0, self._u, self._e = zero, zero, zero
+        self._qR_out, self._qdR_out = self._qR.copy(), self._qdR.copy()
+
+    def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
+        """(n,) U_s = M*~ r0 + b*~ (eq. 5.14); advances q_ref by one sample."""
+        q, qd, q_d = meas.q, meas.qd, ref.q_d
+        if self.kind == "PT2":
+            # (5.11) with B1 = B2 = 0 (5.9)
+            r0 = self.B0 * (q_d - q) - self.A1 * qd
+            self._qR_out, self._qdR_out = self._qR, self._qdR
+            P, G = self._Phi, self._Gam
+            qR = P[:, 0, 0] * self._qR + P[:, 0, 1] * self._qdR + G[:, 0] * q_d
+            qdR = P[:, 1, 0] * self._qR + P[:, 1, 1] * self._qdR + G[:, 1] * q_d
+            self._qR, self._qdR = qR, qdR
+        else:
+            qd_d = (q_d - self._qd_prev) / self.dt if self.pt1_qd == "difference" else ref.qd_d
+            self._qd_prev = np.array(q_d, dtype=float)
+            # (5.11) with (5.10): B1 qd_d + B0 q_d - A0 q - A1 qd, B2 = 0
+            r0 = self.B1 * qd_d + self.B0 * (q_d - q) - self.A1 * qd
+            self._qR_out = self._qR
+            self._qdR_out = (q_d - self._qR) / self.T
+            self._qR = q_d + (self._qR - q_d) * self._decay
+        u = self.model.inverse(q, qd, r0)
+        self._r0, self._u = r0, u
+        self._e = self._qR_out - q
+        return u
+
+    def signals(self) -> dict[str, np.ndarray | float]:
+        return {"q_ref": self._qR_out, "qd_ref": self._qdR_out, "e": self._e,
+                "r0": self._r0, "U_s": self._u, "u": self._u}
