@@ -1,0 +1,191 @@
+"""The fixed-step control loop: plant physics, a sampled controller, recording.
+
+The plant integrates at its own fixed step ``plant.dt`` (1 ms by default).
+The controller is sampled every ``controller.dt`` seconds, an integer
+multiple of the physics step, and its output is held constant until the next
+sample (zero-order hold, seed 001 §7.5: u(t) = u[k] for kh <= t < (k+1)h).
+So between two samples the loop calls ``plant.step(u, nsteps=k)`` once.
+
+At each sample the controller sees only a `Measurement` of what a real
+controller has (t, q, qd), optionally with encoder quantisation and Gaussian
+noise, and the `Setpoint` of the scenario. It never sees the plant's model.
+
+Every ``record_period`` (rounded to whole samples) the loop calls
+``on_record(t, meas, ref, u)`` with the sample's values, all at the same
+instant t, before the plant moves on.
+
+Divergence: a non-finite controller output is caught at every sample (one
+dot product), the plant's own check (``plant.check()``: NaN state, runaway
+acceleration, simulator warnings; about 12 us) every ``check_period`` (20 ms)
+and at the end of every `run`. Either stops the loop; `diverged` then holds
+the reason until `reset`.
+
+The per-sample path allocates only the `Measurement`: no dicts, no
+signal copies (the recorder copies into its preallocated rows).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol
+
+import numpy as np
+
+from app.control.base import Controller, Measurement, Setpoint
+from app.sim.scenario import Scenario
+
+__all__ = ["Loop", "PlantLike", "sample_steps"]
+
+
+class PlantLike(Protocol):
+    """What the loop needs of a plant (app.sim.plant.Plant, FlexiblePlant)."""
+
+    dt: float
+
+    @property
+    def t(self) -> float: ...
+
+    @property
+    def q(self) -> np.ndarray: ...
+
+    @property
+    def qd(self) -> np.ndarray: ...
+
+    def step(self, u: np.ndarray, nsteps: int = 1) -> None: ...
+
+    def check(self) -> str | None: ...
+
+
+RecordHook = Callable[[float, Measurement, Setpoint, np.ndarray], None]
+
+
+def sample_steps(controller_dt: float, plant_dt: float) -> int:
+    """Physics steps per controller sample: controller_dt / plant_dt, a whole number >= 1.
+
+    >>> sample_steps(0.005, 0.001)
+    5
+    """
+    k = controller_dt / plant_dt
+    steps = int(round(k))
+    if steps < 1 or abs(k - steps) > 1e-6 * k:
+        raise ValueError(f"controller period {controller_dt} s must be a whole multiple "
+                         f"of the physics step {plant_dt} s")
+    return steps
+
+
+class Loop:
+    """Runs plant + controller + scenario in fixed steps.
+
+    plant:         the simulated arm (input u: U_s [V] or tau [N m]).
+    controller:    sampled every ``controller.dt`` [s], zero-order hold.
+    scenario:      the desired motion.
+    on_record:     ``(t, meas, ref, u) -> None`` called every record period.
+    record_period: [s], rounded to a whole number of samples (>= 1).
+    check_period:  [s] between plant checks, rounded likewise.
+    q_quantum:     encoder resolution [rad or m]; 0 = ideal.
+    q_noise, qd_noise: standard deviation of white measurement noise; 0 = none.
+    seed:          seed of the noise generator (runs are reproducible).
+    """
+
+    def __init__(
+        self,
+        plant: PlantLike,
+        controller: Controller,
+        scenario: Scenario,
+        *,
+        on_record: RecordHook | None = None,
+        record_period: float = 0.004,
+        check_period: float = 0.02,
+        q_quantum: float = 0.0,
+        q_noise: float = 0.0,
+        qd_noise: float = 0.0,
+        seed: int = 0,
+    ) -> None:
+        self.plant = plant
+        self.controller = controller
+        self.scenario = scenario
+        self.on_record = on_record
+        self.steps_per_sample = sample_steps(controller.dt, plant.dt)
+        self.sample_period = self.steps_per_sample * plant.dt
+        self.record_every = max(1, int(round(record_period / self.sample_period)))
+        self.check_every = max(1, int(round(check_period / self.sample_period)))
+        self.q_quantum = float(q_quantum)
+        self.q_noise = float(q_noise)
+        self.qd_noise = float(qd_noise)
+        self._seed = seed
+        self.u = np.zeros(len(plant.q))
+        self.diverged: str | None = None
+        self.reset()
+
+    # -- measurement ---------------------------------------------------------
+    def measure(self) -> Measurement:
+        """What the controller reads now: t, q, qd (quantised / noisy if configured)."""
+        p = self.plant
+        q, qd = p.q, p.qd
+        if self.q_quantum > 0.0:
+            q = np.round(q / self.q_quantum) * self.q_quantum
+        if self.q_noise > 0.0:
+            q = q + self.q_noise * self._rng.standard_normal(q.shape)
+        if self.qd_noise > 0.0:
+            qd = qd + self.qd_noise * self._rng.standard_normal(qd.shape)
+        return Measurement(p.t, q, qd)
+
+    def reset(self) -> None:
+        """Controller and scenario back to t = 0 at the plant's current state.
+
+        The caller resets the plant first (the loop does not own its initial state).
+        """
+        self._rng = np.random.default_rng(self._seed)
+        self.scenario.reset()
+        self.controller.reset(self.measure())
+        self.u[:] = 0.0
+        self.diverged = None
+        self._to_record = 0
+        self._to_check = self.check_every
+        self._carry = 0.0
+
+    # -- running -------------------------------------------------------------
+    def run(self, seconds: float) -> str | None:
+        """Advance by ``seconds`` of simulated time; returns the divergence reason or None.
+
+        Time advances in whole controller samples; a fraction of a sample is
+        carried over to the next call, so many short calls (a real-time
+        display loop) add up to the same simulated time as one long call.
+        """
+        if self.diverged is not None:
+            return self.diverged
+        total = seconds / self.sample_period + self._carry
+        samples = int(total + 1e-9)
+        self._carry = max(total - samples, 0.0)
+        plant, controller, scenario = self.plant, self.controller, self.scenario
+        k, on_record = self.steps_per_sample, self.on_record
+        plain = self.q_quantum == 0.0 and self.q_noise == 0.0 and self.qd_noise == 0.0
+        to_record, to_check = self._to_record, self._to_check
+        reason = None
+        for _ in range(samples):
+            t = plant.t
+            meas = Measurement(t, plant.q, plant.qd) if plain else self.measure()
+            ref = scenario.setpoint(t)
+            u = controller.update(meas, ref)
+            if not float(u @ u) < 1e300:  # NaN, inf or absurd: one dot product catches all
+                reason = (f"controller output is not finite at t = {t:.4f} s: "
+                          f"u = {np.round(u, 3).tolist()}")
+                break
+            self.u = u
+            if to_record == 0:
+                to_record = self.record_every
+                if on_record is not None:
+                    on_record(t, meas, ref, u)
+            to_record -= 1
+            plant.step(u, k)
+            to_check -= 1
+            if to_check == 0:
+                to_check = self.check_every
+                reason = plant.check()
+                if reason is not None:
+                    break
+        self._to_record, self._to_check = to_record, to_check
+        if reason is None:
+            reason = plant.check()
+        self.diverged = reason
+        return reason

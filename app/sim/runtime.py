@@ -1,0 +1,338 @@
+"""Runtime base classes: a `LabSpec` turned into a running lab that `app.session` drives.
+
+A lab module's ``build(params)`` returns a `LabRuntime`. The session validates
+every parameter change against the spec and then calls ``update(params,
+changed)``, which either applies all of it or raises before touching
+anything (the session's all-or-nothing promise); ``advance`` moves simulated
+time, ``values`` reads the signals now, the `Recorder` keeps their history
+and the `EventLog` the events ("diverged", "singular", "info").
+
+Two kinds:
+
+- `KinematicRuntime` (euler-angles, dh-kinematics): the signals are a pure
+  function of the parameters (`compute`); time only advances the history,
+  sampled at 50 Hz, so plots show what the sliders did.
+- `SimRuntime` (reference-model, mrac, flexible-joint): a plant, a
+  controller and a scenario run by `app.sim.loop.Loop` at 1 kHz; a divergence
+  pauses this runtime (only this one) with an event until `reset`.
+
+Both draw their 3D scene through ``scene_nodes()`` / ``scene_poses()``.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections import deque
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from app.control.base import Controller, Measurement, Setpoint
+from app.sim.loop import Loop, PlantLike
+from app.sim.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder
+from app.sim.scenario import Scenario
+from app.sim.spec import ParamError, SceneNode
+
+__all__ = ["EventLog", "KinematicRuntime", "LabRuntime", "SimRuntime", "jsonable"]
+
+
+def jsonable(value: Any) -> Any:
+    """numpy arrays / scalars (also nested in dicts, lists) as plain JSON-able Python values.
+
+    >>> jsonable({"q": np.array([1.0, 2.0]), "flag": np.bool_(True), "n": np.int64(3)})
+    {'q': [1.0, 2.0], 'flag': True, 'n': 3}
+    """
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+class EventLog:
+    """Numbered events {"seq", "t", "kind", "message"}; the newest ``maxlen`` are kept."""
+
+    KINDS = ("diverged", "singular", "info")
+
+    def __init__(self, maxlen: int = 200) -> None:
+        self._events: deque[dict[str, Any]] = deque(maxlen=maxlen)
+        self._seq = 0
+
+    def emit(self, t: float, kind: str, message: str) -> dict[str, Any]:
+        if kind not in self.KINDS:
+            raise ValueError(f"event kind must be one of {self.KINDS}, got {kind!r}")
+        self._seq += 1
+        event = {"seq": self._seq, "t": float(t), "kind": kind, "message": message}
+        self._events.append(event)
+        return event
+
+    def since(self, seq: int = 0) -> list[dict[str, Any]]:
+        """Events with a sequence number > seq (copies)."""
+        return [dict(e) for e in self._events if e["seq"] > seq]
+
+
+class LabRuntime(ABC):
+    """One running lab. Subclasses set the signals and implement the abstract methods.
+
+    params:        the validated parameter values (spec units).
+    record_period: history resolution [s]; capacity: samples kept.
+    """
+
+    def __init__(
+        self,
+        params: Mapping[str, Any],
+        *,
+        record_period: float = DEFAULT_PERIOD,
+        capacity: int = DEFAULT_CAPACITY,
+    ) -> None:
+        self.params = dict(params)
+        self.record_period = float(record_period)
+        self.capacity = int(capacity)
+        self.log = EventLog()
+        self.scene_version = 0
+        self.pause_reason: str | None = None
+        self.recorder = Recorder([], capacity=1)
+        self.actions: dict[str, Callable[[], None]] = {}
+
+    # -- subclasses -----------------------------------------------------------
+    @property
+    @abstractmethod
+    def t(self) -> float:
+        """Simulated time [s] since the last reset."""
+
+    @abstractmethod
+    def signal_shapes(self) -> list[tuple[str, tuple[int, ...]]]:
+        """(name, shape) of every recorded signal, for the current model."""
+
+    @abstractmethod
+    def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
+        """Apply validated ``params`` (``changed`` names what differs); return the params kept.
+
+        Must raise (`ParamError`) before changing anything, or succeed entirely.
+        A runtime may adjust dependent values (a new robot brings its own DH
+        table) and returns the final params.
+        """
+
+    @abstractmethod
+    def advance(self, seconds: float) -> None:
+        """Move simulated time forward by ``seconds`` (recording as it goes)."""
+
+    @abstractmethod
+    def values(self) -> dict[str, Any]:
+        """Every signal now, by name, plus "q" and "qd"."""
+
+    @abstractmethod
+    def restart(self) -> None:
+        """Back to t = 0 with the current parameters (the model keeps its state layout)."""
+
+    @abstractmethod
+    def scene_nodes(self) -> list[SceneNode]:
+        """The static 3D geometry (bump ``scene_version`` when it changes)."""
+
+    @abstractmethod
+    def scene_poses(self) -> dict[str, np.ndarray]:
+        """World pose (4, 4) of every scene node, by name."""
+
+    # -- common behaviour -----------------------------------------------------------
+    @property
+    def paused(self) -> bool:
+        return self.pause_reason is not None
+
+    def new_recorder(self) -> None:
+        """A fresh, empty history for the current signal shapes."""
+        self.recorder = Recorder(self.signal_shapes(), capacity=self.capacity,
+                                 period=self.record_period)
+
+    def pause(self, reason: str) -> None:
+        """Stop advancing until `reset`, with a "diverged" event."""
+        if self.pause_reason is None:
+            self.pause_reason = reason
+            self.log.emit(self.t, "diverged", reason + " — session paused; reset to continue")
+
+    def run(self, seconds: float) -> None:
+        """Advance unless paused."""
+        if not self.paused:
+            self.advance(seconds)
+
+    def reset(self) -> None:
+        """t = 0 with current params; clears history and the paused state."""
+        self.restart()
+        self.pause_reason = None
+        self.recorder.clear()
+        self.log.emit(0.0, "info", "reset: t = 0")
+
+    def act(self, name: str) -> None:
+        try:
+            action = self.actions[name]
+        except KeyError:
+            raise ParamError(name, f"unknown action; actions: {list(self.actions)}") from None
+        action()
+
+    def state(self) -> dict[str, Any]:
+        """{"t", "paused", "q", "qd", ...signals} as JSON-able values."""
+        out = {"t": self.t, "paused": self.paused}
+        out.update(jsonable(self.values()))
+        return out
+
+    def history(self, names: Sequence[str] | None = None, *, since: float | None = None,
+                max_points: int | None = None) -> dict[str, list]:
+        return self.recorder.history(names, since=since, max_points=max_points)
+
+    def close(self) -> None:
+        """Drop references to the model (a closed session frees its memory)."""
+        self.actions = {}
+
+
+class KinematicRuntime(LabRuntime):
+    """A lab whose signals follow from its parameters alone (no dynamics).
+
+    Subclasses implement `compute` (pure: params -> signal values, raising
+    `ParamError` for an impossible combination) and may override `normalise`
+    (dependent parameter values) and `commit` (keep the model that goes with
+    the new values). ``advance`` records the (constant) values every
+    ``record_period`` so the history shows slider changes over time.
+    """
+
+    #: Signal whose rising edge emits a "singular" event (None: no such signal).
+    singular_signal: str | None = "singular"
+
+    def __init__(self, params: Mapping[str, Any], *, record_period: float = 0.02,
+                 capacity: int = 3000) -> None:
+        super().__init__(params, record_period=record_period, capacity=capacity)
+        self._t = 0.0
+        self.params = self.normalise(dict(params), set(params))
+        self._values = self.compute(self.params)
+        self.commit()
+        self.new_recorder()
+        self._record()
+
+    @property
+    def t(self) -> float:
+        return self._t
+
+    @abstractmethod
+    def compute(self, params: Mapping[str, Any]) -> dict[str, Any]:
+        """Signal values (including "q" and "qd") for ``params``; must not mutate self."""
+
+    def normalise(self, params: dict[str, Any], changed: set[str]) -> dict[str, Any]:
+        """Adjust dependent parameters (default: none); must not mutate self."""
+        return params
+
+    def commit(self) -> None:
+        """Called after `compute` succeeded for ``self.params`` (default: nothing to keep)."""
+        return None
+
+    def signal_shapes(self) -> list[tuple[str, tuple[int, ...]]]:
+        return [(k, np.shape(v)) for k, v in self._values.items() if k not in ("q", "qd")]
+
+    def _record(self) -> None:
+        self.recorder.append(self._t, [v for k, v in self._values.items()
+                                       if k not in ("q", "qd")])
+
+    def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
+        new_params = self.normalise(dict(params), set(changed))
+        values = self.compute(new_params)
+        was_singular = bool(self._values.get(self.singular_signal, False)) \
+            if self.singular_signal else False
+        reshaped = [(k, np.shape(v)) for k, v in values.items() if k not in ("q", "qd")] \
+            != self.signal_shapes()
+        self.params, self._values = new_params, values
+        self.commit()
+        if reshaped:
+            self.new_recorder()
+        self._record()
+        if self.singular_signal and bool(values.get(self.singular_signal)) and not was_singular:
+            self.log.emit(self._t, "singular", self.singular_message())
+        return dict(self.params)
+
+    def singular_message(self) -> str:
+        return "singular configuration"
+
+    def advance(self, seconds: float) -> None:
+        period = self.record_period
+        start = math.floor(self._t / period + 1e-9)
+        self._t += seconds
+        stop = math.floor(self._t / period + 1e-9)
+        todo = min(stop - start, self.capacity)
+        t_save = self._t
+        for k in range(stop - todo + 1, stop + 1):
+            self._t = k * period
+            self._record()
+        self._t = t_save
+
+    def values(self) -> dict[str, Any]:
+        return dict(self._values)
+
+    def restart(self) -> None:
+        self._t = 0.0
+        self.recorder.clear()
+        self._record()
+
+    def reset(self) -> None:
+        self.pause_reason = None
+        self.restart()
+        self.log.emit(0.0, "info", "reset: t = 0")
+
+
+class SimRuntime(LabRuntime):
+    """A lab that runs a plant, a controller and a scenario through `Loop`.
+
+    Subclasses build their parts and call `start(plant, controller, scenario,
+    q0)`; they implement `sample` (the recorded signal values at a controller
+    sample, in `signal_names` order) and the scene. ``q0`` (n,) is where the
+    arm starts after every reset (at rest).
+    """
+
+    #: Names of the recorded signals, in `sample` order (subclasses set it).
+    signal_names: tuple[str, ...] = ()
+
+    def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
+              q0: np.ndarray, **loop_options: Any) -> None:
+        """Install the parts, place the arm at q0 and start at t = 0 with a fresh history."""
+        self.plant, self.controller, self.scenario = plant, controller, scenario
+        self.q0 = np.array(q0, dtype=float)
+        self.loop = Loop(plant, controller, scenario, on_record=self._record,
+                         record_period=self.record_period, **loop_options)
+        self.restart()
+        self.new_recorder()
+
+    @abstractmethod
+    def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
+        """Recorded values at one sample, in `signal_names` order."""
+
+    def _record(self, t: float, meas: Measurement, ref: Setpoint, u: np.ndarray) -> None:
+        self.recorder.append(t, self.sample(meas, ref, u))
+
+    @property
+    def t(self) -> float:
+        return self.plant.t
+
+    def signal_shapes(self) -> list[tuple[str, tuple[int, ...]]]:
+        vals = self._now()
+        return [(name, np.shape(v)) for name, v in zip(self.signal_names, vals, strict=True)]
+
+    def _now(self) -> tuple:
+        meas = Measurement(self.plant.t, self.plant.q, self.plant.qd)
+        return self.sample(meas, self.scenario.setpoint(self.plant.t), self.loop.u)
+
+    def values(self) -> dict[str, Any]:
+        out = {"q": self.plant.q, "qd": self.plant.qd}
+        out.update(zip(self.signal_names, self._now(), strict=True))
+        return out
+
+    def advance(self, seconds: float) -> None:
+        reason = self.loop.run(seconds)
+        if reason is not None:
+            self.pause(reason)
+
+    def restart(self) -> None:
+        self.plant.reset(self.q0)
+        self.loop.reset()

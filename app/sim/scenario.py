@@ -1,0 +1,187 @@
+"""Set-point scenarios: what the desired motion q_d(t) does during a lab run.
+
+A scenario answers ``setpoint(t) -> Setpoint`` (q_d, qd_d, qdd_d) at each
+controller sample. The loop asks with non-decreasing t between resets, so
+scenarios may keep a little state (the current segment). They repeat forever,
+because a lab page runs for as long as the student watches.
+
+- `Hold`: a constant q_d.
+- `Steps`: q_d jumps through a list of targets, one every ``period`` seconds
+  (the step responses of seed 000 §5.1, (5.5)).
+- `QuinticMoves`: rest-to-rest quintic moves through a list of points with a
+  dwell at each (seed 001 §4.3.2, boundary velocity and acceleration zero), so
+  qd_d and qdd_d are smooth and feed-forward is meaningful.
+
+``trigger(t)`` jumps to the next target now (a lab's "step" button).
+
+The returned `Setpoint` is owned by the scenario and valid until the next
+call (its arrays are reused, the loop allocates nothing per sample).
+
+>>> import numpy as np
+>>> sc = Steps([[0.0], [1.0]], period=2.0)
+>>> [float(sc.setpoint(t).q_d[0]) for t in (0.0, 1.9, 2.0, 4.5)]
+[0.0, 0.0, 1.0, 0.0]
+>>> mv = QuinticMoves([[0.0], [1.0]], move_time=1.0, dwell=0.5)
+>>> round(float(mv.setpoint(0.5).q_d[0]), 12), round(float(mv.setpoint(1.2).q_d[0]), 12)
+(0.5, 1.0)
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+
+from app.arm.trajectories import quintic_coefficients
+from app.control.base import Setpoint
+
+__all__ = ["Hold", "QuinticMoves", "Scenario", "Steps"]
+
+
+def _points(points: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
+    arr = np.array(points, dtype=float)
+    if arr.ndim != 2 or len(arr) < 1 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"points must be a finite (m, n) array with m >= 1, got {arr.shape}")
+    return arr
+
+
+class Scenario(ABC):
+    """A repeating desired motion for n joints."""
+
+    n: int
+
+    @abstractmethod
+    def setpoint(self, t: float) -> Setpoint:
+        """The set point at time t [s] (t non-decreasing between resets)."""
+
+    def reset(self) -> None:
+        """Back to the start (t = 0); stateless scenarios have nothing to forget."""
+        return None
+
+    def trigger(self, t: float) -> None:
+        """Jump to the next target at time t (default: nothing to jump to)."""
+        return None
+
+    @property
+    def start(self) -> np.ndarray:
+        """(n,) q_d at t = 0, where a lab places the arm before it starts."""
+        self.reset()
+        q0 = self.setpoint(0.0).q_d.copy()
+        self.reset()
+        return q0
+
+
+class Hold(Scenario):
+    """q_d = const, qd_d = qdd_d = 0."""
+
+    def __init__(self, q_d: Sequence[float] | np.ndarray) -> None:
+        self._sp = Setpoint.hold(np.array(q_d, dtype=float).reshape(-1))
+        self.n = self._sp.q_d.size
+
+    def setpoint(self, t: float) -> Setpoint:
+        return self._sp
+
+
+class Steps(Scenario):
+    """q_d jumps to ``targets[k mod m]`` at t = k * period (k = 0, 1, ...).
+
+    targets: (m, n) joint vectors [rad or m]; period [s] > 0. The first target
+    holds from t = 0: start the arm elsewhere to see a step at t = 0.
+    """
+
+    def __init__(self, targets: Sequence[Sequence[float]] | np.ndarray, period: float) -> None:
+        pts = _points(targets)
+        if not period > 0.0:
+            raise ValueError(f"period must be > 0, got {period}")
+        self.n = pts.shape[1]
+        self.period = float(period)
+        self._sps = [Setpoint.hold(p) for p in pts]
+        self.reset()
+
+    def reset(self) -> None:
+        self._k = 0
+        self._next = self.period
+
+    def setpoint(self, t: float) -> Setpoint:
+        while t >= self._next - 1e-12:
+            self._k += 1
+            self._next += self.period
+        return self._sps[self._k % len(self._sps)]
+
+    def trigger(self, t: float) -> None:
+        self._k += 1
+        self._next = t + self.period
+
+
+class QuinticMoves(Scenario):
+    """Rest-to-rest quintic moves through ``points`` in a cycle, dwelling at each.
+
+    Segment j moves from points[j] to points[j+1 mod m] in ``move_time`` [s]
+    with q(tau) = q_j + (q_{j+1} - q_j) s(tau), s the quintic of seed 001 §4.3.2
+    with zero boundary velocity and acceleration (s = 10 tau^3 - 15 tau^4 +
+    6 tau^5 in normalised time), then holds for ``dwell`` [s]. With a single
+    point it holds there.
+    """
+
+    def __init__(
+        self,
+        points: Sequence[Sequence[float]] | np.ndarray,
+        move_time: float,
+        dwell: float = 0.0,
+    ) -> None:
+        pts = _points(points)
+        if not move_time > 0.0 or not dwell >= 0.0:
+            raise ValueError(f"need move_time > 0 and dwell >= 0, got {move_time}, {dwell}")
+        self.n = pts.shape[1]
+        self.move_time = float(move_time)
+        self.dwell = float(dwell)
+        self._pts = pts
+        self._delta = np.roll(pts, -1, axis=0) - pts
+        # The unit move 0 -> 1 over move_time: coefficients of s(t), t in [0, move_time].
+        c = quintic_coefficients(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, self.move_time)
+        self._c = [float(x) for x in c]
+        self._holds = [Setpoint.hold(p) for p in pts]
+        self._q = np.zeros(self.n)
+        self._qd = np.zeros(self.n)
+        self._qdd = np.zeros(self.n)
+        self._moving = Setpoint(self._q, self._qd, self._qdd)
+        self.reset()
+
+    def reset(self) -> None:
+        self._j = 0
+        self._t0 = 0.0
+
+    def _scaling(self, tau: float) -> tuple[float, float, float]:
+        """s, ds/dt, d2s/dt2 of the unit quintic at local time tau [s] (Horner)."""
+        c0, c1, c2, c3, c4, c5 = self._c
+        s = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))))
+        sd = c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))
+        sdd = 2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))
+        return s, sd, sdd
+
+    def setpoint(self, t: float) -> Setpoint:
+        m = len(self._pts)
+        if m == 1:
+            return self._holds[0]
+        seg = self.move_time + self.dwell
+        while t >= self._t0 + seg - 1e-12:
+            self._t0 += seg
+            self._j = (self._j + 1) % m
+        tau = t - self._t0
+        if tau >= self.move_time:
+            return self._holds[(self._j + 1) % m]
+        s, sd, sdd = self._scaling(max(tau, 0.0))
+        d = self._delta[self._j]
+        np.multiply(d, s, out=self._q)
+        self._q += self._pts[self._j]
+        np.multiply(d, sd, out=self._qd)
+        np.multiply(d, sdd, out=self._qdd)
+        return self._moving
+
+    def trigger(self, t: float) -> None:
+        """Start the next move now (from wherever the current segment ends)."""
+        m = len(self._pts)
+        if m > 1:
+            self._j = (self._j + 1) % m
+            self._t0 = t
