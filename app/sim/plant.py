@@ -206,6 +206,8 @@ class Plant:
         p = self._C_n @ np.r_[self._payload_offset, 1.0]
         self.model.body_pos[self._payload_id] = p[:3]
         self.model.body_mass[self._payload_id] = mass
+        self.model.body_ipos[self._payload_id] = 0.0   # the point mass sits at the body origin
+        self.model.body_iquat[self._payload_id] = (1.0, 0.0, 0.0, 0.0)
         self.model.body_inertia[self._payload_id] = 0.0
         self.model.geom_rgba[self._payload_geom, 3] = 1.0 if mass > 0 else 0.0
         self._payload_mass = mass
