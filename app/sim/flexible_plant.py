@@ -41,7 +41,7 @@ import numpy as np
 
 from app.robots.flexible_link import FLEX, LENGTH, RADIUS, FlexibleJointParams
 from app.robots.flexible_link import make as make_link
-from app.sim.mjcf import INTEGRATORS
+from app.sim.mjcf import INTEGRATORS, set_const
 from app.sim.plant_guard import DivergenceGuard
 
 __all__ = ["FlexiblePlant"]
@@ -81,7 +81,7 @@ class FlexiblePlant:
         dt: float = 1e-3,
         integrator: str = "implicitfast",
         u_max: float | None = None,
-        qacc_limit: float = 1e6,
+        qacc_limit: float = 1e7,
     ) -> None:
         self.params = params
         self.model = _build_spec(dt, integrator, u_max).compile()
@@ -93,7 +93,6 @@ class FlexiblePlant:
         self._site_ids = np.array([self.model.site("K0").id, self.model.site("K1").id])
         self._guard = DivergenceGuard(qacc_limit)
         self._apply(params)
-        mujoco.mj_forward(self.model, self.data)
 
     # -- parameters ------------------------------------------------------------
     def set_params(self, **changes: float) -> None:
@@ -118,7 +117,6 @@ class FlexiblePlant:
                 raise ValueError("Mgl needs g > 0 and l > 0 to set the mass")
             p = replace(p, m=mgl / (p.g * p.l))
         self._apply(p)
-        mujoco.mj_forward(self.model, self.data)
 
     def _apply(self, p: FlexibleJointParams) -> None:
         for name in ("I", "J"):
@@ -144,7 +142,7 @@ class FlexiblePlant:
         m.tendon_stiffness[0] = p.k
         m.dof_damping[:] = (p.B_l, p.B_m)
         m.opt.gravity[:] = (0.0, 0.0, -p.g)
-        mujoco.mj_setConst(m, mujoco.MjData(m))
+        set_const(m, self.data)
         self.params = p
 
     # -- state -------------------------------------------------------------------

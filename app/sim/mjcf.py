@@ -58,6 +58,7 @@ __all__ = [
     "constant_transform",
     "link_inertia",
     "reach",
+    "set_const",
 ]
 
 INTEGRATORS: dict[str, mujoco.mjtIntegrator] = {
@@ -255,15 +256,28 @@ def _add_drive(spec: mujoco.MjSpec, drive, dt: float) -> None:
         act.ctrlrange = [-float(drive.U_max[k]), float(drive.U_max[k])]
 
 
-def apply_exact_inertia(model: mujoco.MjModel, robot: Robot, scratch: mujoco.MjData) -> None:
-    """Write link masses and principal moments exactly as the Robot has them, then mj_setConst.
+def set_const(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """mj_setConst (derived constants after a run-time change of masses) keeping the state.
 
-    ``scratch`` is an MjData of ``model`` that mj_setConst may overwrite.
+    mj_setConst evaluates the model at qpos0 in ``data``; the integration state
+    (time, qpos, qvel, act, ctrl, warm start, ...) is saved and restored around it
+    and mj_forward recomputes qacc and the poses. A fresh MjData costs ~0.4 ms,
+    this ~10 us.
     """
+    what = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(model, what))
+    mujoco.mj_getState(model, data, state, what)
+    mujoco.mj_setConst(model, data)
+    mujoco.mj_setState(model, data, state, what)
+    mujoco.mj_forward(model, data)
+
+
+def apply_exact_inertia(model: mujoco.MjModel, robot: Robot, data: mujoco.MjData) -> None:
+    """Write link masses and principal moments exactly as the Robot has them; `set_const`."""
     for i, link in enumerate(robot.links, start=1):
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"link{i}")
         inertial = link_inertia(link)
         model.body_mass[bid] = inertial.mass
         model.body_inertia[bid] = inertial.principal
         model.body_iquat[bid] = inertial.iquat
-    mujoco.mj_setConst(model, scratch)
+    set_const(model, data)

@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 
 from app.arm.robot import Robot
-from app.sim.mjcf import apply_exact_inertia, build_spec, constant_transform
+from app.sim.mjcf import apply_exact_inertia, build_spec, constant_transform, set_const
 from app.sim.plant_guard import DivergenceGuard
 
 __all__ = ["Plant"]
@@ -55,7 +55,8 @@ class Plant:
     floor:   True (plane at world z = 0), a height [m], or False; visual only.
     integrator: "implicitfast" (default, see module docstring), "implicit", "euler", "rk4".
     limits:  enforce the joint ranges link.q_min/q_max (soft MuJoCo limits).
-    qacc_limit: |qacc| above this [rad/s^2 | m/s^2] counts as divergence in `check`.
+    qacc_limit: |qacc| above this [rad/s^2 | m/s^2] counts as divergence in `check`
+             (1e7: a 10^4 rad/s velocity jump in one 1 ms step; MuJoCo's own limit is 1e10).
 
     A link turning about the vertical z_0 axis feels no gravity torque and stays put:
 
@@ -77,7 +78,7 @@ class Plant:
         floor: bool | float = True,
         integrator: str = "implicitfast",
         limits: bool = False,
-        qacc_limit: float = 1e6,
+        qacc_limit: float = 1e7,
     ) -> None:
         self._opts = dict(dt=float(dt), drives=bool(drives), floor=floor,
                           integrator=integrator, limits=bool(limits))
@@ -86,17 +87,18 @@ class Plant:
         self._payload_offset = _offset(payload_offset)
         self._compile(robot)
         self.set_payload(payload_mass)
-        mujoco.mj_forward(self.model, self.data)
 
     # -- construction --------------------------------------------------------
     def _compile(self, robot: Robot) -> None:
         spec = build_spec(robot, payload_offset=self._payload_offset, **self._opts)
         model = spec.compile()
-        apply_exact_inertia(model, robot, mujoco.MjData(model))
+        data = mujoco.MjData(model)
+        apply_exact_inertia(model, robot, data)
         self.robot = robot
         self.model = model
-        self.data = mujoco.MjData(model)
+        self.data = data
         self.n = robot.n
+        self.nu = model.nu
         self.input_kind = "U_s" if (self._opts["drives"] and robot.drive is not None) else "tau"
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
         self._qacc, self._ctrl = self.data.qacc, self.data.ctrl
@@ -111,10 +113,11 @@ class Plant:
         """Rebuild the MuJoCo model for new DH/inertial/drive parameters of ``robot``.
 
         Keeps t, the payload (mass and offset) and, where the dimensions match, q, qd
-        and the held input; otherwise the state and input start at zero. Replaces
-        ``model`` and ``data``.
+        and the held input (the input only if ``input_kind`` is unchanged); otherwise
+        they start at zero. Replaces ``model`` and ``data``. About 2.3 ms for
+        articulated-6r (``armlab bench plant``).
         """
-        t = self.data.time
+        t, kind = self.data.time, self.input_kind
         q, qd, ctrl = self.q, self.qd, self._ctrl.copy()
         self._compile(robot)
         self.set_payload(self._payload_mass)
@@ -122,7 +125,7 @@ class Plant:
         if q.size == self.n:
             self._qpos[:] = q
             self._qvel[:] = qd
-        if ctrl.size == self._ctrl.size:
+        if ctrl.size == self._ctrl.size and kind == self.input_kind:
             self._ctrl[:] = ctrl
         mujoco.mj_forward(self.model, self.data)
 
@@ -195,8 +198,9 @@ class Plant:
         The payload is a separate body welded to link n; mass 0 is an exactly
         massless body (allowed for a body without joints). Body mass and position
         are written into the model and the derived constants refreshed with
-        mj_setConst on a scratch MjData (the live state is untouched). The result is
-        the rigid-body model of ``robot.with_payload(mass, offset)``.
+        mj_setConst (`app.sim.mjcf.set_const`: t, q, qd and input are kept, qacc is
+        recomputed). The result is the rigid-body model of
+        ``robot.with_payload(mass, offset)``. Cost ~15 us.
         """
         mass = float(mass)
         if not (np.isfinite(mass) and mass >= 0.0):
@@ -211,7 +215,7 @@ class Plant:
         self.model.body_inertia[self._payload_id] = 0.0
         self.model.geom_rgba[self._payload_geom, 3] = 1.0 if mass > 0 else 0.0
         self._payload_mass = mass
-        mujoco.mj_setConst(self.model, mujoco.MjData(self.model))
+        set_const(self.model, self.data)
 
     # -- poses ---------------------------------------------------------------------
     def _kinematics(self) -> None:

@@ -35,7 +35,7 @@ class DivergenceGuard:
     qacc_limit: |qacc| above this [rad/s^2 | m/s^2] counts as divergence.
     """
 
-    def __init__(self, qacc_limit: float = 1e6) -> None:
+    def __init__(self, qacc_limit: float = 1e7) -> None:
         self.qacc_limit = float(qacc_limit)
         self.reset()
 

@@ -237,6 +237,11 @@ def test_payload_adds_m_g_l_to_the_holding_torque():
     c1, c12 = np.cos(0.4), np.cos(0.4 - 1.1)
     lever = np.array([1.0 * c1 + 0.7 * c12, 0.7 * c12])
     assert np.abs(gravity_torque(plant, q) - base - m * 9.81 * lever).max() < 1e-10
+    plant.set_state([0.3, 0.2], [1.0, -1.0])
+    plant.step(np.zeros(2), nsteps=20)
+    t, qs, qds = plant.t, plant.q, plant.qd
+    plant.set_payload(0.5 * m)                             # a run-time change keeps the state
+    assert plant.t == t and np.array_equal(plant.q, qs) and np.array_equal(plant.qd, qds)
 
 
 def test_payload_plant_equals_pinocchio_of_robot_with_payload():
@@ -269,6 +274,9 @@ def test_rebuild_keeps_time_state_payload_and_input_and_uses_new_parameters():
     tau_mj, M_mj = mj_inverse(rigid, q, qd, np.ones(robot.n))
     tau_pin, M_pin = pin_dynamics(longer.with_payload(2.0), q, qd, np.ones(robot.n))
     assert close(tau_mj, tau_pin) and close(M_mj, M_pin)
+    plant.rebuild(replace(longer, drive=None))       # input is tau now: not kept
+    assert plant.input_kind == "tau" and np.array_equal(plant.u, np.zeros(robot.n))
+    assert np.array_equal(plant.q, q)
     plant.rebuild(load("planar-2r"))                 # other dimensions: zero state
     assert plant.n == 2 and np.array_equal(plant.q, np.zeros(2)) and plant.t == t
 
