@@ -9,6 +9,7 @@ from importlib import import_module
 # bench name -> module in app.bench; each module has ``main(args: list[str]) -> int``.
 BENCHES: dict[str, str] = {
     "dynamics": "app.bench.dynamics",
+    "plant": "app.bench.plant",
 }
 
 
