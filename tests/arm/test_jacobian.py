@@ -6,7 +6,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
-from test_dh import RANDOM_ROBOTS, catalogue, random_q  # shared robots (tests/arm on sys.path)
 
 from app.arm.dh import fkine
 from app.arm.jacobian import (
@@ -20,10 +19,39 @@ from app.arm.jacobian import (
     velocity_ellipsoid,
 )
 from app.arm.robot import Robot
-from app.robots import names
+from app.robots import load, names
 from app.robots.pinocchio_model import build_model
 
 H = 1e-6  # central-difference step [rad or m]
+
+
+def catalogue(name: str) -> Robot:
+    """Load a catalogue robot; skip (visibly) only if its module is not written yet."""
+    try:
+        return load(name)
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.startswith("app.robots."):
+            pytest.skip(f"catalogue module for {name} not in the tree yet")
+        raise
+
+
+def random_robot(kinds: str, seed: int) -> Robot:
+    """A robot with an arbitrary DH table (offsets, twists, lengths all non-zero)."""
+    rng = np.random.default_rng(seed)
+    table = np.column_stack([rng.uniform(-np.pi, np.pi, len(kinds)),
+                             rng.uniform(-0.5, 0.5, len(kinds)),
+                             rng.uniform(0.0, 0.6, len(kinds)),
+                             rng.uniform(-np.pi, np.pi, len(kinds))])
+    return Robot.from_dh(table, kinds=kinds, name=f"random-{kinds}")
+
+
+RANDOM_ROBOTS = [random_robot(k, s) for k, s in (("R", 1), ("RP", 2), ("RRP", 3),
+                                                 ("PRRRPR", 4), ("RRRRRR", 5), ("RRRRRRR", 6))]
+
+
+def random_q(robot: Robot, rng: np.random.Generator) -> np.ndarray:
+    lo, hi = robot.q_limits
+    return rng.uniform(lo, hi)
 
 
 @pytest.fixture
