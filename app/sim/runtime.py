@@ -29,13 +29,20 @@ from typing import Any
 
 import numpy as np
 
+from app.arm.dh import world_frames
+from app.arm.robot import Robot
 from app.control.base import Controller, Measurement, Setpoint
 from app.sim.loop import Loop, PlantLike
 from app.sim.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder
 from app.sim.scenario import Scenario
+from app.sim.scene import ArmScene
 from app.sim.spec import ParamError, SceneNode
 
-__all__ = ["EventLog", "KinematicRuntime", "LabRuntime", "SimRuntime", "jsonable"]
+__all__ = ["ArmSimRuntime", "EventLog", "KinematicRuntime", "LabRuntime", "SimRuntime",
+           "jsonable"]
+
+GHOST_COLOR = (120, 200, 120)
+PAYLOAD_COLOR = (200, 60, 60)
 
 
 def jsonable(value: Any) -> Any:
@@ -299,10 +306,27 @@ class SimRuntime(LabRuntime):
         """Install the parts, place the arm at q0 and start at t = 0 with a fresh history."""
         self.plant, self.controller, self.scenario = plant, controller, scenario
         self.q0 = np.array(q0, dtype=float)
-        self.loop = Loop(plant, controller, scenario, on_record=self._record,
-                         record_period=self.record_period, **loop_options)
+        self._loop_options = loop_options
+        self._new_loop()
         self.restart()
         self.new_recorder()
+
+    def _new_loop(self) -> None:
+        self.loop = Loop(self.plant, self.controller, self.scenario, on_record=self._record,
+                         record_period=self.record_period, **self._loop_options)
+
+    def replace_controller(self, controller: Controller) -> None:
+        """Swap in a new controller (e.g. another sampling period) at the current state.
+
+        Time and the plant state go on; the controller starts from the current
+        measurement, the scenario catches up with the current time.
+        """
+        self.controller = controller
+        self._new_loop()
+
+    def replace_scenario(self, scenario: Scenario) -> None:
+        """Swap in a new desired motion; it starts at the current time."""
+        self.scenario = self.loop.scenario = scenario
 
     @abstractmethod
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
@@ -336,3 +360,50 @@ class SimRuntime(LabRuntime):
     def restart(self) -> None:
         self.plant.reset(self.q0)
         self.loop.reset()
+
+
+class ArmSimRuntime(SimRuntime):
+    """A `SimRuntime` of a rigid arm (`app.sim.plant.Plant`) with the standard scene.
+
+    The scene is the plant's arm (`ArmScene` posed at ``plant.frames()``), a
+    payload sphere at the flange while the payload mass is > 0, and, if
+    ``ghost_signal`` names a controller signal (q_ref, q_R), a translucent ghost
+    arm posed by forward kinematics of ``self.nominal`` (the controller's robot)
+    at that signal (app.arm.dh.world_frames: T_w_0 T_0_i).
+    """
+
+    ghost_signal: str | None = None
+    nominal: Robot
+
+    def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
+              q0: np.ndarray, **loop_options: Any) -> None:
+        super().start(plant, controller, scenario, q0, **loop_options)
+        self.arm = ArmScene(plant.robot)
+        self.ghost = None if self.ghost_signal is None else ArmScene(
+            self.nominal, prefix="ghost/", opacity=0.3, frames=False, color=GHOST_COLOR)
+        self.scene_version += 1
+
+    def set_payload(self, mass: float) -> None:
+        """Change the plant's payload [kg] now (the controller is not told)."""
+        had = self.plant.payload_mass > 0.0
+        self.plant.set_payload(mass)
+        if had != (mass > 0.0):
+            self.scene_version += 1
+
+    def scene_nodes(self) -> list[SceneNode]:
+        nodes = self.arm.nodes()
+        if self.ghost is not None:
+            nodes += self.ghost.nodes()
+        if self.plant.payload_mass > 0.0:
+            nodes.append(SceneNode("payload", "sphere", (1.8 * self.arm.radius,),
+                                   PAYLOAD_COLOR, label="payload"))
+        return nodes
+
+    def scene_poses(self) -> dict[str, np.ndarray]:
+        out = self.arm.poses(self.plant.frames())
+        if self.ghost is not None:
+            q_ghost = self.controller.signals()[self.ghost_signal]
+            out.update(self.ghost.poses(world_frames(self.nominal, q_ghost)))
+        if self.plant.payload_mass > 0.0:
+            out["payload"] = self.plant.payload_pose()
+        return out
