@@ -563,7 +563,9 @@ def clik(
         raise ValueError(f"target must be T_0_n (4, 4) or p (3,), got shape {target.shape}")
     use_rot = orientation and R_d is not None
     m = 6 if use_rot else 3
-    W = np.ones(m) if weights is None else np.asarray(weights, dtype=float).reshape(m)
+    W = np.ones(m) if weights is None else np.asarray(weights, dtype=float).reshape(-1)
+    if W.size != m:
+        raise ValueError(f"weights must have {m} entries (one per task row), got {W.size}")
     if damping != "adaptive" and not (isinstance(damping, (int, float)) and damping >= 0):
         raise ValueError(f"damping must be 'adaptive' or a lambda >= 0, got {damping!r}")
     lo, hi = robot.q_limits

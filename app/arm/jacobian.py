@@ -74,6 +74,11 @@ def jacobian(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
     >>> J = jacobian(elbow, [t1, t2])
     >>> bool(np.allclose(J[:2], printed, atol=1e-15)), J[5].tolist()
     (True, [1.0, 1.0])
+
+    and its determinant is a1 a2 sin(theta2) (zero at the stretched arm):
+
+    >>> bool(np.isclose(np.linalg.det(J[:2]), a1 * a2 * np.sin(t2)))
+    True
     """
     fs = _walk(robot, q, keep=True)
     ox, oy, oz = fs[-1][9:12]

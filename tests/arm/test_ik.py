@@ -362,3 +362,5 @@ def test_clik_rejects_bad_arguments():
         clik(robot, [0.5, 0.0, 0.0], [0.0, 0.1], damping="strong")
     with pytest.raises(ValueError, match="target must be"):
         clik(robot, [0.5, 0.0], [0.0, 0.1])
+    with pytest.raises(ValueError, match="weights must have 3 entries"):
+        clik(robot, [0.5, 0.0, 0.0], [0.0, 0.1], weights=[1, 1, 1, 1, 1, 1])
