@@ -1,0 +1,255 @@
+"""A Session as a worker hosts it: its lock, its tabs, its real-time bookkeeping.
+
+`HostedSession` serialises every use of one `app.session.Session` (REST
+calls, the tabs' widgets, the real-time loop) behind one lock, fans frames,
+plots and events out to the session's `LabView`s, and answers the panel's
+requests (`PanelHost`). `jsonable` makes what a session returns safe for
+JSON (NaN and inf become null: the state of a diverged simulation must
+still be readable).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+import traceback
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from app.web.numbers import numbers_html
+from app.web.plots import plot_signals
+from app.web.scene import SceneLayout
+
+__all__ = ["HostedSession", "jsonable"]
+
+STEP_SECONDS = 0.1  # the panel's "Step" button
+
+
+def jsonable(obj: Any) -> Any:
+    """``obj`` with numpy arrays/scalars as lists/floats and non-finite floats as None.
+
+    >>> jsonable({"q": np.array([0.5, np.nan]), "ok": np.bool_(True), "n": np.int64(3)})
+    {'q': [0.5, None], 'ok': True, 'n': 3}
+    """
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+class HostedSession:
+    """One session in a worker. ``live`` sessions (opened by a lab page) play in real time."""
+
+    def __init__(self, session, *, live: bool, wake: Callable[[], None],
+                 plot_window_s: float = 10.0, plot_points: int = 200) -> None:
+        self.s = session
+        self.id: str = session.id
+        self.lab: str = session.lab_id
+        self.spec = session.spec
+        self.lock = threading.RLock()
+        self.playing = live
+        self.views: list = []
+        self.closed = False
+        self.error: str | None = None
+        self.last_used = time.monotonic()
+        self.dirty = True
+        self._wake = wake
+        self._layout: SceneLayout | None = None
+        self._event_seq = -1
+        self._plot_names = plot_signals(self.spec.plots)
+        self._plot_window = plot_window_s
+        self._plot_points = plot_points
+        # Real-time factor over a sliding window: simulated / wall seconds.
+        self.rt_sim = 0.0
+        self.rt_wall = 0.0
+        self.rtf = 1.0
+        self.sim_total = 0.0  # since opening, for the bench
+        self.wall_total = 0.0
+
+    # ------------------------------------------------------------ bookkeeping
+    def touch(self) -> None:
+        self.last_used = time.monotonic()
+
+    def mark_changed(self) -> None:
+        """Params or state changed outside the loop: push a frame now, not at the next tick."""
+        self.dirty = True
+        self.touch()
+        self._wake()
+
+    def info(self) -> dict[str, Any]:
+        """What ``GET /api/sessions/{sid}`` shows (caller holds the lock)."""
+        s = self.s
+        events = s.events(0)
+        return jsonable({
+            "id": self.id, "lab": self.lab, "params": s.params, "state": s.state(),
+            "paused": bool(s.paused), "playing": self.playing, "clients": len(self.views),
+            "page": f"/labs/{self.lab}/s/{self.id}/", "events": events[-20:],
+            "error": self.error,
+        })
+
+    # ------------------------------------------------------------- real time
+    def advance(self, dt: float, wall: float) -> None:
+        """One real-time tick: ``dt`` simulated seconds for ``wall`` elapsed wall seconds.
+
+        ``dt`` < ``wall`` when the loop is overloaded (the worker caps a tick),
+        which shows as a real-time factor below 1. Held, stopped or busy
+        (a long REST ``run`` holds the lock) sessions skip the tick.
+        """
+        if not self.playing or self.closed:
+            return
+        if not self.lock.acquire(blocking=False):
+            return
+        try:
+            if self.s.paused:
+                return
+            self.s.advance_realtime(dt)
+            self.rt_sim += dt
+            self.rt_wall += wall
+            self.sim_total += dt
+            self.wall_total += wall
+        except Exception as exc:  # a broken controller stops this session, nothing else
+            self.fail(exc)
+        finally:
+            self.lock.release()
+
+    def fail(self, exc: BaseException) -> None:
+        self.playing = False
+        self.error = f"{type(exc).__name__}: {exc}"
+        traceback.print_exception(type(exc), exc, exc.__traceback__, limit=8)
+        for v in list(self.views):
+            v.notify("Simulation stopped", f"internal error: {self.error}", "red")
+
+    # --------------------------------------------------------------- frames
+    def layout(self) -> SceneLayout:
+        """The scene layout of the session's current scene_nodes() (caller holds the lock)."""
+        version, nodes = self.s.scene_nodes()
+        if self._layout is None or self._layout.version != version:
+            self._layout = SceneLayout(version, nodes)
+        return self._layout
+
+    def snapshot(self) -> tuple[SceneLayout, dict[str, Any], tuple[np.ndarray, float]]:
+        """(layout, packed poses, camera extent) for a tab that is attaching."""
+        with self.lock:
+            layout = self.layout()
+            poses = self.s.scene_poses()
+        return layout, layout.pack(poses), layout.extent(poses)
+
+    def push_frame(self) -> int:
+        """Pack the current poses once and send what moved to every tab."""
+        views = list(self.views)
+        if not views:
+            self.dirty = False
+            return 0
+        flush = self.dirty
+        self.dirty = False
+        with self.lock:
+            layout = self.layout()
+            poses = self.s.scene_poses()
+            events = self._new_events()
+        packed = layout.pack(poses)
+        sent = 0
+        for v in views:
+            try:
+                if v.scene.layout is not layout:
+                    v.rebuild(layout, packed)
+                else:
+                    sent += v.frame(packed, flush=flush)
+                for e in events:
+                    v.event(e)
+            except Exception:  # a tab that vanished mid-frame
+                v.closed = True
+        return sent
+
+    def _new_events(self) -> list[dict[str, Any]]:
+        events = [e for e in self.s.events(max(self._event_seq, 0))
+                  if int(e.get("seq", 0)) > self._event_seq]
+        if events:
+            self._event_seq = max(int(e["seq"]) for e in events)
+        return events
+
+    def push_refresh(self) -> None:
+        """Plots, live numbers, status and widget values for every tab (plot rate)."""
+        views = list(self.views)
+        if not views:
+            return
+        with self.lock:
+            state = self.s.state()
+            params = self.s.params
+            paused = bool(self.s.paused)
+            t = float(state.get("t", 0.0))
+            history = (self.s.history(self._plot_names, since=max(0.0, t - self._plot_window),
+                                      max_points=self._plot_points)
+                       if self._plot_names else None)
+        if self.rt_wall > 0.5:
+            self.rtf = self.rt_sim / self.rt_wall
+            self.rt_sim = self.rt_wall = 0.0
+        numbers = numbers_html(self.spec.signals, state)
+        for v in views:
+            try:
+                v.refresh(history, numbers, params, (t, self.playing, paused, self.rtf))
+            except Exception:
+                v.closed = True
+
+    # ------------------------------------------------------------ PanelHost
+    def gui_set(self, changes: Mapping[str, Any]) -> Mapping[str, Any]:
+        with self.lock:
+            try:
+                out = self.s.set(**dict(changes))
+            except ValueError:
+                self._resync()
+                raise
+        self.mark_changed()
+        return out
+
+    def gui_preset(self, name: str) -> Mapping[str, Any]:
+        return self.gui_set(self.spec.presets[name])
+
+    def gui_action(self, name: str) -> None:
+        with self.lock:
+            self.s.act(name)
+        self.mark_changed()
+
+    def gui_transport(self, command: str) -> None:
+        if command == "Play":
+            self.playing = True
+        elif command == "Pause":
+            self.playing = False
+        elif command == "Reset":
+            with self.lock:
+                self.s.reset()
+                self._event_seq = -1
+                self.error = None
+        elif command == "Step":
+            self.playing = False
+            with self.lock:
+                self.s.run(STEP_SECONDS)
+        self.mark_changed()
+
+    def _resync(self) -> None:
+        params = self.s.params
+        for v in list(self.views):
+            try:
+                v.panel.sync(params)
+            except Exception:
+                v.closed = True
+
+    def close(self) -> None:
+        self.closed = True
+        with self.lock:
+            try:
+                self.s.close()
+            except Exception:
+                pass

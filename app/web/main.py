@@ -1,0 +1,67 @@
+"""The FastAPI app: REST API, pages, websocket relay and static files on one port.
+
+`create_app` builds it; the lifespan starts the simulation workers
+(`app.web.pool.WorkerPool`) and stops them again. Settings come from
+`app.web.settings.get_settings` unless given (``armlab serve`` gives them
+from its command line); either way the app's routes see the same object.
+"""
+
+from __future__ import annotations
+
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from fastapi.staticfiles import StaticFiles
+
+from app.web import errors
+from app.web.pool import WorkerPool
+from app.web.routes import docs, labs, pages, relay, sessions
+from app.web.routes.pages import STATIC
+from app.web.settings import Settings, get_settings
+
+__all__ = ["create_app"]
+
+DESCRIPTION = """\
+The Session API over HTTP (one private simulation per session id).
+Bad input answers 422 naming the parameter and its range, and changes nothing;
+an unknown lab or session answers 404; a full server or a restarting worker 503.
+"""
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The app; its workers start when the app does (uvicorn, or ``with TestClient(app)``)."""
+    chosen = settings if settings is not None else get_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        pool = WorkerPool(chosen)
+        await pool.start()
+        app.state.pool = pool
+        try:
+            yield
+        finally:
+            await pool.stop()
+
+    app = FastAPI(title="armlab", version="0.1.0", description=DESCRIPTION,
+                  docs_url=None, redoc_url=None, lifespan=lifespan)
+    app.state.settings = chosen
+    if settings is not None:
+        app.dependency_overrides[get_settings] = lambda: chosen
+    errors.install(app)
+
+    @app.get("/api/health", tags=["health"], summary="Liveness: workers up, sessions open")
+    async def health() -> dict:
+        pool: WorkerPool = app.state.pool
+        return {"ok": any(w.alive for w in pool.workers),
+                "workers": [{"index": w.index, "alive": w.alive, "pid": w.pid}
+                            for w in pool.workers],
+                "sessions": len(pool.where), "max_sessions": chosen.session_limit,
+                "restarts": pool.restarts}
+
+    app.include_router(labs.router)
+    app.include_router(sessions.router)
+    app.include_router(docs.router)
+    app.include_router(pages.router)
+    app.include_router(relay.router)
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+    return app

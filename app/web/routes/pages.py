@@ -1,0 +1,119 @@
+"""The HTML side: landing page, lab pages (viser's client), clear error pages.
+
+``/labs/<id>/`` opens a fresh session and redirects to its own page
+``/labs/<id>/s/<session id>/``: viser's ``index.html``, served here. The
+client then opens its websocket at that URL without the trailing slash,
+which `app.web.routes.relay` forwards to the session's worker. Reloading
+the page keeps the URL and so re-attaches to the same session; a URL whose
+session has ended redirects to a fresh one.
+"""
+
+from __future__ import annotations
+
+import gzip
+import html
+from functools import lru_cache
+from pathlib import Path
+
+from fastapi import APIRouter, Request
+from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse, Response
+
+from app.web.deps import PoolDep
+from app.web.pool import PoolFullError, RemoteError, UnknownSessionError, WorkerDownError
+from app.web.routes.labs import catalogue, known
+
+router = APIRouter(tags=["pages"], include_in_schema=False)
+
+STATIC = Path(__file__).resolve().parents[3] / "static"
+
+
+@lru_cache(maxsize=1)
+def viser_index() -> bytes:
+    """viser's self-contained client page (the websocket URL is derived from the page URL)."""
+    import viser
+
+    return (Path(viser.__file__).parent / "client" / "build" / "index.html").read_bytes()
+
+
+@lru_cache(maxsize=64)
+def lab_page(title: str) -> tuple[bytes, bytes]:
+    """(plain, gzipped) client page titled for one lab."""
+    page = viser_index().replace(b"<title>Viser</title>",
+                                 f"<title>{html.escape(title)} · armlab</title>".encode(), 1)
+    return page, gzip.compress(page, compresslevel=6)
+
+
+def message_page(title: str, body: str, status: int) -> HTMLResponse:
+    """A small self-contained page for 404 / 503 answers."""
+    doc = f"""<!doctype html><html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{html.escape(title)} · armlab</title><link rel="stylesheet" href="/static/style.css">
+</head><body><main class="narrow"><h1>{html.escape(title)}</h1><p>{body}</p>
+<p><a href="/">All labs</a> · <a href="/static/about.html">Running armlab for a class</a></p>
+</main></body></html>"""
+    headers = {"Retry-After": "30"} if status == 503 else None
+    return HTMLResponse(doc, status_code=status, headers=headers)
+
+
+def unknown_lab(lab_id: str) -> HTMLResponse:
+    labs = ", ".join(f'<a href="/labs/{i}/">{html.escape(i)}</a>' for i in catalogue())
+    return message_page("No such lab", f"There is no lab called <code>{html.escape(lab_id)}"
+                        f"</code>. The labs are: {labs}.", 404)
+
+
+@router.get("/")
+def landing() -> FileResponse:
+    return FileResponse(STATIC / "index.html")
+
+
+@router.get("/about")
+def about() -> RedirectResponse:
+    return RedirectResponse("/static/about.html", status_code=307)
+
+
+@router.get("/labs/{lab_id}")
+def lab_no_slash(lab_id: str) -> RedirectResponse:
+    return RedirectResponse(f"/labs/{lab_id}/", status_code=307)
+
+
+@router.get("/labs/{lab_id}/")
+async def open_lab(lab_id: str, pool: PoolDep) -> Response:
+    """A new private session of the lab, then its own page."""
+    if not known(lab_id):
+        return unknown_lab(lab_id)
+    try:
+        info = await pool.open(lab_id, None, live=True)
+    except PoolFullError as exc:
+        return message_page("The lab server is full", html.escape(str(exc)) +
+                            ". Every place is taken by another student's session; idle ones "
+                            "close after a few minutes. Please try again shortly, or ask the "
+                            "instructor to start the server with a larger "
+                            "<code>--max-sessions</code>.", 503)
+    except (WorkerDownError, RemoteError) as exc:
+        return message_page("The lab could not start", html.escape(str(exc)) +
+                            ". Please try again in a few seconds.", 503)
+    return RedirectResponse(f"/labs/{lab_id}/s/{info['id']}/", status_code=303)
+
+
+@router.get("/labs/{lab_id}/s/{sid}")
+def session_no_slash(lab_id: str, sid: str) -> RedirectResponse:
+    return RedirectResponse(f"/labs/{lab_id}/s/{sid}/", status_code=307)
+
+
+@router.get("/labs/{lab_id}/s/{sid}/")
+async def session_page(lab_id: str, sid: str, request: Request, pool: PoolDep) -> Response:
+    """The session's page (viser's client); an ended session sends you to a fresh one."""
+    if not known(lab_id):
+        return unknown_lab(lab_id)
+    try:
+        touched = await pool.call(sid, "touch")
+        if touched.get("lab") != lab_id:
+            raise UnknownSessionError(sid)
+    except (UnknownSessionError, RemoteError, WorkerDownError):
+        return RedirectResponse(f"/labs/{lab_id}/", status_code=303)
+    plain, zipped = lab_page(catalogue()[lab_id]["title"])
+    headers = {"Cache-Control": "no-store"}
+    if "gzip" in request.headers.get("accept-encoding", ""):
+        headers["Content-Encoding"] = "gzip"
+        return Response(zipped, media_type="text/html; charset=utf-8", headers=headers)
+    return Response(plain, media_type="text/html; charset=utf-8", headers=headers)

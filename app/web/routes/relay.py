@@ -1,0 +1,83 @@
+"""The websocket relay: a tab's viser connection, through the one public port.
+
+viser's client connects to its page URL without the trailing slash, so a
+session page ``/labs/<id>/s/<sid>/`` opens ``/labs/<id>/s/<sid>``. The front
+looks up the worker hosting ``sid``, opens a websocket to that worker's
+loopback viser server at ``/s/<sid>`` (the path tells the worker which
+session to attach), passes the ``viser-v<version>`` subprotocol through and
+copies frames both ways until either side closes; a close code and reason
+from viser (e.g. a version mismatch) reach the browser unchanged.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+
+import websockets
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from websockets.asyncio.client import connect
+
+from app.web.pool import UnknownSessionError, WorkerDownError
+
+router = APIRouter()
+
+CLOSE_UNKNOWN = 4404  # application close code: no such session
+CLOSE_DOWN = 4503  # the session's worker is down
+
+
+@router.websocket("/labs/{lab_id}/s/{sid}")
+async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
+    pool = ws.app.state.pool
+    offered = list(ws.scope.get("subprotocols") or ())
+    proto = next((p for p in offered if p.startswith("viser-v")), None)
+    try:
+        worker, lab = pool.route(sid)
+        if lab != lab_id:
+            raise UnknownSessionError(sid)
+    except UnknownSessionError:
+        await ws.close(code=CLOSE_UNKNOWN, reason="unknown session: reload the page")
+        return
+    except WorkerDownError:
+        await ws.close(code=CLOSE_DOWN, reason="session lost: reload the page")
+        return
+    try:
+        upstream = await connect(
+            f"ws://127.0.0.1:{worker.viser_port}/s/{sid}",
+            subprotocols=[proto] if proto else None, compression=None, max_size=None,
+            open_timeout=10, ping_interval=None, close_timeout=2)
+    except (OSError, TimeoutError, websockets.InvalidHandshake):
+        await ws.close(code=1011, reason="the session's worker is not reachable")
+        return
+    await ws.accept(subprotocol=upstream.subprotocol)
+
+    async def browser_to_worker() -> None:
+        while True:
+            msg = await ws.receive()
+            if msg["type"] == "websocket.disconnect":
+                return
+            data = msg.get("bytes")
+            await upstream.send(data if data is not None else msg.get("text", ""))
+
+    async def worker_to_browser() -> None:
+        async for data in upstream:
+            if isinstance(data, bytes):
+                await ws.send_bytes(data)
+            else:
+                await ws.send_text(data)
+
+    tasks = [asyncio.create_task(browser_to_worker()), asyncio.create_task(worker_to_browser())]
+    try:
+        await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        for t in tasks:
+            t.cancel()
+        for t in tasks:
+            with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect,
+                                     websockets.ConnectionClosed, RuntimeError, OSError):
+                await t
+        code, reason = upstream.close_code, upstream.close_reason
+        await upstream.close()
+        with contextlib.suppress(RuntimeError, OSError, WebSocketDisconnect):
+            await ws.close(code=code if code and code not in (1005, 1006) else 1000,
+                           reason=reason or "")

@@ -1,0 +1,295 @@
+"""A lab's 3D scene as a few batched viser nodes, updated with one message each.
+
+`SceneLayout` turns the static `SceneNode` list of a session (``scene_nodes()``)
+into instanced geometry groups: every capsule is a cylinder instance plus two
+sphere caps, spheres and ellipsoids are sphere instances, boxes are cube
+instances, frames are one batched-axes node. Opaque and translucent (ghost)
+parts go in separate groups so depth sorting only touches the ghosts.
+`SceneLayout.pack` maps the per-frame world poses (``scene_poses()``) to the
+arrays each group needs; `SceneView` sends a group's arrays only when they
+moved, as ONE ``SceneNodeUpdateMessage`` per group (viser's property setters
+would send one message per property).
+
+Viser's world is z up in metres, as the lab's poses are.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+from viser import _messages
+
+from app.sim.spec import SceneNode
+
+__all__ = ["Group", "SceneLayout", "SceneView", "wxyz_from_R"]
+
+ROOT = "/lab"
+_MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
+
+
+def wxyz_from_R(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (w, x, y, z), w >= 0, of rotation matrices R (N, 3, 3) -> (N, 4).
+
+    Vectorised branch-free form: the magnitudes from the diagonal, the signs
+    from the skew part, which is robust near 180 degrees as well.
+
+    >>> R = np.array([[[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]])  # Rot(z, 90 deg)
+    >>> np.round(wxyz_from_R(R), 6).tolist()
+    [[0.707107, 0.0, 0.0, 0.707107]]
+    """
+    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
+    r00, r11, r22 = R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]
+    q = 0.5 * np.sqrt(np.maximum(0.0, np.stack([
+        1.0 + r00 + r11 + r22,
+        1.0 + r00 - r11 - r22,
+        1.0 - r00 + r11 - r22,
+        1.0 - r00 - r11 + r22,
+    ], axis=1)))
+    q[:, 1] = np.copysign(q[:, 1], R[:, 2, 1] - R[:, 1, 2])
+    q[:, 2] = np.copysign(q[:, 2], R[:, 0, 2] - R[:, 2, 0])
+    q[:, 3] = np.copysign(q[:, 3], R[:, 1, 0] - R[:, 0, 1])
+    n = np.linalg.norm(q, axis=1, keepdims=True)
+    return q / np.where(n > 0, n, 1.0)
+
+
+def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Split ellipsoid blocks M = R diag(s) (N, 3, 3) into R (N, 3, 3) and s (N, 3).
+
+    A collapsed semi-axis (s = 0, a singular Jacobian) keeps a valid R: that
+    column is rebuilt as the cross product of the other two.
+    """
+    s = np.linalg.norm(M, axis=1)  # column norms (N, 3)
+    R = M / np.where(s > 1e-12, s, 1.0)[:, None, :]
+    for k in range(3):
+        bad = s[:, k] <= 1e-12
+        if np.any(bad):
+            i, j = (k + 1) % 3, (k + 2) % 3
+            a, b = R[bad][:, :, i], R[bad][:, :, j]
+            c = np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                          a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                          a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+            norm = np.linalg.norm(c, axis=1, keepdims=True)
+            c = np.where(norm > 1e-12, c / np.where(norm > 0, norm, 1.0), np.eye(3)[k])
+            Rb = R[bad]
+            Rb[:, :, k] = c
+            R[bad] = Rb
+    return R, np.maximum(s, 1e-4)
+
+
+def _unit_meshes() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    cyl = trimesh.creation.cylinder(radius=1.0, height=1.0, sections=20)
+    cyl.apply_translation((0.0, 0.0, 0.5))  # along +z from 0 to 1, as a capsule's axis
+    sph = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+    box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    return {k: (np.asarray(m.vertices, np.float32), np.asarray(m.faces, np.uint32))
+            for k, m in (("cylinder", cyl), ("sphere", sph), ("cube", box))}
+
+
+_MESHES: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere or cube."""
+    if not _MESHES:
+        _MESHES.update(_unit_meshes())
+    return _MESHES[shape]
+
+
+@dataclass
+class Group:
+    """One instanced geometry node: which scene nodes feed it and how.
+
+    shape:  "cylinder", "sphere" or "cube" (unit mesh) or "axes" (frames).
+    nodes:  index of the feeding SceneNode per instance (N,).
+    role:   per instance, how its pose is derived: "body" (the node's pose),
+            "cap0"/"cap1" (capsule end spheres), "ellipsoid".
+    scales: (N, 3) static per-axis scales (ellipsoids rescale each frame).
+    colors: (N, 3) uint8; opacities (N,) or None for opaque groups.
+    """
+
+    name: str
+    shape: str
+    nodes: list[int] = field(default_factory=list)
+    role: list[str] = field(default_factory=list)
+    scales: list[tuple[float, float, float]] = field(default_factory=list)
+    colors: list[tuple[int, int, int]] = field(default_factory=list)
+    opacities: list[float] = field(default_factory=list)
+    translucent: bool = False
+
+    @property
+    def dynamic_scale(self) -> bool:
+        return "ellipsoid" in self.role
+
+
+class SceneLayout:
+    """The groups for one ``scene_nodes()`` version, and the pose -> array packing.
+
+    >>> nodes = [SceneNode("K0", "frame", (0.2,), label="K_0"),
+    ...          SceneNode("link1", "capsule", (0.5, 0.05), (200, 100, 50))]
+    >>> lay = SceneLayout(3, nodes)
+    >>> sorted(g.name for g in lay.groups)
+    ['/lab/v3/frames', '/lab/v3/solid_cylinder', '/lab/v3/solid_sphere']
+    >>> T = np.eye(4); T[:3, 3] = (1.0, 0.0, 0.0)
+    >>> packed = lay.pack({"K0": np.eye(4), "link1": T})
+    >>> packed["/lab/v3/solid_sphere"]["batched_positions"].tolist()  # both caps
+    [[1.0, 0.0, 0.0], [1.0, 0.0, 0.5]]
+    """
+
+    def __init__(self, version: int, nodes: Sequence[SceneNode]) -> None:
+        self.version = version
+        self.nodes = list(nodes)
+        self.names = [n.name for n in self.nodes]
+        self.prefix = f"{ROOT}/v{version}"
+        groups: dict[str, Group] = {}
+
+        def group(shape: str, translucent: bool) -> Group:
+            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{shape}"
+            if shape == "axes":
+                key = f"{self.prefix}/frames"
+            if key not in groups:
+                groups[key] = Group(key, shape, translucent=translucent)
+            return groups[key]
+
+        self.labels: list[tuple[int, str]] = []
+        for i, n in enumerate(self.nodes):
+            ghost = n.opacity < 1.0
+            size = tuple(float(x) for x in n.size) or (0.1,)
+
+            def add(g: Group, role: str, scale: tuple[float, float, float],
+                    i: int = i, n: SceneNode = n) -> None:
+                g.nodes.append(i)
+                g.role.append(role)
+                g.scales.append(scale)
+                g.colors.append(tuple(int(c) for c in n.color))
+                g.opacities.append(float(n.opacity))
+
+            if n.kind == "frame":
+                add(group("axes", False), "body", (size[0],) * 3)
+            elif n.kind == "capsule":
+                length, radius = size[0], size[1] if len(size) > 1 else 0.05
+                add(group("cylinder", ghost), "body", (radius, radius, length))
+                add(group("sphere", ghost), "cap0", (radius,) * 3)
+                add(group("sphere", ghost), "cap1", (radius,) * 3)
+            elif n.kind == "sphere":
+                add(group("sphere", ghost), "body", (size[0],) * 3)
+            elif n.kind == "box":
+                ext = (size * 3)[:3] if len(size) < 3 else size[:3]
+                add(group("cube", ghost), "body", tuple(ext))
+            elif n.kind == "ellipsoid":
+                add(group("sphere", True if n.opacity < 1.0 else ghost), "ellipsoid", (1.0,) * 3)
+            else:
+                raise ValueError(f"scene node {n.name!r}: unknown kind {n.kind!r}")
+            if n.label:
+                self.labels.append((i, n.label))
+        self.groups = list(groups.values())
+        self._idx = {g.name: np.asarray(g.nodes, dtype=int) for g in self.groups}
+        self._caps = {g.name: np.asarray(
+            [0.0 if r != "cap1" else self.nodes[k].size[0]
+             for k, r in zip(g.nodes, g.role, strict=True)]) for g in self.groups}
+        self._last = np.tile(np.eye(4), (len(self.nodes), 1, 1))
+
+    def stack(self, poses: Mapping[str, np.ndarray]) -> np.ndarray:
+        """World poses (N, 4, 4) in node order; a node missing from ``poses`` keeps its last."""
+        out = self._last
+        for i, name in enumerate(self.names):
+            T = poses.get(name)
+            if T is not None:
+                out[i] = T
+        self._last = out.copy()
+        return out
+
+    def pack(self, poses: Mapping[str, np.ndarray]) -> dict[str, dict[str, np.ndarray]]:
+        """Per group, the float32 arrays of this frame: positions, wxyzs (and scales)."""
+        T = self.stack(poses)
+        out: dict[str, dict[str, np.ndarray]] = {}
+        for g in self.groups:
+            Tg = T[self._idx[g.name]]
+            R = Tg[:, :3, :3]
+            p = Tg[:, :3, 3] + R[:, :, 2] * self._caps[g.name][:, None]
+            entry: dict[str, np.ndarray] = {}
+            if g.dynamic_scale:
+                R, s = _axes_and_scale(R.copy())
+                scales = np.asarray(g.scales, dtype=float)
+                ell = np.asarray([r == "ellipsoid" for r in g.role])
+                scales[ell] = s[ell]
+                entry["batched_scales"] = scales.astype(np.float32)
+            entry["batched_positions"] = p.astype(np.float32)
+            entry["batched_wxyzs"] = wxyz_from_R(R).astype(np.float32)
+            out[g.name] = entry
+        for i, _ in self.labels:
+            out[f"{self.prefix}/label_{i}"] = {
+                "position": (T[i, :3, 3] + 0.02).astype(np.float32)}
+        return out
+
+    def extent(self, poses: Mapping[str, np.ndarray]) -> tuple[np.ndarray, float]:
+        """Centre (3,) and radius [m] of the scene's node origins, for framing the camera."""
+        T = self.stack(poses)
+        pts = T[:, :3, 3] if len(T) else np.zeros((1, 3))
+        centre = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
+        radius = float(np.max(np.linalg.norm(pts - centre, axis=1))) + 0.25
+        return centre, max(radius, 0.4)
+
+
+class SceneView:
+    """The nodes of one layout in one client's scene, and their incremental updates."""
+
+    def __init__(self, scene, layout: SceneLayout) -> None:
+        self.scene = scene
+        self.layout = layout
+        self.sent: dict[str, dict[str, np.ndarray]] = {}
+        self.handles: list = []
+
+    def create(self, packed: Mapping[str, Mapping[str, np.ndarray]]) -> None:
+        """Add every group (and label) at the poses in ``packed``."""
+        for g in self.layout.groups:
+            arr = packed[g.name]
+            scales = arr.get("batched_scales", np.asarray(g.scales, dtype=np.float32))
+            if g.shape == "axes":
+                h = self.scene.add_batched_axes(
+                    g.name, arr["batched_wxyzs"], arr["batched_positions"],
+                    batched_scales=np.asarray(scales)[:, 0],
+                    axes_length=1.0, axes_radius=0.035)
+            else:
+                vertices, faces = unit_mesh(g.shape)
+                h = self.scene.add_batched_meshes_simple(
+                    g.name, vertices, faces, arr["batched_wxyzs"], arr["batched_positions"],
+                    batched_scales=scales, batched_colors=np.asarray(g.colors, np.uint8),
+                    batched_opacities=(np.asarray(g.opacities, np.float32)
+                                       if g.translucent else None),
+                    lod="off", cast_shadow=not g.translucent, receive_shadow=not g.translucent)
+            self.handles.append(h)
+        for i, text in self.layout.labels:
+            name = f"{self.layout.prefix}/label_{i}"
+            h = self.scene.add_label(name, text, position=packed[name]["position"],
+                                     font_screen_scale=0.8)
+            self.handles.append(h)
+        self.sent = {k: {p: a.copy() for p, a in v.items()} for k, v in packed.items()}
+
+    def update(self, packed: Mapping[str, Mapping[str, np.ndarray]]) -> int:
+        """Send each group whose arrays moved, one message per group; returns messages sent."""
+        sent = 0
+        for name, arrays in packed.items():
+            last = self.sent.get(name)
+            if last is not None and all(
+                    last[k].shape == a.shape and float(np.max(np.abs(last[k] - a), initial=0.0))
+                    <= _MOVE_TOL for k, a in arrays.items()):
+                continue
+            # One message carrying all of the group's arrays (private but stable
+            # in viser 1.1.1: the path every handle setter takes, owner-stamped).
+            self.scene._queue_scene_message(_messages.SceneNodeUpdateMessage(
+                name, {k: a.copy() for k, a in arrays.items()}))
+            self.sent[name] = {k: a.copy() for k, a in arrays.items()}
+            sent += 1
+        return sent
+
+    def remove(self) -> None:
+        for h in self.handles:
+            try:
+                h.remove()
+            except Exception:  # the client may already be gone
+                pass
+        self.handles.clear()
+        self.sent.clear()

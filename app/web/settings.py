@@ -1,0 +1,82 @@
+"""Server settings: one frozen object, read once through a cached `get_settings()`.
+
+``armlab serve`` builds a `Settings` from its command line and hands it to
+`app.web.main.create_app`; anything else (a uvicorn factory, tests) gets the
+embedded defaults, overridable by ``ARMLAB_*`` environment variables. Nothing
+is read at import time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+
+__all__ = ["Settings", "get_settings"]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the front and its workers need to know.
+
+    host, port:      where the one public port listens.
+    workers:         simulation worker processes (default: one per core).
+    max_sessions:    sessions the whole server holds; beyond it new ones get a
+                     clear "full" page (HTML) or 503 (API).
+    idle_minutes:    a session with no connected tab and no API use for this
+                     long is closed (a reload within it re-attaches).
+    realtime_hz:     ticks per second of each worker's real-time loop.
+    stream_hz:       3D pose frames per second pushed to each tab.
+    plot_hz:         plot / live-number refreshes per second.
+    plot_window_s:   seconds of signal history a live plot shows.
+    plot_points:     most points per curve sent to a plot.
+    rpc_timeout_s:   how long the front waits for a worker's answer.
+    worker_start_s:  how long a worker may take to start.
+    """
+
+    host: str = "127.0.0.1"
+    port: int = 8000
+    workers: int = 0
+    max_sessions: int = 0
+    idle_minutes: float = 10.0
+    realtime_hz: float = 60.0
+    stream_hz: float = 30.0
+    plot_hz: float = 4.0
+    plot_window_s: float = 10.0
+    plot_points: int = 200
+    rpc_timeout_s: float = 30.0
+    worker_start_s: float = 60.0
+
+    @property
+    def n_workers(self) -> int:
+        """Worker processes to run: ``workers`` or, if 0, the cores this process may use."""
+        if self.workers > 0:
+            return self.workers
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except AttributeError:  # not Linux
+            return max(1, os.cpu_count() or 1)
+
+    @property
+    def session_limit(self) -> int:
+        """``max_sessions`` or, if 0, 30 per worker (the bench's real-time figure, rounded down)."""
+        return self.max_sessions if self.max_sessions > 0 else 30 * self.n_workers
+
+    def replace(self, **changes: object) -> Settings:
+        return dataclasses.replace(self, **changes)
+
+
+_ENV = {f.name: f"ARMLAB_{f.name.upper()}" for f in dataclasses.fields(Settings)}
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    """The embedded defaults, with any ``ARMLAB_<FIELD>`` environment variable applied."""
+    changes: dict[str, object] = {}
+    for f in dataclasses.fields(Settings):
+        raw = os.environ.get(_ENV[f.name])
+        if raw is not None:
+            kind = type(f.default)
+            changes[f.name] = kind(raw)
+    return Settings(**changes)

@@ -1,0 +1,116 @@
+"""One browser tab's view of a hosted session: theme, camera, panel, scene, plots.
+
+A `LabView` is built when viser reports the tab connected and lives as long
+as its websocket. The worker's real-time loop feeds it: `frame` with the
+packed poses (sent only where they moved), `refresh` with plots, numbers,
+status and parameter values at plot rate, `notify` for session events.
+Every call tolerates a tab that has just gone away.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from app.sim.spec import LabSpec
+from app.web.panel import Panel, PanelHost
+from app.web.plots import plot_arrays, uplot_config
+from app.web.scene import SceneLayout, SceneView
+
+__all__ = ["LabView"]
+
+EVENT_COLORS = {"diverged": "red", "singular": "yellow", "info": "blue"}
+EVENT_TITLES = {"diverged": "Simulation stopped", "singular": "Singularity", "info": "Note"}
+
+
+class LabView:
+    """The widgets and scene nodes one client shows for one session."""
+
+    def __init__(self, client, spec: LabSpec, sid: str, host: PanelHost,
+                 params: Mapping[str, Any], layout: SceneLayout,
+                 packed: Mapping[str, Mapping[str, np.ndarray]],
+                 extent: tuple[np.ndarray, float]) -> None:
+        self.client = client
+        self.spec = spec
+        self.sid = sid
+        self.closed = False
+        self.messages = 0
+        gui = client.gui
+        gui.configure_theme(
+            titlebar_content={"buttons": (
+                {"text": "armlab: all labs", "icon": None, "href": "/"},
+                {"text": "Help", "icon": "Description", "href": "/static/about.html"},
+            ), "image": None},
+            control_layout="fixed", control_width="large", dark_mode=False,
+            show_logo=False, show_share_button=False)
+        gui.set_panel_label(spec.title)
+        client.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.1,
+                              section_size=0.5, plane="xy")
+        self.scene = SceneView(client.scene, layout)
+        with client.atomic():
+            self.scene.create(packed)
+        self.frame_camera(extent)
+        self.panel = Panel(gui, spec, params, host, self.notify,
+                           csv_url=f"/api/sessions/{sid}/history.csv")
+        self.plots = []
+        if self.panel.plot_folder is not None:
+            with self.panel.plot_folder:
+                for p in spec.plots:
+                    empty = tuple(np.zeros(0) for _ in range(len(p.series) + 1))
+                    self.plots.append(gui.add_uplot(empty, **uplot_config(p)))
+
+    def frame_camera(self, extent: tuple[np.ndarray, float]) -> None:
+        """Look at the robot from the front-right, far enough to see its reach."""
+        centre, radius = extent
+        direction = np.array([1.0, -1.3, 0.8])
+        direction /= np.linalg.norm(direction)
+        camera = self.client.camera
+        with self.client.atomic():  # position first: it drags look_at along (viser 1.1.1)
+            camera.up_direction = (0.0, 0.0, 1.0)
+            camera.position = tuple(centre + 2.4 * radius * direction)
+            camera.look_at = tuple(centre)
+
+    def rebuild(self, layout: SceneLayout, packed: Mapping[str, Mapping[str, np.ndarray]]) -> None:
+        """A new scene_nodes() version (robot or DH table changed): swap the nodes."""
+        if self.closed:
+            return
+        with self.client.atomic():
+            self.scene.remove()
+            self.scene = SceneView(self.client.scene, layout)
+            self.scene.create(packed)
+
+    def frame(self, packed: Mapping[str, Mapping[str, np.ndarray]], flush: bool = False) -> int:
+        """Send the groups that moved (in one atomic window); messages queued."""
+        if self.closed:
+            return 0
+        with self.client.atomic():
+            n = self.scene.update(packed)
+        if n and flush:
+            self.client.flush()
+        self.messages += n
+        return n
+
+    def refresh(self, history: Mapping[str, Sequence[Any]] | None, numbers: str,
+                params: Mapping[str, Any], status: tuple[float, bool, bool, float]) -> None:
+        """Plot data, live numbers, status line and the session's parameter values."""
+        if self.closed:
+            return
+        with self.client.atomic():
+            if history is not None:
+                for handle, p in zip(self.plots, self.spec.plots, strict=True):
+                    handle.data = plot_arrays(p, history)
+            self.panel.set_numbers(numbers)
+            self.panel.set_status(*status)
+            self.panel.sync(params)
+
+    def notify(self, title: str, body: str, color: str = "blue") -> None:
+        if self.closed:
+            return
+        self.client.add_notification(title, body, color=color, auto_close_seconds=8.0)
+
+    def event(self, event: Mapping[str, Any]) -> None:
+        kind = str(event.get("kind", "info"))
+        self.notify(f"{EVENT_TITLES.get(kind, kind)} at t = {float(event.get('t', 0.0)):.2f} s",
+                    str(event.get("message", "")), EVENT_COLORS.get(kind, "blue"))

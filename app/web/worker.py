@@ -1,0 +1,368 @@
+"""A simulation worker process: its sessions, ONE viser server, a real-time loop.
+
+``python -m app.web.worker --socket PATH --settings JSON`` is started by the
+front (`app.web.pool`). It connects back to the front's Unix socket, says
+hello with its pid and the loopback port of its viser server, then answers
+RPC requests (`app.web.rpc`) until the front goes away.
+
+Threads: the RPC reader hands each request to a small pool (a long ``run``
+does not hold up the others); viser runs its own event loop thread and calls
+`Worker.on_connect` when a tab's websocket arrives; the real-time thread
+ticks at ``realtime_hz``: every playing session advances by the wall time
+since the last tick (at most ``MAX_TICK_S``), poses go out at ``stream_hz``
+(immediately after a change), plots and numbers at ``plot_hz``, and idle
+sessions are closed.
+
+A tab's websocket arrives through the front's relay at ``/s/<session id>``;
+viser 1.1.1 keeps the raw connection (with its request path) in
+``WebsockServer._live_connections[client_id]`` while the connect callbacks
+run: that is how a tab finds its session (tests/web pin it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import socket
+import sys
+import threading
+import time
+import traceback
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+from app.web.host import HostedSession, jsonable
+from app.web.rpc import recv_frame, send_frame
+from app.web.settings import Settings
+
+__all__ = ["Worker", "main", "session_id_from_path"]
+
+MAX_TICK_S = 0.1  # an overloaded tick advances at most this: the sim slows, it does not jump
+
+
+def session_id_from_path(path: str) -> str:
+    """The session id in a relayed websocket path.
+
+    >>> session_id_from_path("/s/AbC_12-x?x=1")
+    'AbC_12-x'
+    """
+    path = path.partition("?")[0].rstrip("/")
+    return path.rsplit("/", 1)[-1]
+
+
+def _rss_bytes() -> int:
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 0
+
+
+class Worker:
+    """Sessions by id, the viser server they stream through, and the loop that runs them."""
+
+    def __init__(self, settings: Settings) -> None:
+        import viser
+
+        from app import session as session_mod
+
+        self.settings = settings
+        self.session_mod = session_mod
+        self.sessions: dict[str, HostedSession] = {}
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own URL banner
+            self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        self.port = self.server.get_port()
+        self.server.on_client_connect(self.on_connect)
+        self.server.on_client_disconnect(self.on_disconnect)
+        self.frames_sent = 0
+        self.tick_busy_s = 0.0
+        self.ticks = 0
+        self._loop = threading.Thread(target=self._run_loop, name="realtime", daemon=True)
+
+    # ------------------------------------------------------------- tabs
+    def _client_path(self, client) -> str:
+        conn = self.server._websock_server._live_connections.get(client.client_id)
+        return conn.request.path if conn is not None and conn.request is not None else ""
+
+    def on_connect(self, client) -> None:
+        """A tab's websocket opened (after its first camera message): attach its session."""
+        sid = session_id_from_path(self._client_path(client))
+        h = self.sessions.get(sid)
+        if h is None or h.closed:
+            client.add_notification(
+                "Session not found",
+                "This session has ended (idle too long, or the server restarted). "
+                "Reload the page to start a new one.", color="red")
+            return
+        from app.web.view import LabView
+
+        try:
+            with h.lock:
+                params = h.s.params
+            layout, packed, extent = h.snapshot()
+            view = LabView(client, h.spec, sid, h, params, layout, packed, extent)
+        except Exception:
+            traceback.print_exc()
+            return
+        h.views.append(view)
+        h.touch()
+        h.mark_changed()
+
+    def on_disconnect(self, client) -> None:
+        for h in list(self.sessions.values()):
+            for v in list(h.views):
+                if v.client.client_id == client.client_id:
+                    v.closed = True
+                    with contextlib.suppress(ValueError):
+                        h.views.remove(v)
+                    h.touch()
+
+    # ------------------------------------------------------------- loop
+    def start(self) -> None:
+        self._loop.start()
+
+    def wake(self) -> None:
+        self._wake.set()
+
+    def _run_loop(self) -> None:
+        s = self.settings
+        tick = 1.0 / s.realtime_hz
+        frame_dt, plot_dt = 1.0 / s.stream_hz, 1.0 / s.plot_hz
+        last = time.perf_counter()
+        next_frame = next_plot = next_reap = last
+        while not self._stop.is_set():
+            now = time.perf_counter()
+            wall = now - last
+            last = now
+            sessions = list(self.sessions.values())
+            for h in sessions:
+                h.advance(min(wall, MAX_TICK_S), wall)
+            now = time.perf_counter()
+            if now >= next_frame:
+                next_frame = max(next_frame + frame_dt, now)
+                for h in sessions:
+                    self._frame(h)
+            else:
+                for h in sessions:
+                    if h.dirty:
+                        self._frame(h)
+            if now >= next_plot:
+                next_plot = max(next_plot + plot_dt, now)
+                for h in sessions:
+                    try:
+                        h.push_refresh()
+                    except Exception:
+                        traceback.print_exc()
+            if now >= next_reap:
+                next_reap = now + 5.0
+                self._reap()
+            self.tick_busy_s += time.perf_counter() - last
+            self.ticks += 1
+            self._wake.wait(max(0.0, last + tick - time.perf_counter()))
+            self._wake.clear()
+
+    def _frame(self, h: HostedSession) -> None:
+        try:
+            self.frames_sent += h.push_frame()
+        except Exception:
+            traceback.print_exc()
+
+    def _reap(self) -> None:
+        limit = self.settings.idle_minutes * 60.0
+        now = time.monotonic()
+        for sid, h in list(self.sessions.items()):
+            if not h.views and now - h.last_used > limit:
+                self._close(sid)
+
+    # ------------------------------------------------------------- RPC ops
+    def _get(self, sid: str) -> HostedSession:
+        h = self.sessions.get(sid)
+        if h is None or h.closed:
+            raise self.session_mod.SessionError(f"unknown session {sid!r} (closed or expired)")
+        h.touch()
+        return h
+
+    def _close(self, sid: str) -> None:
+        h = self.sessions.pop(sid, None)
+        if h is None:
+            return
+        for v in list(h.views):
+            with contextlib.suppress(Exception):
+                v.notify("Session closed", "This session was closed. Reload for a new one.",
+                         "red")
+        h.close()
+
+    def op_ping(self) -> dict[str, Any]:
+        return {"pid": os.getpid(), "sessions": len(self.sessions)}
+
+    def op_open(self, lab: str, params: dict[str, Any] | None = None,
+                live: bool = False) -> dict[str, Any]:
+        if params is not None and not isinstance(params, dict):
+            from app.sim.spec import ParamError
+            raise ParamError("params", f"expected an object of name: value, got {params!r}")
+        session = self.session_mod.Session.open(lab, **(params or {}))
+        s = self.settings
+        h = HostedSession(session, live=live, wake=self.wake,
+                          plot_window_s=s.plot_window_s, plot_points=s.plot_points)
+        self.sessions[h.id] = h
+        with h.lock:
+            return h.info()
+
+    def op_info(self, sid: str) -> dict[str, Any]:
+        h = self._get(sid)
+        with h.lock:
+            return h.info()
+
+    def op_touch(self, sid: str) -> dict[str, Any]:
+        h = self._get(sid)
+        return {"id": h.id, "lab": h.lab}
+
+    def op_set(self, sid: str, changes: Any) -> dict[str, Any]:
+        h = self._get(sid)
+        if not isinstance(changes, dict):
+            from app.sim.spec import ParamError
+            raise ParamError("params", f"expected an object of name: value, got {changes!r}")
+        with h.lock:
+            h.s.set(**changes)
+            out = h.info()
+        h.mark_changed()
+        return out
+
+    def op_run(self, sid: str, seconds: Any) -> dict[str, Any]:
+        h = self._get(sid)
+        with h.lock:
+            state = h.s.run(seconds)
+        h.mark_changed()
+        return jsonable(state)
+
+    def op_reset(self, sid: str) -> dict[str, Any]:
+        h = self._get(sid)
+        with h.lock:
+            h.s.reset()
+            h.error = None
+            out = h.info()
+        h.mark_changed()
+        return out
+
+    def op_act(self, sid: str, name: str) -> dict[str, Any]:
+        h = self._get(sid)
+        with h.lock:
+            h.s.act(name)
+            out = h.info()
+        h.mark_changed()
+        return out
+
+    def op_history(self, sid: str, names: list[str] | None = None, since: float | None = None,
+                   max_points: int | None = None) -> dict[str, Any]:
+        h = self._get(sid)
+        with h.lock:
+            return jsonable(h.s.history(names, since=since, max_points=max_points))
+
+    def op_close(self, sid: str) -> dict[str, Any]:
+        self._get(sid)
+        self._close(sid)
+        return {"id": sid, "closed": True}
+
+    def op_stats(self) -> dict[str, Any]:
+        """Load figures: the front syncs its session map from these, the bench reads them."""
+        now = time.monotonic()
+        sessions = {}
+        for sid, h in list(self.sessions.items()):
+            sessions[sid] = {"lab": h.lab, "clients": len(h.views), "playing": h.playing,
+                             "idle_s": now - h.last_used, "rtf": h.rtf,
+                             "sim_s": h.sim_total, "wall_s": h.wall_total}
+        return {"pid": os.getpid(), "rss": _rss_bytes(), "frames_sent": self.frames_sent,
+                "ticks": self.ticks, "tick_busy_s": self.tick_busy_s, "sessions": sessions}
+
+    def op_play(self, sid: str, playing: bool) -> dict[str, Any]:
+        h = self._get(sid)
+        h.playing = bool(playing)
+        h.mark_changed()
+        return {"id": sid, "playing": h.playing}
+
+    def handle(self, req: dict[str, Any]) -> dict[str, Any]:
+        """Run one request; errors become {"err": kind, "msg": ...}, never a dead worker."""
+        from app.sim.spec import ParamError
+
+        rid = req.get("id")
+        fn = getattr(self, f"op_{req.get('op')}", None)
+        if fn is None:
+            return {"id": rid, "err": "internal", "msg": f"unknown op {req.get('op')!r}"}
+        try:
+            return {"id": rid, "ok": fn(**req.get("args", {}))}
+        except ParamError as exc:
+            return {"id": rid, "err": "param", "msg": str(exc), "name": exc.name}
+        except self.session_mod.SessionError as exc:
+            return {"id": rid, "err": "session", "msg": str(exc)}
+        except TypeError as exc:  # wrong argument types reaching the Session
+            return {"id": rid, "err": "param", "msg": str(exc), "name": "body"}
+        except Exception as exc:
+            traceback.print_exc()
+            return {"id": rid, "err": "internal", "msg": f"{type(exc).__name__}: {exc}"}
+
+    def shutdown(self) -> None:
+        self._stop.set()
+        self._wake.set()
+        for sid in list(self.sessions):
+            with contextlib.suppress(Exception):
+                self._close(sid)
+        with contextlib.suppress(Exception), contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+
+
+def serve(sock: socket.socket, worker: Worker) -> None:
+    """Answer requests until the front closes the socket."""
+    send_lock = threading.Lock()
+    pool = ThreadPoolExecutor(max_workers=4, thread_name_prefix="rpc")
+
+    def answer(req: dict[str, Any]) -> None:
+        out = worker.handle(req)
+        try:
+            with send_lock:
+                send_frame(sock, out)
+        except OSError:
+            pass
+
+    try:
+        while True:
+            req = recv_frame(sock)
+            if req.get("op") == "ping":  # answered inline: the watchdog's heartbeat
+                answer(req)
+            else:
+                pool.submit(answer, req)
+    except (EOFError, OSError):
+        pass
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m app.web.worker")
+    parser.add_argument("--socket", required=True, help="the front's Unix socket")
+    parser.add_argument("--settings", default="{}", help="Settings fields as JSON")
+    args = parser.parse_args(argv)
+    settings = Settings(**json.loads(args.settings))
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    sock.connect(args.socket)
+    worker = Worker(settings)
+    worker.start()
+    send_frame(sock, {"hello": True, "pid": os.getpid(), "viser_port": worker.port})
+    try:
+        serve(sock, worker)
+    finally:
+        worker.shutdown()
+        sock.close()
+    sys.stdout.flush()
+    os._exit(0)  # viser's and the pool's threads must not keep a dead worker alive
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
