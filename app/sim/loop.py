@@ -162,28 +162,29 @@ class Loop:
         plain = self.q_quantum == 0.0 and self.q_noise == 0.0 and self.qd_noise == 0.0
         to_record, to_check = self._to_record, self._to_check
         reason = None
-        for _ in range(samples):
-            t = plant.t
-            meas = Measurement(t, plant.q, plant.qd) if plain else self.measure()
-            ref = scenario.setpoint(t)
-            u = controller.update(meas, ref)
-            if not float(u @ u) < 1e300:  # NaN, inf or absurd: one dot product catches all
-                reason = (f"controller output is not finite at t = {t:.4f} s: "
-                          f"u = {np.round(u, 3).tolist()}")
-                break
-            self.u = u
-            if to_record == 0:
-                to_record = self.record_every
-                if on_record is not None:
-                    on_record(t, meas, ref, u)
-            to_record -= 1
-            plant.step(u, k)
-            to_check -= 1
-            if to_check == 0:
-                to_check = self.check_every
-                reason = plant.check()
-                if reason is not None:
+        with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported, not warned
+            for _ in range(samples):
+                t = plant.t
+                meas = Measurement(t, plant.q, plant.qd) if plain else self.measure()
+                ref = scenario.setpoint(t)
+                u = controller.update(meas, ref)
+                if not float(u @ u) < 1e300:  # NaN, inf or absurd: one dot product catches all
+                    reason = (f"controller output diverged at t = {t:.4f} s (NaN, inf or "
+                              f"|u| > 1e150): u = {np.array2string(u, precision=3)}")
                     break
+                self.u = u
+                if to_record == 0:
+                    to_record = self.record_every
+                    if on_record is not None:
+                        on_record(t, meas, ref, u)
+                to_record -= 1
+                plant.step(u, k)
+                to_check -= 1
+                if to_check == 0:
+                    to_check = self.check_every
+                    reason = plant.check()
+                    if reason is not None:
+                        break
         self._to_record, self._to_check = to_record, to_check
         if reason is None:
             reason = plant.check()

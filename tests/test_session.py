@@ -1,0 +1,183 @@
+"""The Session contract (brief SESSION_API.md): validation, isolation, pause, reset, scene."""
+
+from __future__ import annotations
+
+import doctest
+import json
+import math
+
+import numpy as np
+import pytest
+
+import app.session
+from app.session import Session, SessionError, lab_ids, lab_spec
+from app.sim.spec import ParamError
+
+FIRST_FIVE = ["euler-angles", "dh-kinematics", "reference-model", "mrac", "flexible-joint"]
+
+
+def test_registry_lists_the_first_five_labs_in_lecture_order():
+    assert lab_ids()[:5] == FIRST_FIVE
+
+
+def test_unknown_lab_is_a_session_error_naming_the_labs():
+    with pytest.raises(SessionError, match="euler-angles"):
+        lab_spec("no-such-lab")
+    with pytest.raises(SessionError):
+        Session.open("no-such-lab")
+    assert issubclass(SessionError, ValueError) and issubclass(ParamError, ValueError)
+
+
+@pytest.mark.parametrize("lab", FIRST_FIVE)
+def test_spec_and_state_are_json_and_signals_are_recorded(lab):
+    s = Session.open(lab)
+    spec = json.loads(json.dumps(s.spec.as_dict()))
+    assert spec["id"] == lab and spec["params"] and spec["signals"]
+    for p in spec["params"]:
+        assert {"name", "label", "unit", "min", "max", "step", "default", "doc"} <= set(p)
+    state = json.loads(json.dumps(s.run(0.05)))
+    assert {"t", "q", "qd"} <= set(state)
+    assert abs(state["t"] - 0.05) < 1e-9
+    names = s.spec.signal_names()
+    assert set(names) <= set(state)
+    h = s.history(names)
+    assert len(h["t"]) >= 2 and all(len(h[n]) == len(h["t"]) for n in names)
+    json.dumps(h)
+    s.close()
+
+
+def bad_values(p) -> list:
+    """Values every parameter kind must reject."""
+    common = [None, [1.0], {"x": 1}]
+    if p.kind == "choice":
+        return [*common, "definitely-not-an-option", 1.0, True]
+    if p.kind == "bool":
+        return [*common, "yes", 2, float("nan")]
+    span = p.max - p.min
+    return [*common, float("nan"), float("inf"), -float("inf"), "1.0", True,
+            p.max + 0.5 * span + 1.0, p.min - 0.5 * span - 1.0]
+
+
+def snapshot(s: Session) -> tuple:
+    st = s.state()
+    return (s.params, st["t"], json.dumps(st), len(s.history()["t"]))
+
+
+@pytest.mark.parametrize("lab", FIRST_FIVE)
+def test_bad_input_never_changes_the_session(lab):
+    s = Session.open(lab)
+    s.run(0.02)
+    before = snapshot(s)
+    good = {p.name: p.default for p in s.spec.params}
+    for p in s.spec.params:
+        for value in bad_values(p):
+            with pytest.raises(ParamError) as err:
+                s.set(**{p.name: value})
+            assert p.name in str(err.value)
+            # a good change batched with the bad one is not applied either
+            other = next(q for q in s.spec.params if q.name != p.name)
+            with pytest.raises(ParamError):
+                s.set(**{other.name: good[other.name], p.name: value})
+    with pytest.raises(ParamError, match="no_such_param"):
+        s.set(no_such_param=1.0)
+    for seconds in (0, -1.0, float("nan"), float("inf"), 601.0, "1", None, True):
+        with pytest.raises(ParamError, match="seconds"):
+            s.run(seconds)
+    with pytest.raises(ParamError, match="no_such_signal"):
+        s.history(["no_such_signal"])
+    with pytest.raises(ParamError, match="no_such_action"):
+        s.act("no_such_action")
+    assert snapshot(s) == before
+    s.close()
+
+
+def test_open_with_params_equals_open_then_set():
+    a = Session.open("dh-kinematics", robot="planar-2r", q2=45.0)
+    b = Session.open("dh-kinematics")
+    b.set(robot="planar-2r", q2=45.0)
+    assert a.params == b.params and a.state() == b.state()
+    assert a.params["a1"] == pytest.approx(0.5)  # planar-2r's own DH table was loaded
+    with pytest.raises(ParamError, match="q2"):
+        Session.open("dh-kinematics", q2=float("nan"))
+
+
+def test_ids_are_unguessable_and_distinct():
+    ids = {Session.open("euler-angles").id for _ in range(20)}
+    assert len(ids) == 20 and all(len(i) >= 20 for i in ids)
+
+
+def test_divergence_pauses_only_its_own_session_and_reset_recovers():
+    spec = lab_spec("reference-model")
+    wild = Session.open("reference-model", **spec.presets["too fast for the sampling (diverges)"])
+    calm = Session.open("reference-model", robot="planar-2r")
+    wild.run(1.0)
+    calm.run(1.0)
+    assert wild.paused and not calm.paused
+    diverged = [e for e in wild.events() if e["kind"] == "diverged"]
+    assert len(diverged) == 1 and "diverged" in diverged[0]["message"]
+    assert not [e for e in calm.events() if e["kind"] == "diverged"]
+    assert calm.state()["t"] == pytest.approx(1.0)
+    t_stop = wild.state()["t"]
+    assert t_stop < 1.0
+    assert wild.run(1.0)["t"] == t_stop  # a paused session does not move (and does not raise)
+    calm.run(0.5)
+    assert calm.state()["t"] == pytest.approx(1.5)
+    wild.reset()
+    assert not wild.paused and wild.state()["t"] == 0.0 and len(wild.history()["t"]) <= 1
+    wild.set(T=0.1, d=1.0, model_error=1.0)
+    state = wild.run(1.0)
+    assert not wild.paused and state["t"] == pytest.approx(1.0)
+    assert all(math.isfinite(x) for x in state["q"])
+    seqs = [e["seq"] for e in wild.events()]
+    assert seqs == sorted(seqs) and wild.events(since=seqs[-2]) == wild.events()[-1:]
+
+
+def test_reset_goes_back_to_t0_with_current_params():
+    s = Session.open("reference-model", robot="planar-2r", T=0.2)
+    s.run(0.5)
+    s.reset()
+    st = s.state()
+    assert st["t"] == 0.0 and s.params["T"] == 0.2 and len(s.history()["t"]) <= 1
+    s.run(0.3)
+    assert s.state()["t"] == pytest.approx(0.3)
+
+
+def test_closed_session_raises_session_error():
+    s = Session.open("euler-angles")
+    s.close()
+    for call in (lambda: s.state(), lambda: s.run(0.1), lambda: s.set(A=1.0), lambda: s.params,
+                 lambda: s.history(), lambda: s.reset(), lambda: s.scene_nodes()):
+        with pytest.raises(SessionError, match="closed"):
+            call()
+
+
+@pytest.mark.parametrize("lab", FIRST_FIVE)
+def test_every_scene_node_has_a_finite_world_pose(lab):
+    s = Session.open(lab)
+    s.run(0.05)
+    version, nodes = s.scene_nodes()
+    poses = s.scene_poses()
+    names = [n.name for n in nodes]
+    assert len(set(names)) == len(names)
+    assert set(poses) == set(names)
+    for name, T in poses.items():
+        assert T.shape == (4, 4) and np.all(np.isfinite(T)), name
+        np.testing.assert_allclose(T[3], [0, 0, 0, 1])
+    json.dumps([n.as_dict() for n in nodes])
+
+
+def test_scene_version_bumps_when_the_geometry_changes():
+    s = Session.open("dh-kinematics")
+    v0, nodes0 = s.scene_nodes()
+    s.set(q1=30.0)
+    assert s.scene_nodes()[0] == v0
+    s.set(a2=0.6)
+    v1, _ = s.scene_nodes()
+    assert v1 > v0
+    s.set(robot="planar-2r")
+    v2, nodes2 = s.scene_nodes()
+    assert v2 > v1 and len(nodes2) < len(nodes0)
+
+
+def test_docstring_examples():
+    assert doctest.testmod(app.session).failed == 0
