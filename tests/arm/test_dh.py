@@ -8,34 +8,10 @@ import pytest
 
 from app.arm.dh import dh_matrix, fkine, frames, link_transform, world_frames
 from app.arm.robot import Robot
-from app.robots import load, names
+from app.robots import names
 from app.robots.pinocchio_model import build_model
 
 RNG = np.random.default_rng(20240611)
-
-
-def catalogue(name: str) -> Robot:
-    """Load a catalogue robot; skip (visibly) only if its module is not written yet."""
-    try:
-        return load(name)
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.startswith("app.robots."):
-            pytest.skip(f"catalogue module for {name} not in the tree yet")
-        raise
-
-
-def random_robot(kinds: str, seed: int) -> Robot:
-    """A robot with an arbitrary DH table (offsets, twists, lengths all non-zero)."""
-    rng = np.random.default_rng(seed)
-    table = np.column_stack([rng.uniform(-np.pi, np.pi, len(kinds)),
-                             rng.uniform(-0.5, 0.5, len(kinds)),
-                             rng.uniform(0.0, 0.6, len(kinds)),
-                             rng.uniform(-np.pi, np.pi, len(kinds))])
-    return Robot.from_dh(table, kinds=kinds, name=f"random-{kinds}")
-
-
-RANDOM_ROBOTS = [random_robot(k, s) for k, s in (("R", 1), ("RP", 2), ("RRP", 3),
-                                                 ("PRRRPR", 4), ("RRRRRR", 5), ("RRRRRRR", 6))]
 
 
 def random_q(robot: Robot, rng: np.random.Generator = RNG) -> np.ndarray:
@@ -64,7 +40,7 @@ def test_dh_matrix_is_rot_z_trans_z_trans_x_rot_x():
         np.testing.assert_allclose(dh_matrix(theta, d, a, alpha), expected, atol=1e-15)
 
 
-def test_fig_3_4_fkine_is_the_printed_product_T_0_2():
+def test_fig_3_4_fkine_is_the_printed_product_T_0_2(catalogue):
     """Seed 000 Fig. 3.4: T_0_2 printed in C_i, S_i, h1, h2 (catalogue planar-2r)."""
     robot = catalogue("planar-2r")
     h1, h2 = robot.links[0].a, robot.links[1].a
@@ -78,7 +54,7 @@ def test_fig_3_4_fkine_is_the_printed_product_T_0_2():
         np.testing.assert_allclose(fkine(robot, [q1, q2]), printed, atol=1e-15)
 
 
-def test_fig_3_4_link_matrices_are_the_printed_A1_A2():
+def test_fig_3_4_link_matrices_are_the_printed_A1_A2(catalogue):
     """Seed 000 Fig. 3.4: T_0_1 and T_1_2 printed with h1, h2."""
     robot = catalogue("planar-2r")
     q1, q2 = 0.7, -1.2
@@ -88,7 +64,7 @@ def test_fig_3_4_link_matrices_are_the_printed_A1_A2():
         np.testing.assert_allclose(link_transform(lk, qi), printed, atol=1e-15)
 
 
-def test_cylindrical_fkine_is_A1_A2_A3_of_seed_001():
+def test_cylindrical_fkine_is_A1_A2_A3_of_seed_001(catalogue):
     """Seed 001 §2.2.3: A_1, A_2 (alpha = -pi/2), A_3 written out; T_3^0 = A_1 A_2 A_3."""
     robot = catalogue("cylindrical-3")
     d1 = robot.links[0].d
@@ -106,24 +82,23 @@ def test_cylindrical_fkine_is_A1_A2_A3_of_seed_001():
                                    [-s * d3, c * d3, d1 + d2], atol=1e-15)
 
 
-@pytest.mark.parametrize("robot", RANDOM_ROBOTS, ids=lambda r: r.name)
-def test_fkine_and_frames_are_the_product_of_link_transforms(robot):
+def test_fkine_and_frames_are_the_product_of_link_transforms(random_robot):
     """Seed 000 eq. (3.3) / (2.10b): T_0_i = A_1 ... A_i for every i."""
     for _ in range(10):
-        q = random_q(robot)
+        q = random_q(random_robot)
         T = np.eye(4)
         expected = [T]
-        for lk, qi in zip(robot.links, q, strict=True):
+        for lk, qi in zip(random_robot.links, q, strict=True):
             T = T @ dh_matrix(*lk.dh(qi))
             expected.append(T)
-        F = frames(robot, q)
-        assert F.shape == (robot.n + 1, 4, 4)
+        F = frames(random_robot, q)
+        assert F.shape == (random_robot.n + 1, 4, 4)
         np.testing.assert_allclose(F, np.array(expected), atol=1e-14)
-        np.testing.assert_allclose(fkine(robot, q), expected[-1], atol=1e-14)
+        np.testing.assert_allclose(fkine(random_robot, q), expected[-1], atol=1e-14)
 
 
 @pytest.mark.parametrize("name", names())
-def test_fkine_of_every_frame_matches_pinocchio(name):
+def test_fkine_of_every_frame_matches_pinocchio(name, catalogue):
     """Every DH frame K_i equals Pinocchio's placement of frame "Ki" (independent engine)."""
     robot = catalogue(name)
     model = build_model(robot)
@@ -139,7 +114,7 @@ def test_fkine_of_every_frame_matches_pinocchio(name):
 
 
 @pytest.mark.parametrize("name", names())
-def test_frames_are_rigid_motions(name):
+def test_frames_are_rigid_motions(name, catalogue):
     """Each T_0_i is in SE(3): orthonormal rotation with det +1, last row (0, 0, 0, 1)."""
     robot = catalogue(name)
     for _ in range(10):
@@ -151,7 +126,7 @@ def test_frames_are_rigid_motions(name):
 
 
 @pytest.mark.parametrize("name", names())
-def test_world_frames_put_the_base_at_T_w_0(name):
+def test_world_frames_put_the_base_at_T_w_0(name, catalogue):
     robot = catalogue(name)
     q = random_q(robot)
     W = world_frames(robot, q)

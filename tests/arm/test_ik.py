@@ -23,17 +23,7 @@ from app.arm.ik import (
     wrap_angle,
 )
 from app.arm.robot import Robot
-from app.robots import load, names
-
-
-def catalogue(name: str) -> Robot:
-    """Load a catalogue robot; skip (visibly) only if its module is not written yet."""
-    try:
-        return load(name)
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.startswith("app.robots."):
-            pytest.skip(f"catalogue module for {name} not in the tree yet")
-        raise
+from app.robots import names
 
 
 @pytest.fixture
@@ -103,7 +93,7 @@ def test_planar_2r_unreachable_target_is_a_clear_error(x, y):
         ik_planar_2r(x, y, 1.0, 0.5)
 
 
-def test_planar_2r_robot_finds_the_joint_vector_that_made_the_pose(rng):
+def test_planar_2r_robot_finds_the_joint_vector_that_made_the_pose(rng, catalogue):
     robot = catalogue("planar-2r")
     lo, hi = robot.q_limits
     for _ in range(100):
@@ -117,7 +107,7 @@ def test_planar_2r_robot_finds_the_joint_vector_that_made_the_pose(rng):
         assert len(by_pose) == 1 and min_angle_distance(by_pose.q, q) < 1e-9
 
 
-def test_planar_2r_robot_honours_theta_offsets_and_rejects_other_structures():
+def test_planar_2r_robot_honours_theta_offsets_and_rejects_other_structures(catalogue):
     shifted = Robot.from_dh([[0.4, 0.1, 0.5, 0.0], [-0.2, 0.05, 0.4, 0.0]])
     q = np.array([0.3, 1.1])
     T = fkine(shifted, q)
@@ -132,31 +122,25 @@ def test_planar_2r_robot_honours_theta_offsets_and_rejects_other_structures():
 # -- articulated arm -----------------------------------------------------------------
 
 
-def variants() -> dict[str, Robot]:
-    """The catalogue arm and DH variants the closed form claims to cover."""
-    arm = catalogue("articulated-6r")
-
-    def edit(**links: dict) -> Robot:
-        r = arm
-        for key, change in links.items():
-            r = r.with_link(int(key[1:]), **change)
-        return r
-
-    return {
-        "catalogue": arm,
-        "offsets a1 e a3": edit(l0={"a": 0.15}, l1={"d": 0.1}, l2={"a": 0.05, "d": -0.03}),
-        "theta offsets": edit(l0={"theta": 0.3}, l1={"theta": -0.4}, l2={"theta": 1.2},
-                              l3={"theta": 0.5}, l4={"theta": -0.7}, l5={"theta": 1.0}),
-        "mirrored twists": edit(l0={"alpha": -np.pi / 2}, l2={"alpha": -np.pi / 2},
-                                l3={"alpha": np.pi / 2}, l4={"alpha": -np.pi / 2}),
-        "tool a6 alpha6": edit(l5={"a": 0.05, "alpha": 0.4}),
-    }
+#: DH variants of the catalogue arm the closed form claims to cover: link index -> edits.
+VARIANTS: dict[str, dict[int, dict[str, float]]] = {
+    "catalogue": {},
+    "offsets a1 e a3": {0: {"a": 0.15}, 1: {"d": 0.1}, 2: {"a": 0.05, "d": -0.03}},
+    "theta offsets": {0: {"theta": 0.3}, 1: {"theta": -0.4}, 2: {"theta": 1.2},
+                      3: {"theta": 0.5}, 4: {"theta": -0.7}, 5: {"theta": 1.0}},
+    "mirrored twists": {0: {"alpha": -np.pi / 2}, 2: {"alpha": -np.pi / 2},
+                        3: {"alpha": np.pi / 2}, 4: {"alpha": -np.pi / 2}},
+    "tool a6 alpha6": {5: {"a": 0.05, "alpha": 0.4}},
+}
 
 
-@pytest.mark.parametrize("name", list(variants()))
-def test_articulated_every_solution_reproduces_the_pose_and_contains_the_original(name, rng):
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_articulated_every_solution_reproduces_the_pose_and_contains_the_original(name, rng,
+                                                                                  catalogue):
     """Seed 001 §2.3.2 decoupling: all (up to 8) solutions satisfy fkine to 1e-9."""
-    robot = variants()[name]
+    robot = catalogue("articulated-6r")
+    for i, change in VARIANTS[name].items():
+        robot = robot.with_link(i, **change)
     counts = set()
     for _ in range(60):
         q = rng.uniform(-np.pi, np.pi, 6)
@@ -172,7 +156,7 @@ def test_articulated_every_solution_reproduces_the_pose_and_contains_the_origina
     assert 8 in counts
 
 
-def test_articulated_branches_are_named_by_geometry_and_sorted(rng):
+def test_articulated_branches_are_named_by_geometry_and_sorted(rng, catalogue):
     """front: q1 faces the wrist centre; up: elbow above the shoulder-wrist line; flip: q5 < 0."""
     robot = catalogue("articulated-6r")   # a1 = e = 0, offsets 0 on joints 1, 2, 5
     order = [(s, e, w) for s in ("front", "back") for e in ("up", "down")
@@ -192,7 +176,7 @@ def test_articulated_branches_are_named_by_geometry_and_sorted(rng):
             assert (qi[4] < 0) == (wrist == "flip")
 
 
-def test_articulated_wrist_singularity_returns_a_flagged_valid_solution():
+def test_articulated_wrist_singularity_returns_a_flagged_valid_solution(catalogue):
     """theta5 = 0: z_3 and z_5 aligned, only q4 + q6 defined; q_ref picks q4."""
     robot = catalogue("articulated-6r")
     q = np.array([0.3, 1.0, -0.8, 0.4, 0.0, 0.2])
@@ -210,7 +194,7 @@ def test_articulated_wrist_singularity_returns_a_flagged_valid_solution():
     assert default.q[i, 3] == 0.0 and default.q[i, 5] == pytest.approx(0.6)
 
 
-def test_articulated_shoulder_and_elbow_singularities_are_flagged():
+def test_articulated_shoulder_and_elbow_singularities_are_flagged(catalogue):
     robot = catalogue("articulated-6r")
     stretched = robot.pose("stretched")   # wrist centre on z_0, arm straight, wrist straight
     sol = ik_articulated(robot, fkine(robot, stretched))
@@ -235,7 +219,7 @@ def test_articulated_shoulder_and_elbow_singularities_are_flagged():
         assert qi[0] == pytest.approx(bent[0])
 
 
-def test_articulated_limits_flag_uses_2pi_equivalents():
+def test_articulated_limits_flag_uses_2pi_equivalents(catalogue):
     robot = catalogue("articulated-6r")   # q2 in [-45, 225] deg
     q = np.radians([10.0, 200.0, -60.0, 20.0, 30.0, 40.0])
     sol = ik_articulated(robot, fkine(robot, q))
@@ -248,7 +232,7 @@ def test_articulated_limits_flag_uses_2pi_equivalents():
         assert ok == bool(np.all(shifted <= hi + 1e-9))
 
 
-def test_articulated_rejects_other_structures_and_unreachable_targets():
+def test_articulated_rejects_other_structures_and_unreachable_targets(catalogue):
     arm = catalogue("articulated-6r")
     with pytest.raises(StructureError, match="6 revolute joints"):
         ik_articulated(catalogue("planar-2r"), np.eye(4))
@@ -274,7 +258,7 @@ def starts(robot: Robot) -> dict[str, np.ndarray]:
 
 
 @pytest.mark.parametrize("name", names())
-def test_clik_converges_from_every_documented_start(name):
+def test_clik_converges_from_every_documented_start(name, catalogue):
     """Seed 001 §3.3.2: the closed loop drives e = X_d - f(q) to zero (full pose targets)."""
     robot = catalogue(name)
     lo, hi = robot.q_limits
@@ -291,7 +275,7 @@ def test_clik_converges_from_every_documented_start(name):
 
 
 @pytest.mark.parametrize("name", ["planar-2r", "rrt", "cylindrical-3", "flexible-link"])
-def test_clik_position_only_for_arms_with_fewer_than_six_joints(name):
+def test_clik_position_only_for_arms_with_fewer_than_six_joints(name, catalogue):
     robot = catalogue(name)
     lo, hi = robot.q_limits
     for seed in range(100, 103):
@@ -302,7 +286,7 @@ def test_clik_position_only_for_arms_with_fewer_than_six_joints(name):
             np.testing.assert_allclose(fkine(robot, rep.q)[:3, 3], p, atol=1e-9)
 
 
-def test_clik_weighted_task_converges_for_a_consistent_target():
+def test_clik_weighted_task_converges_for_a_consistent_target(catalogue):
     robot = catalogue("rrt")
     T = fkine(robot, robot.pose("home") + [0.3, -0.2, 0.1])
     rep = clik(robot, T, robot.pose("home"), weights=[1, 1, 1, 0.1, 0.1, 0.1])
@@ -310,7 +294,7 @@ def test_clik_weighted_task_converges_for_a_consistent_target():
     np.testing.assert_allclose(fkine(robot, rep.q), T, atol=1e-9)
 
 
-def test_clik_reports_failure_honestly_for_an_unreachable_target():
+def test_clik_reports_failure_honestly_for_an_unreachable_target(catalogue):
     """Beyond reach: not converged, and the arm ends near the closest point (stretched).
 
     Near the stretched arm the distance error is second order in q2, so the
@@ -333,7 +317,7 @@ def test_clik_reports_failure_honestly_for_an_unreachable_target():
     assert rep.position_error >= np.linalg.norm(T[:3, 3] - shoulder) - max_reach - 1e-9
 
 
-def test_clik_reaches_a_singular_target_and_fixed_damping_works():
+def test_clik_reaches_a_singular_target_and_fixed_damping_works(catalogue):
     arm = catalogue("articulated-6r")
     T = fkine(arm, arm.pose("stretched"))   # shoulder, elbow and wrist singular at once
     rep = clik(arm, T, arm.pose("ready"))
@@ -344,7 +328,7 @@ def test_clik_reaches_a_singular_target_and_fixed_damping_works():
     assert fixed.converged, fixed.message
 
 
-def test_clik_respect_limits_keeps_prismatic_joints_in_range():
+def test_clik_respect_limits_keeps_prismatic_joints_in_range(catalogue):
     robot = catalogue("cylindrical-3")   # d2 in [0.1, 0.8], d3 in [0.3, 0.8]
     T = fkine(robot, [0.5, 0.4, 0.5])
     T[2, 3] += 1.0                        # 1 m higher: the carriage would leave its rail
@@ -354,7 +338,7 @@ def test_clik_respect_limits_keeps_prismatic_joints_in_range():
     assert not kept.converged and kept.within_limits
 
 
-def test_clik_rejects_bad_arguments():
+def test_clik_rejects_bad_arguments(catalogue):
     robot = catalogue("planar-2r")
     with pytest.raises(ValueError, match="got q0 of length 3"):
         clik(robot, [0.5, 0.0, 0.0], [0.0, 0.0, 0.0])

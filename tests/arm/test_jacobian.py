@@ -19,34 +19,10 @@ from app.arm.jacobian import (
     velocity_ellipsoid,
 )
 from app.arm.robot import Robot
-from app.robots import load, names
+from app.robots import names
 from app.robots.pinocchio_model import build_model
 
 H = 1e-6  # central-difference step [rad or m]
-
-
-def catalogue(name: str) -> Robot:
-    """Load a catalogue robot; skip (visibly) only if its module is not written yet."""
-    try:
-        return load(name)
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.startswith("app.robots."):
-            pytest.skip(f"catalogue module for {name} not in the tree yet")
-        raise
-
-
-def random_robot(kinds: str, seed: int) -> Robot:
-    """A robot with an arbitrary DH table (offsets, twists, lengths all non-zero)."""
-    rng = np.random.default_rng(seed)
-    table = np.column_stack([rng.uniform(-np.pi, np.pi, len(kinds)),
-                             rng.uniform(-0.5, 0.5, len(kinds)),
-                             rng.uniform(0.0, 0.6, len(kinds)),
-                             rng.uniform(-np.pi, np.pi, len(kinds))])
-    return Robot.from_dh(table, kinds=kinds, name=f"random-{kinds}")
-
-
-RANDOM_ROBOTS = [random_robot(k, s) for k, s in (("R", 1), ("RP", 2), ("RRP", 3),
-                                                 ("PRRRPR", 4), ("RRRRRR", 5), ("RRRRRRR", 6))]
 
 
 def random_q(robot: Robot, rng: np.random.Generator) -> np.ndarray:
@@ -90,28 +66,15 @@ def wrap(x: np.ndarray) -> np.ndarray:
     return (x + np.pi) % (2 * np.pi) - np.pi
 
 
-ALL_ROBOTS = [*names(), *RANDOM_ROBOTS]
-
-
-def robot_of(item) -> Robot:
-    return catalogue(item) if isinstance(item, str) else item
-
-
-def ids(item) -> str:
-    return item if isinstance(item, str) else item.name
-
-
-@pytest.mark.parametrize("item", ALL_ROBOTS, ids=ids)
-def test_geometric_jacobian_equals_finite_differences_of_fkine(item, rng):
+def test_geometric_jacobian_equals_finite_differences_of_fkine(robot, rng):
     """Seed 001 §3.2.1: v = d o_n/dt and S(omega) = dR/dt R^T, here by differences."""
-    robot = robot_of(item)
     for _ in range(10):
         q = random_q(robot, rng)
         np.testing.assert_allclose(jacobian(robot, q), fd_jacobian(robot, q), atol=1e-8)
 
 
 @pytest.mark.parametrize("name", names())
-def test_geometric_jacobian_equals_pinocchio_local_world_aligned(name, rng):
+def test_geometric_jacobian_equals_pinocchio_local_world_aligned(name, rng, catalogue):
     """Pinocchio's frame Jacobian of K_n (LOCAL_WORLD_ALIGNED) is J of seed 001 §3.2.4."""
     robot = catalogue(name)
     model = build_model(robot)
@@ -126,7 +89,7 @@ def test_geometric_jacobian_equals_pinocchio_local_world_aligned(name, rng):
         np.testing.assert_allclose(J, J_pin, rtol=1e-9, atol=1e-9 * scale)
 
 
-def test_planar_elbow_jacobian_is_the_closed_form_of_seed_001_1_4_3(rng):
+def test_planar_elbow_jacobian_is_the_closed_form_of_seed_001_1_4_3(rng, catalogue):
     """Seed 001 §1.4.3: J = [[-a1 s1 - a2 s12, -a2 s12], [a1 c1 + a2 c12, a2 c12]].
 
     And det J = a1 a2 sin(theta2).
@@ -144,10 +107,10 @@ def test_planar_elbow_jacobian_is_the_closed_form_of_seed_001_1_4_3(rng):
 
 
 @pytest.mark.parametrize("convention", ["zyz", "abc", "rpy"])
-@pytest.mark.parametrize("item", ["articulated-6r", "rrt", *RANDOM_ROBOTS[3:]], ids=ids)
-def test_analytic_jacobian_equals_finite_differences_of_the_angles(item, convention, rng):
+@pytest.mark.parametrize("robot", ["articulated-6r", "rrt", "random-PRRRPR", "random-RRRRRR",
+                                   "random-RRRRRRR"], indirect=True)
+def test_analytic_jacobian_equals_finite_differences_of_the_angles(robot, convention, rng):
     """Seed 001 §3.2.5 / seed 000 eq. (3.4): rows 4-6 are d(angles)/dq of R_0_n(q)."""
-    robot = robot_of(item)
     checked = 0
     while checked < 8:
         q = random_q(robot, rng)
@@ -179,7 +142,7 @@ def test_abc_rate_matrix_maps_angle_rates_to_omega_of_eq_2_12(rng):
         assert np.linalg.det(angle_rate_matrix(a, "abc")) == pytest.approx(np.cos(a[1]))
 
 
-def test_analytic_jacobian_reports_the_representation_singularity():
+def test_analytic_jacobian_reports_the_representation_singularity(catalogue):
     """ZYZ is singular at theta = 0 (planar elbow: R = Rz), seed 000 ABC at B = 90 deg."""
     elbow = catalogue("planar-2r")
     with pytest.raises(RepresentationSingularityError, match="zyz.*representation singularity"):
@@ -193,10 +156,8 @@ def test_analytic_jacobian_reports_the_representation_singularity():
         analytic_jacobian(elbow, [0.3, 0.4], "xyz")
 
 
-@pytest.mark.parametrize("item", ALL_ROBOTS, ids=ids)
-def test_wrench_torques_do_the_same_virtual_work_as_the_wrench(item, rng):
+def test_wrench_torques_do_the_same_virtual_work_as_the_wrench(robot, rng):
     """Seed 000 eq. (3.6): tau^T dq = f^T dp + n^T dphi for a small motion dq (from fkine)."""
-    robot = robot_of(item)
     for _ in range(5):
         q = random_q(robot, rng)
         f, n = rng.normal(size=3) * 10, rng.normal(size=3)
@@ -208,7 +169,7 @@ def test_wrench_torques_do_the_same_virtual_work_as_the_wrench(item, rng):
 
 
 @pytest.mark.parametrize("name", names())
-def test_tool_frame_wrench_is_mapped_with_blockdiag_R_0_W(name, rng):
+def test_tool_frame_wrench_is_mapped_with_blockdiag_R_0_W(name, rng, catalogue):
     """Seed 000 eq. (3.7): the same wrench given in K_W gives the same joint torques."""
     robot = catalogue(name)
     q = random_q(robot, rng)
@@ -220,7 +181,7 @@ def test_tool_frame_wrench_is_mapped_with_blockdiag_R_0_W(name, rng):
     np.testing.assert_allclose(tau_0, jacobian(robot, q).T @ np.r_[f_0, n_0], atol=1e-12)
 
 
-def test_planar_elbow_wrench_torques_are_the_moments_about_the_joints(rng):
+def test_planar_elbow_wrench_torques_are_the_moments_about_the_joints(rng, catalogue):
     """Statics by hand: tau_i = z . ((tip - o_{i-1}) x f) + n_z for a force at the tip."""
     robot = catalogue("planar-2r")
     a1 = robot.links[0].a
@@ -233,7 +194,7 @@ def test_planar_elbow_wrench_torques_are_the_moments_about_the_joints(rng):
                                    atol=1e-12)
 
 
-def test_planar_elbow_manipulability_is_a1_a2_abs_sin_q2(rng):
+def test_planar_elbow_manipulability_is_a1_a2_abs_sin_q2(rng, catalogue):
     """Seed 001 §3.3.3 with J_v of the elbow: w = |det J| = a1 a2 |sin q2|."""
     robot = catalogue("planar-2r")
     a1, a2 = robot.links[0].a, robot.links[1].a
@@ -243,11 +204,11 @@ def test_planar_elbow_manipulability_is_a1_a2_abs_sin_q2(rng):
         assert manipulability(robot, q, part="linear") == pytest.approx(expected, abs=1e-14)
 
 
-@pytest.mark.parametrize("item", ["articulated-6r", "cylindrical-3", "rrt", *RANDOM_ROBOTS],
-                         ids=ids)
-def test_manipulability_is_sqrt_det_J_JT_of_finite_difference_jacobian(item, rng):
+@pytest.mark.parametrize("robot", ["articulated-6r", "cylindrical-3", "rrt", "random-R",
+                                   "random-RP", "random-RRP", "random-PRRRPR", "random-RRRRRR",
+                                   "random-RRRRRRR"], indirect=True)
+def test_manipulability_is_sqrt_det_J_JT_of_finite_difference_jacobian(robot, rng):
     """w = sqrt(det(J J^T)) (n >= rows) or sqrt(det(J^T J)) (n < rows); |det J| if square."""
-    robot = robot_of(item)
     for part, rows in (("full", slice(0, 6)), ("linear", slice(0, 3)), ("angular", slice(3, 6))):
         q = random_q(robot, rng)
         J = fd_jacobian(robot, q)[rows]
@@ -260,14 +221,13 @@ def test_manipulability_is_sqrt_det_J_JT_of_finite_difference_jacobian(item, rng
         assert manipulability(robot, q) == pytest.approx(abs(np.linalg.det(jacobian(robot, q))))
 
 
-@pytest.mark.parametrize("item", ["planar-2r", "cylindrical-3", "articulated-6r",
-                                  RANDOM_ROBOTS[1]], ids=ids)
-def test_velocity_ellipsoid_axes_are_the_eigen_pairs_of_Jv_JvT(item, rng):
+@pytest.mark.parametrize("robot", ["planar-2r", "cylindrical-3", "articulated-6r", "random-RP"],
+                         indirect=True)
+def test_velocity_ellipsoid_axes_are_the_eigen_pairs_of_Jv_JvT(robot, rng):
     """Seed 001 §3.3.3: xi^T (J J^T)^-1 xi <= 1 has semi-axes sqrt(eig(J J^T)).
 
     They point along the eigenvectors of J_v J_v^T.
     """
-    robot = robot_of(item)
     for _ in range(5):
         q = random_q(robot, rng)
         Jv = fd_jacobian(robot, q)[:3]
@@ -287,7 +247,7 @@ def test_velocity_ellipsoid_axes_are_the_eigen_pairs_of_Jv_JvT(item, rng):
         assert np.linalg.norm(Jv @ samples, axis=0).max() <= lengths[0] + 1e-7
 
 
-def test_planar_elbow_is_singular_exactly_at_q2_0_and_pi(rng):
+def test_planar_elbow_is_singular_exactly_at_q2_0_and_pi(rng, catalogue):
     """Seed 001 §1.4.3: J^-1 does not exist iff sin(theta2) = 0."""
     robot = catalogue("planar-2r")
     for q1 in rng.uniform(-np.pi, np.pi, 5):
@@ -295,7 +255,7 @@ def test_planar_elbow_is_singular_exactly_at_q2_0_and_pi(rng):
         assert not is_singular(robot, [q1, 1e-3]) and not is_singular(robot, [q1, -2.0])
 
 
-def test_articulated_arm_singularities_are_detected():
+def test_articulated_arm_singularities_are_detected(catalogue):
     """Seed 001 §3.2.6: wrist (theta5 = 0), elbow (stretched) and shoulder (o_c on z_0)."""
     robot = catalogue("articulated-6r")
     ready = robot.pose("ready")
