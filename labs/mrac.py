@@ -246,5 +246,8 @@ SPEC = LabSpec(
         "MIT rule": {"rule": "mit"},
         "heavy load (15 kg)": {"payload": 15.0},
         "with gravity compensation": {"gravity": True},
+        "direct drive: drop the load, watch it ring": {
+            "robot": "planar-2r", "payload": 1.0, "gravity": True, "motion": "steps",
+            "period": 3.0, "amplitude": 20.0},
     },
 )
