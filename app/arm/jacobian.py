@@ -35,6 +35,7 @@ import numpy as np
 
 from app.arm.dh import _walk
 from app.arm.robot import Robot
+from app.arm.rotations import abc_from_matrix, rpy_from_matrix, zyz_from_matrix
 
 __all__ = [
     "RepresentationSingularityError",
@@ -93,41 +94,18 @@ def jacobian(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
     return np.array(cols).T.copy()
 
 
-def _orientation_angles(R: np.ndarray, convention: Convention) -> np.ndarray:
-    """(3,) orientation angles [rad] of the rotation matrix R (3, 3).
+#: The seeds' angle extractions (app.arm.rotations), regular branch: B in [-pi/2, pi/2]
+#: (abc), sin(theta) >= 0 (zyz), cos(theta) >= 0 (rpy).
+_FROM_MATRIX = {"abc": abc_from_matrix, "zyz": zyz_from_matrix, "rpy": rpy_from_matrix}
 
-    "abc": seed 000 eq. (2.14), A = atan2(l_y, l_x), B = asin(l_z),
-    C = atan2(m_z, n_z) with l, m, n the columns of R (B in [-pi/2, pi/2]).
-    "zyz": seed 001 §2.1.4 with sin(theta) >= 0: theta = atan2(sqrt(r13^2 + r23^2), r33),
-    phi = atan2(r23, r13), psi = atan2(r32, -r31). (The seed prints
-    phi = atan2(-r23, -r13) next to psi = atan2(r32, -r31), mixing the two
-    branches; the pair here is the sin(theta) > 0 branch, derived from R_ZYZ.)
-    At theta = 0 or pi only phi +- psi is defined; phi = 0 is returned.
-    "rpy": R = Rz(phi) Ry(theta) Rx(psi): phi = atan2(r21, r11),
-    theta = atan2(-r31, sqrt(r11^2 + r21^2)), psi = atan2(r32, r33).
 
-    >>> R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # Rz(90 deg)
-    >>> np.degrees(_orientation_angles(R, "abc")).round(9).tolist()
-    [90.0, 0.0, 0.0]
-    """
-    R = np.asarray(R, dtype=float)
-    if convention == "abc":
-        return np.array([math.atan2(R[1, 0], R[0, 0]),
-                         math.atan2(R[2, 0], math.hypot(R[0, 0], R[1, 0])),
-                         math.atan2(R[2, 1], R[2, 2])])
-    if convention == "rpy":
-        return np.array([math.atan2(R[1, 0], R[0, 0]),
-                         math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0])),
-                         math.atan2(R[2, 1], R[2, 2])])
-    if convention == "zyz":
-        s_theta = math.hypot(R[0, 2], R[1, 2])
-        theta = math.atan2(s_theta, R[2, 2])
-        if s_theta < 1e-12:
-            # theta = 0: R = Rz(phi + psi); theta = pi: R[:2, :2] = -Rz(phi - psi) diag(1, -1).
-            psi = math.atan2(R[1, 0], R[0, 0]) if R[2, 2] > 0 else math.atan2(R[1, 0], -R[0, 0])
-            return np.array([0.0, theta, psi])
-        return np.array([math.atan2(R[1, 2], R[0, 2]), theta, math.atan2(R[2, 1], -R[2, 0])])
-    raise ValueError(f"unknown orientation convention {convention!r}; use 'zyz', 'abc' or 'rpy'")
+def _rotation_0_n(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(3, 3) R_0_n, the orientation of K_n in K_0."""
+    return np.array(_walk(robot, q, keep=False)[0][:9]).reshape(3, 3).T
+
+
+def _unknown_convention(convention: str) -> ValueError:
+    return ValueError(f"unknown orientation convention {convention!r}; use 'zyz', 'abc' or 'rpy'")
 
 
 def angle_rate_matrix(angles: Sequence[float] | np.ndarray, convention: Convention) -> np.ndarray:
@@ -155,7 +133,7 @@ def angle_rate_matrix(angles: Sequence[float] | np.ndarray, convention: Conventi
         return np.array([[0.0, s1, c1 * c2], [0.0, -c1, s1 * c2], [1.0, 0.0, s2]])
     if convention == "rpy":
         return np.array([[0.0, -s1, c1 * c2], [0.0, c1, s1 * c2], [1.0, 0.0, -s2]])
-    raise ValueError(f"unknown orientation convention {convention!r}; use 'zyz', 'abc' or 'rpy'")
+    raise _unknown_convention(convention)
 
 
 def analytic_jacobian(
@@ -168,7 +146,8 @@ def analytic_jacobian(
     """(6, n) analytic Jacobian J_a = diag(I, B(alpha)^-1) J, seed 001 §3.2.5.
 
     Rows: p_dot of o_n [m/s], then the rates of the orientation angles of
-    R_0_n [rad/s] in ``convention`` (extracted as in `_orientation_angles`); with "abc"
+    R_0_n [rad/s] in ``convention`` (as `app.arm.rotations` extracts them:
+    ``abc_from_matrix``, ``zyz_from_matrix``, ``rpy_from_matrix``); with "abc"
     this is the J_0 of seed 000 eq. (3.4), x_dot = (p_x, p_y, p_z, A, B, C)_dot.
     Raises `RepresentationSingularityError` where |det B(alpha)| < singular_tol
     (zyz: sin(theta) = 0; abc: B = +-90 deg; rpy: theta = +-90 deg).
@@ -181,9 +160,9 @@ def analytic_jacobian(
     [[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
     """
     J = jacobian(robot, q)
-    R = _walk(robot, q, keep=False)[0]
-    R_0_n = np.array(R[:9]).reshape(3, 3).T
-    angles = _orientation_angles(R_0_n, convention)
+    if convention not in _FROM_MATRIX:
+        raise _unknown_convention(convention)
+    angles = np.array(tuple(_FROM_MATRIX[convention](_rotation_0_n(robot, q))))
     B = angle_rate_matrix(angles, convention)
     det = float(np.linalg.det(B))
     if abs(det) < singular_tol:
@@ -222,7 +201,7 @@ def joint_torques_from_wrench(
     wrench = np.concatenate([np.asarray(f, dtype=float).reshape(3),
                              np.asarray(n, dtype=float).reshape(3)])
     if frame == "tool":
-        R_0_W = np.array(_walk(robot, q, keep=False)[0][:9]).reshape(3, 3).T
+        R_0_W = _rotation_0_n(robot, q)
         wrench = np.concatenate([R_0_W @ wrench[:3], R_0_W @ wrench[3:]])
     elif frame != "0":
         raise ValueError(f"frame must be '0' (base K_0) or 'tool' (K_W), got {frame!r}")
