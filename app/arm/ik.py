@@ -30,6 +30,7 @@ import numpy as np
 from app.arm.dh import fkine, link_transform
 from app.arm.jacobian import jacobian
 from app.arm.robot import Robot
+from app.arm.rotations import rot_x, zyz_from_matrix
 
 __all__ = [
     "UnreachableError",
@@ -257,11 +258,6 @@ def _articulated_structure(robot: Robot) -> _Articulated:
         r6=np.array([a6, d6 * math.sin(al6), d6 * math.cos(al6)]), alpha6=al6)
 
 
-def _rot_x(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
 def ik_articulated(
     robot: Robot,
     T_0_6: np.ndarray,
@@ -366,7 +362,7 @@ def ik_articulated(
                 e_name = "stretched" if beta == 0.0 else "folded"
             else:
                 e_name = _elbow_label(u, v, phi2, beta, k)
-            M = T_0_3[:3, :3].T @ R @ _rot_x(-k.alpha6)
+            M = T_0_3[:3, :3].T @ R @ rot_x(-k.alpha6)
             for w_name, (p4, t5, p6), w_flags in _zyz_both(M, qr[3] + k.offsets[3], tol):
                 q = np.array([*q123, p4 - k.offsets[3], k.sigma * t5 - k.offsets[4],
                               p6 - k.offsets[5]])
@@ -402,23 +398,15 @@ def _zyz_both(
 ) -> list[tuple[str, tuple[float, float, float], tuple[str, ...]]]:
     """ZYZ angles (phi, theta, psi) of M, both branches (seed 001 §2.1.4).
 
-    sin(theta) > 0: phi = atan2(r23, r13), psi = atan2(r32, -r31);
-    sin(theta) < 0: phi = atan2(-r23, -r13), psi = atan2(-r32, r31).
-    (The seed prints the second branch's phi with the first branch's psi.)
-    At sin(theta) = 0 only phi + psi (theta = 0) or phi - psi (theta = pi)
-    is defined: phi = phi_free.
+    "noflip" is `zyz_from_matrix`'s sin(theta) > 0 branch, "flip" its
+    sin(theta) < 0 branch. At sin(theta) = 0 only phi + psi (theta = 0) or
+    phi - psi (theta = pi) is defined: one solution with phi = phi_free.
     """
-    s = math.hypot(M[0, 2], M[1, 2])
-    if s <= tol:
-        if M[2, 2] > 0:
-            return [("noflip", (phi_free, 0.0, math.atan2(M[1, 0], M[0, 0]) - phi_free),
-                     ("wrist",))]
-        # Rz(phi) Ry(pi) Rz(psi): r21 = -sin(phi - psi), r22 = cos(phi - psi).
-        return [("noflip", (phi_free, math.pi, phi_free - math.atan2(-M[1, 0], M[1, 1])),
-                 ("wrist",))]
-    theta = math.atan2(s, M[2, 2])
-    return [("noflip", (math.atan2(M[1, 2], M[0, 2]), theta, math.atan2(M[2, 1], -M[2, 0])), ()),
-            ("flip", (math.atan2(-M[1, 2], -M[0, 2]), -theta, math.atan2(-M[2, 1], M[2, 0])), ())]
+    up = zyz_from_matrix(M, tol=tol)
+    if up.singular:   # zyz_from_matrix puts psi = 0, so up.phi is phi + psi or phi - psi
+        psi = up.phi - phi_free if up.theta == 0.0 else phi_free - up.phi
+        return [("noflip", (phi_free, up.theta, psi), ("wrist",))]
+    return [("noflip", tuple(up), ()), ("flip", tuple(zyz_from_matrix(M, branch=-1, tol=tol)), ())]
 
 
 # -- closed-loop inverse kinematics ------------------------------------------------
