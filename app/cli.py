@@ -9,7 +9,9 @@ from importlib import import_module
 # bench name -> module in app.bench; each module has ``main(args: list[str]) -> int``.
 BENCHES: dict[str, str] = {
     "dynamics": "app.bench.dynamics",
+    "labs": "app.bench.labs",
     "plant": "app.bench.plant",
+    "web": "app.bench.web",
 }
 
 

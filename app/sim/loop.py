@@ -14,8 +14,9 @@ Every ``record_period`` (rounded to whole samples) the loop calls
 ``on_record(t, meas, ref, u)`` with the sample's values, all at the same
 instant t, before the plant moves on.
 
-Divergence: a non-finite controller output is caught at every sample (one
-dot product), the plant's own check (``plant.check()``: NaN state, runaway
+Divergence: a non-finite controller output is caught at every record (one
+dot product; MuJoCo ignores a NaN input and counts a warning, so the plant
+check covers the samples in between), the plant's own check (``plant.check()``: NaN state, runaway
 acceleration, simulator warnings; about 12 us) every ``check_period`` (20 ms)
 and at the end of every `run`. Either stops the loop; `diverged` then holds
 the reason until `reset`.
@@ -168,13 +169,15 @@ class Loop:
                 meas = Measurement(t, plant.q, plant.qd) if plain else self.measure()
                 ref = scenario.setpoint(t)
                 u = controller.update(meas, ref)
-                if not float(u @ u) < 1e300:  # NaN, inf or absurd: one dot product catches all
-                    reason = (f"controller output diverged at t = {t:.4f} s (NaN, inf or "
-                              f"|u| > 1e150): u = {np.array2string(u, precision=3)}")
-                    break
                 self.u = u
                 if to_record == 0:
                     to_record = self.record_every
+                    # NaN, inf or absurd: one dot product catches all (MuJoCo would ignore
+                    # a NaN input and flag it, so the plant check covers the samples between)
+                    if not float(u @ u) < 1e300:
+                        reason = (f"controller output diverged at t = {t:.4f} s (NaN, inf or "
+                                  f"|u| > 1e150): u = {np.array2string(u, precision=3)}")
+                        break
                     if on_record is not None:
                         on_record(t, meas, ref, u)
                 to_record -= 1

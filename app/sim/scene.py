@@ -93,6 +93,21 @@ class ArmScene:
                 d_len = abs(lk.d) if abs(lk.d) > 1e-6 else None
             a_len = abs(lk.a) if abs(lk.a) > 1e-6 else None
             self._segments.append((d_len, a_len, lk.kind == "P"))
+        links = robot.links
+        self._a = np.array([lk.a for lk in links])
+        self._sgn = np.where(self._a >= 0.0, 1.0, -1.0)
+        self._prismatic = np.array([lk.kind == "P" for lk in links])
+        self._flip = np.array([lk.kind == "R" and lk.d < 0.0 for lk in links])
+        self._d_len = np.array([seg[0] or 0.0 for seg in self._segments])
+        self._any_ram, self._any_flip = bool(self._prismatic.any()), bool(self._flip.any())
+        p = prefix
+        self._d_idx = [i for i, seg in enumerate(self._segments) if seg[0] is not None]
+        self._a_idx = [i for i, seg in enumerate(self._segments) if seg[1] is not None]
+        self._d_names = [f"{p}link{i + 1}d" for i in self._d_idx]
+        self._a_names = [f"{p}link{i + 1}a" for i in self._a_idx]
+        self._joint_names = [f"{p}joint{i + 1}" for i in range(robot.n)]
+        self._frame_names = [f"{p}K{i}" for i in range(robot.n + 1)]
+        self._tcp_name = f"{p}tcp"
 
     def nodes(self) -> list[SceneNode]:
         """The static node list (names, kinds, sizes, colours)."""
@@ -112,31 +127,29 @@ class ArmScene:
         return out
 
     def poses(self, F: np.ndarray) -> dict[str, np.ndarray]:
-        """World pose (4, 4) of every node from the world DH frames F (n+1, 4, 4)."""
-        p = self.prefix
-        out: dict[str, np.ndarray] = {}
-        for i, (d_len, a_len, prismatic) in enumerate(self._segments, start=1):
-            prev, cur = F[i - 1], F[i]
-            x_i = cur[:3, 0]
-            a = self.robot.links[i - 1].a
-            corner = cur[:3, 3] - a * x_i  # o_{i-1} + d_i z_{i-1}
-            if d_len is not None:
-                T = prev.copy()
-                if prismatic:
-                    T[:3, 3] = corner - d_len * prev[:3, 2]
-                else:
-                    T[:3, 3] = prev[:3, 3]
-                    if self.robot.links[i - 1].d < 0:  # the segment runs along -z_{i-1}
-                        T[:3, 1:3] = -T[:3, 1:3]
-                out[f"{p}link{i}d"] = T
-            if a_len is not None:
-                sgn = 1.0 if a >= 0 else -1.0
-                # (x', y', z') = (y_i, sgn z_i, sgn x_i): right-handed, z' along the link.
-                R = np.column_stack((cur[:3, 1], sgn * cur[:3, 2], sgn * x_i))
-                out[f"{p}link{i}a"] = pose_from(R, corner)
-            out[f"{p}joint{i}"] = prev.copy()
+        """World pose (4, 4) of every node from the world DH frames F (n+1, 4, 4).
+
+        Vectorised over the links (display rate only).
+        """
+        F = np.asarray(F, dtype=float)
+        prev, cur = F[:-1], F[1:]
+        corner = cur[:, :3, 3] - self._a[:, None] * cur[:, :3, 0]  # o_{i-1} + d_i z_{i-1}
+        D = prev.copy()  # d segments run along z_{i-1} from o_{i-1} (a ram ends at the corner)
+        if self._any_ram:
+            ram = self._prismatic
+            D[ram, :3, 3] = corner[ram] - self._d_len[ram, None] * prev[ram, :3, 2]
+        if self._any_flip:
+            D[self._flip, :3, 1:3] *= -1.0  # d_i < 0: the segment runs along -z_{i-1}
+        A = np.empty_like(prev)  # a segments: (x', y', z') = (y_i, sgn z_i, sgn x_i)
+        A[:, :3, 0] = cur[:, :3, 1]
+        A[:, :3, 1] = self._sgn[:, None] * cur[:, :3, 2]
+        A[:, :3, 2] = self._sgn[:, None] * cur[:, :3, 0]
+        A[:, :3, 3] = corner
+        A[:, 3] = (0.0, 0.0, 0.0, 1.0)
+        out = dict(zip(self._d_names, D[self._d_idx], strict=True))
+        out.update(zip(self._a_names, A[self._a_idx], strict=True))
+        out.update(zip(self._joint_names, prev.copy(), strict=True))
         if self.draw_frames:
-            for i in range(self.robot.n + 1):
-                out[f"{p}K{i}"] = F[i].copy()
-            out[f"{p}tcp"] = F[-1].copy()
+            out.update(zip(self._frame_names, F.copy(), strict=True))
+            out[self._tcp_name] = F[-1].copy()
         return out
