@@ -40,7 +40,7 @@ One loop per joint (Fig. 5.8): **u = K_P(t) · (q_d − q) − K_V(t) · q̇**. 
 joint i is M\\*_ii(t) · q̈ + F_D · q̇ = u − (coupling): its inertia changes with the
 pose and the load. The closed loop is (5.24)
 
-    (M\\*/K_P) · q̈ + ((K_V + F_D)/K_P) · q̇ + q = q_d
+    (M*/K_P) · q̈ + ((K_V + F_D)/K_P) · q̇ + q = q_d
 
 and should match the reference model (5.23), a PT2 with a = T², b = 2dT:
 

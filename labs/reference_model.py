@@ -51,7 +51,7 @@ The plant, motors and gears included (4.15): **U_s = M\\*(q) · q̈ + b\\*(q, q�
 
 3. Ask the inverse model for the voltages that make q̈ = r0 (5.14):
 
-       U_s = M̃\\*(q) · r0 + b̃\\*(q, q̇)
+       U_s = M̃*(q) · r0 + b̃*(q, q̇)
 
 The ghost arm is the reference model's own response q_ref; e = q_ref − q.
 With an exact model q follows q_ref. The **payload** and **model error** sliders
