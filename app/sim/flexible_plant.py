@@ -41,8 +41,8 @@ import numpy as np
 
 from app.robots.flexible_link import FLEX, LENGTH, RADIUS, FlexibleJointParams
 from app.robots.flexible_link import make as make_link
+from app.sim.mj_base import MjPlantBase
 from app.sim.mjcf import INTEGRATORS, set_const
-from app.sim.plant_guard import DivergenceGuard
 
 __all__ = ["FlexiblePlant"]
 
@@ -52,7 +52,7 @@ _ROTOR_OFFSET = -0.06  # rotor disc behind the link along z_0 (visual) [m]
 _PARAMS = ("I", "J", "k", "Mgl", "B_l", "B_m", "m", "l", "g")
 
 
-class FlexiblePlant:
+class FlexiblePlant(MjPlantBase):
     """Seed 001 §8.3.3 flexible joint in MuJoCo: q = (q1 link, q2 rotor), input u [N m].
 
     params: `app.robots.flexible_link.FlexibleJointParams` (I, J, k, m, l, g, B_l, B_m).
@@ -60,7 +60,9 @@ class FlexiblePlant:
     u_max:  optional motor torque limit [N m] (clamped by MuJoCo); None = unlimited.
 
     Accessors ``q``, ``qd``, ``qacc`` (2,) and ``t`` return copies; ``qacc`` after
-    `step` belongs to the state at the start of the last step.
+    `step` belongs to the state at the start of the last step. ``u`` in `step` is
+    the motor torque [N m], a scalar or (1,). State, stepping and `check`:
+    `app.sim.mj_base.MjPlantBase`, shared with `app.sim.plant.Plant`.
 
     With the spring relaxed and the link hanging, nothing moves:
 
@@ -83,15 +85,13 @@ class FlexiblePlant:
         u_max: float | None = None,
         qacc_limit: float = 1e7,
     ) -> None:
+        super().__init__(qacc_limit)
         self.params = params
-        self.model = _build_spec(dt, integrator, u_max).compile()
-        self.data = mujoco.MjData(self.model)
-        self._qpos, self._qvel = self.data.qpos, self.data.qvel
-        self._qacc, self._ctrl = self.data.qacc, self.data.ctrl
-        self._link = self.model.body("link1").id
-        self._rotor = self.model.body("rotor").id
-        self._site_ids = np.array([self.model.site("K0").id, self.model.site("K1").id])
-        self._guard = DivergenceGuard(qacc_limit)
+        model = _build_spec(dt, integrator, u_max).compile()
+        self._bind(model, mujoco.MjData(model))
+        self._link = model.body("link1").id
+        self._rotor = model.body("rotor").id
+        self._site_ids = np.array([model.site("K0").id, model.site("K1").id])
         self._apply(params)
 
     # -- parameters ------------------------------------------------------------
@@ -146,48 +146,6 @@ class FlexiblePlant:
         self.params = p
 
     # -- state -------------------------------------------------------------------
-    @property
-    def dt(self) -> float:
-        """Physics step [s]."""
-        return float(self.model.opt.timestep)
-
-    @property
-    def t(self) -> float:
-        """Simulated time [s]."""
-        return float(self.data.time)
-
-    @property
-    def q(self) -> np.ndarray:
-        """(2,) (q1 link, q2 rotor) [rad] (copy)."""
-        return self._qpos.copy()
-
-    @property
-    def qd(self) -> np.ndarray:
-        """(2,) angular velocities [rad/s] (copy)."""
-        return self._qvel.copy()
-
-    @property
-    def qacc(self) -> np.ndarray:
-        """(2,) angular accelerations [rad/s^2] of the last step's start state (copy)."""
-        return self._qacc.copy()
-
-    def set_state(self, q, qd=None) -> None:
-        """Set q = (q1, q2) [rad] and qd (zeros if None); keeps t and input."""
-        self._qpos[:] = np.asarray(q, dtype=float).reshape(2)
-        self._qvel[:] = 0.0 if qd is None else np.asarray(qd, dtype=float).reshape(2)
-        mujoco.mj_forward(self.model, self.data)
-
-    def reset(self, q=None, qd=None) -> None:
-        """t = 0, u = 0, warnings cleared, state (q, qd) (zeros if None); keeps params."""
-        mujoco.mj_resetData(self.model, self.data)
-        self._guard.reset()
-        self.set_state((0.0, 0.0) if q is None else q, qd)
-
-    def step(self, u, nsteps: int = 1) -> None:
-        """Hold the motor torque u [N m] (scalar or (1,)) for nsteps physics steps."""
-        self._ctrl[:] = u
-        mujoco.mj_step(self.model, self.data, nsteps)
-
     def energy(self) -> float:
         """Total energy [J]: 1/2 I q1'^2 + 1/2 J q2'^2 + Mgl (1 - cos q1) + 1/2 k (q1 - q2)^2."""
         p, (q1, q2), (w1, w2) = self.params, self._qpos, self._qvel
@@ -197,25 +155,11 @@ class FlexiblePlant:
     # -- poses -----------------------------------------------------------------------
     def frames(self) -> np.ndarray:
         """(2, 4, 4) world poses of K_0 (pivot) and K_1 (link tip) at the current q."""
-        mujoco.mj_kinematics(self.model, self.data)
-        out = np.zeros((2, 4, 4))
-        out[:, :3, :3] = self.data.site_xmat[self._site_ids].reshape(-1, 3, 3)
-        out[:, :3, 3] = self.data.site_xpos[self._site_ids]
-        out[:, 3, 3] = 1.0
-        return out
+        return self._site_poses(self._site_ids)
 
     def rotor_pose(self) -> np.ndarray:
         """(4, 4) world pose of the rotor body (x axis marks the angle q2)."""
-        mujoco.mj_kinematics(self.model, self.data)
-        out = np.eye(4)
-        out[:3, :3] = self.data.xmat[self._rotor].reshape(3, 3)
-        out[:3, 3] = self.data.xpos[self._rotor]
-        return out
-
-    # -- divergence guard --------------------------------------------------------------
-    def check(self) -> str | None:
-        """None if healthy, else a message naming the cause (see `app.sim.plant_guard`)."""
-        return self._guard.check(self.data, self._qpos, self._qvel, self._qacc)
+        return self._body_pose(self._rotor)
 
 
 def _build_spec(dt: float, integrator: str, u_max: float | None) -> mujoco.MjSpec:

@@ -24,7 +24,8 @@ a diverged state stays in place so `check` can report it and the session can pau
 State accessors ``q``, ``qd``, ``qacc`` and ``t`` return COPIES (safe to keep).
 After ``step``, ``qacc`` is the acceleration MuJoCo computed for the state at the
 start of the last step (MuJoCo integrates after computing it); after ``set_state``
-or ``reset`` it belongs to the new state.
+or ``reset`` it belongs to the new state. (State, stepping and `check` are
+`app.sim.mj_base.MjPlantBase`, shared with the flexible-joint plant.)
 
 Runtime changes: `set_payload` (mass and offset of a point mass welded at K_n),
 `rebuild` (new DH/inertial/drive parameters; keeps time, state, payload and input).
@@ -39,12 +40,13 @@ import mujoco
 import numpy as np
 
 from app.arm.robot import Robot
+from app.sim.mj_base import MjPlantBase
 from app.sim.mjcf import apply_exact_inertia, build_spec, constant_transform, set_const
-from app.sim.plant_guard import DivergenceGuard
 
 __all__ = ["Plant"]
 
-class Plant:
+
+class Plant(MjPlantBase):
     """A Robot in MuJoCo (seed 000 §4.1-4.3): the simulated arm the controllers drive.
 
     robot:   the arm (`app.arm.robot.Robot`).
@@ -80,9 +82,9 @@ class Plant:
         limits: bool = False,
         qacc_limit: float = 1e7,
     ) -> None:
+        super().__init__(qacc_limit)
         self._opts = dict(dt=float(dt), drives=bool(drives), floor=floor,
                           integrator=integrator, limits=bool(limits))
-        self._guard = DivergenceGuard(qacc_limit)
         self._payload_mass = 0.0
         self._payload_offset = _offset(payload_offset)
         self._compile(robot)
@@ -94,16 +96,13 @@ class Plant:
         model = spec.compile()
         data = mujoco.MjData(model)
         apply_exact_inertia(model, robot, data)
+        self._bind(model, data)
         self.robot = robot
-        self.model = model
-        self.data = data
         self.n = robot.n
         self.nu = model.nu
         self.input_kind = "U_s" if (self._opts["drives"] and robot.drive is not None) else "tau"
-        self._qpos, self._qvel = self.data.qpos, self.data.qvel
-        self._qacc, self._ctrl = self.data.qacc, self.data.ctrl
         self._site_ids = np.array([model.site(f"K{i}").id for i in range(self.n + 1)])
-        self._tcp_id = model.site("tcp").id
+        self._tcp_ids = np.array([model.site("tcp").id])
         self._payload_id = model.body("payload").id
         self._payload_geom = model.geom("payload").id
         self._C_n = constant_transform(robot.links[-1])
@@ -129,57 +128,11 @@ class Plant:
             self._ctrl[:] = ctrl
         mujoco.mj_forward(self.model, self.data)
 
-    # -- state ----------------------------------------------------------------
-    @property
-    def dt(self) -> float:
-        """Physics step [s]."""
-        return float(self.model.opt.timestep)
-
-    @property
-    def t(self) -> float:
-        """Simulated time [s]."""
-        return float(self.data.time)
-
-    @property
-    def q(self) -> np.ndarray:
-        """(n,) joint positions [rad | m] (copy)."""
-        return self._qpos.copy()
-
-    @property
-    def qd(self) -> np.ndarray:
-        """(n,) joint velocities [rad/s | m/s] (copy)."""
-        return self._qvel.copy()
-
-    @property
-    def qacc(self) -> np.ndarray:
-        """(n,) joint accelerations of the last step's start state (copy)."""
-        return self._qacc.copy()
-
+    # -- input -----------------------------------------------------------------
     @property
     def u(self) -> np.ndarray:
         """(n,) the input held now, U_s [V] or tau [N m | N] (copy, before MuJoCo's clamp)."""
         return self._ctrl.copy()
-
-    def set_state(self, q: Sequence[float], qd: Sequence[float] | None = None) -> None:
-        """Set q (n,) and qd (n,) (zeros if None); keeps t and input; recomputes qacc."""
-        self._qpos[:] = np.asarray(q, dtype=float).reshape(self.n)
-        self._qvel[:] = 0.0 if qd is None else np.asarray(qd, dtype=float).reshape(self.n)
-        mujoco.mj_forward(self.model, self.data)
-
-    def reset(self, q: Sequence[float] | None = None, qd: Sequence[float] | None = None) -> None:
-        """t = 0, input 0, warnings cleared, state (q, qd) (zeros if None); keeps the payload."""
-        mujoco.mj_resetData(self.model, self.data)
-        self._guard.reset()
-        self.set_state(np.zeros(self.n) if q is None else q, qd)
-
-    def step(self, u: Sequence[float] | np.ndarray | float, nsteps: int = 1) -> None:
-        """Hold input u (n,) (U_s [V] or tau, see ``input_kind``) for nsteps physics steps.
-
-        U_s is clamped to +-U_max by MuJoCo. A NaN/Inf input does not raise: MuJoCo
-        ignores it and `check` reports it.
-        """
-        self._ctrl[:] = u
-        mujoco.mj_step(self.model, self.data, nsteps)
 
     # -- payload -----------------------------------------------------------------
     @property
@@ -218,34 +171,17 @@ class Plant:
         set_const(self.model, self.data)
 
     # -- poses ---------------------------------------------------------------------
-    def _kinematics(self) -> None:
-        mujoco.mj_kinematics(self.model, self.data)
-
     def frames(self) -> np.ndarray:
         """(n+1, 4, 4) world poses of the DH frames K_0..K_n at the current q."""
-        self._kinematics()
-        ids = self._site_ids
-        out = np.zeros((ids.size, 4, 4))
-        out[:, :3, :3] = self.data.site_xmat[ids].reshape(-1, 3, 3)
-        out[:, :3, 3] = self.data.site_xpos[ids]
-        out[:, 3, 3] = 1.0
-        return out
+        return self._site_poses(self._site_ids)
 
     def tcp(self) -> np.ndarray:
         """(4, 4) world pose of the tool frame K_n at the current q."""
-        self._kinematics()
-        out = np.eye(4)
-        out[:3, :3] = self.data.site_xmat[self._tcp_id].reshape(3, 3)
-        out[:3, 3] = self.data.site_xpos[self._tcp_id]
-        return out
+        return self._site_poses(self._tcp_ids)[0]
 
     def payload_pose(self) -> np.ndarray:
         """(4, 4) world pose of the payload point (axes of link n's body)."""
-        self._kinematics()
-        out = np.eye(4)
-        out[:3, :3] = self.data.xmat[self._payload_id].reshape(3, 3)
-        out[:3, 3] = self.data.xpos[self._payload_id]
-        return out
+        return self._body_pose(self._payload_id)
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """World poses (n, 4, 4) and lengths (n,) [m] of the link capsules, for rendering.
@@ -286,15 +222,6 @@ class Plant:
     @qacc_limit.setter
     def qacc_limit(self, value: float) -> None:
         self._guard.qacc_limit = float(value)
-
-    def check(self) -> str | None:
-        """None if the simulation is healthy, else a message naming the cause.
-
-        Causes: new MuJoCo warnings since the last check (NaN/Inf/huge input, position,
-        velocity or acceleration, singular mass matrix), non-finite q/qd/qacc, or
-        |qacc| above ``qacc_limit`` (see `app.sim.plant_guard`). Never raises; ~2 us.
-        """
-        return self._guard.check(self.data, self._qpos, self._qvel, self._qacc)
 
 
 def _offset(v: Sequence[float]) -> np.ndarray:
