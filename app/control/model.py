@@ -12,9 +12,12 @@ Equations:
   U_s = M*(q) qdd + b*(q, qd),
   M* = K_M^-1 [S_G^-1 M(q) + J_A T_G^-1],
   b* = K_M^-1 [S_G^-1 b(q, qd) + M_R(T_G^-1 qd)];
+  (`M_star`, `b_star` via app.arm.actuators.M_star / b_star);
 - the same inverse model evaluated as eq. (4.16), U_s = K_M^-1 S_G^-1 tau +
-  K_M^-1 [J_A T_G^-1 qdd + M_R], with tau from one RNE pass: `inverse`, the fast
-  path every model-based control law (5.13), (5.14) uses.
+  K_M^-1 [J_A T_G^-1 qdd + M_R], with tau from one RNE pass and the constant
+  matrices of `InputMap` formed once: `inverse`, the fast path every
+  model-based control law (5.13), (5.14) uses (app.arm.actuators.
+  inverse_model_from_tau computes the same with a solve per call).
 
 Public API
 ----------
@@ -35,6 +38,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from app.arm import actuators
 from app.arm.robot import Robot
 from app.control.output import InputMap
 from app.robots.pinocchio_model import build_model
@@ -89,21 +93,25 @@ class RobotModel:
     def M_star(self, q: np.ndarray) -> np.ndarray:
         """(n, n) M*(q) = K_M^-1 [S_G^-1 M(q) + J_A T_G^-1] [V s^2/rad], seed 000 eq. (4.15b)."""
         self._need_drive()
-        return self.input_map.A_tau @ self.M(q) + self.input_map.A_acc
+        return actuators.M_star(self.robot.drive, self.M(q))
 
     def b_star(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """(n,) b*(q, qd) = K_M^-1 [S_G^-1 b(q, qd) + M_R(T_G^-1 qd)] [V], seed 000 eq. (4.15b)."""
         self._need_drive()
-        return self.input_map.A_tau @ self.b(q, qd) + self.input_map.motor_friction(qd)
+        return actuators.b_star(self.robot.drive, self.b(q, qd), qd)
 
     # -- plant-input forms (U_s with a drive, tau without) -----------------
     def inertia(self, q: np.ndarray) -> np.ndarray:
         """(n, n) M*(q) with a drive, else M(q): the plant's input-side inertia."""
-        return self.M_star(q) if self.has_drive else self.M(q)
+        if not self.has_drive:
+            return self.M(q)
+        return self.input_map.A_tau @ self.M(q) + self.input_map.A_acc  # (4.15b), fast form
 
     def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """(n,) b*(q, qd) with a drive, else b(q, qd)."""
-        return self.b_star(q, qd) if self.has_drive else self.b(q, qd)
+        if not self.has_drive:
+            return self.b(q, qd)
+        return self.input_map(self.b(q, qd), qd)  # (4.15b), fast form
 
     def gravity_input(self, q: np.ndarray) -> np.ndarray:
         """(n,) the plant input that holds gravity: K_M^-1 S_G^-1 G(q) (drive) or G(q)."""

@@ -1,5 +1,9 @@
 """Independent plants for the controller tests: scipy solve_ivp between samples, ZOH input.
 
+With --import-mode=importlib test modules cannot import each other, so the
+helpers reach the tests through the ``sim`` fixture (``sim.rigid_rhs``,
+``sim.drive_rhs``, ``sim.run_loop``).
+
 The rigid arm uses app.arm.dynamics (numpy RNE / Walker-Orin, seed 000 eq. 4.5),
 not the Pinocchio model the controllers compute with. The drive plant is written
 from seed 000 eq. (4.13) directly,
@@ -12,8 +16,10 @@ solved as (M + S_G J_A S_G^T) qdd = S_G (K_M U_s - M_R) - b (no M*, b*, no inver
 from __future__ import annotations
 
 from collections.abc import Callable
+from types import SimpleNamespace
 
 import numpy as np
+import pytest
 from scipy.integrate import solve_ivp
 
 from app.arm.dynamics import bias, forward_dynamics, mass_matrix
@@ -60,8 +66,8 @@ def run_loop(
     qd0: np.ndarray | None = None,
     measure: Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
     signals: tuple[str, ...] = (),
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
 ) -> dict[str, np.ndarray]:
     """Sampled loop: at t_k measure, u_k = controller.update, hold u_k over [t_k, t_k + h).
 
@@ -93,3 +99,9 @@ def run_loop(
         sol = solve_ivp(rhs, (t, t + h), x, args=(u,), rtol=rtol, atol=atol, method="RK45")
         x = sol.y[:, -1]
     return {k: np.array(v) for k, v in out.items()}
+
+
+@pytest.fixture
+def sim() -> SimpleNamespace:
+    """The helpers above: rigid_rhs(robot), drive_rhs(robot), run_loop(...)."""
+    return SimpleNamespace(rigid_rhs=rigid_rhs, drive_rhs=drive_rhs, run_loop=run_loop)
