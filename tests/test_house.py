@@ -25,7 +25,7 @@ def _imports(path: Path) -> list[tuple[str, int]]:
 def test_app_arm_imports_only_numpy_and_scipy():
     stdlib = set(sys.stdlib_module_names)
     bad = []
-    for path in sorted((ROOT / "app" / "arm").glob("*.py")):
+    for path in sorted((ROOT / "app" / "arm").rglob("*.py")):
         for module, line in _imports(path):
             top = module.split(".")[0]
             if top in stdlib or top in {"numpy", "scipy"} or top == "__future__":
