@@ -42,6 +42,7 @@ class PlantLike(Protocol):
     """What the loop needs of a plant (app.sim.plant.Plant, FlexiblePlant)."""
 
     dt: float
+    nu: int  # number of inputs (the flexible joint has one motor for two angles)
 
     @property
     def t(self) -> float: ...
@@ -83,6 +84,8 @@ class Loop:
     on_record:     ``(t, meas, ref, u) -> None`` called every record period.
     record_period: [s], rounded to a whole number of samples (>= 1).
     check_period:  [s] between plant checks, rounded likewise.
+    guard:         optional ``() -> str | None`` run with every plant check: a lab's own
+                   divergence test on the physics (e.g. a spring wound past half a turn).
     q_quantum:     encoder resolution [rad or m]; 0 = ideal.
     q_noise, qd_noise: standard deviation of white measurement noise; 0 = none.
     seed:          seed of the noise generator (runs are reproducible).
@@ -97,6 +100,7 @@ class Loop:
         on_record: RecordHook | None = None,
         record_period: float = 0.004,
         check_period: float = 0.02,
+        guard: Callable[[], str | None] | None = None,
         q_quantum: float = 0.0,
         q_noise: float = 0.0,
         qd_noise: float = 0.0,
@@ -110,11 +114,12 @@ class Loop:
         self.sample_period = self.steps_per_sample * plant.dt
         self.record_every = max(1, int(round(record_period / self.sample_period)))
         self.check_every = max(1, int(round(check_period / self.sample_period)))
+        self.guard = guard
         self.q_quantum = float(q_quantum)
         self.q_noise = float(q_noise)
         self.qd_noise = float(qd_noise)
         self._seed = seed
-        self.u = np.zeros(len(plant.q))
+        self.u = np.zeros(getattr(plant, "nu", len(plant.q)))  # inputs may be fewer than q
         self.diverged: str | None = None
         self.reset()
 
@@ -139,7 +144,7 @@ class Loop:
         self._rng = np.random.default_rng(self._seed)
         self.scenario.reset()
         self.controller.reset(self.measure())
-        self.u[:] = 0.0
+        self.u = np.zeros_like(self.u)  # a fresh array: u may be the controller's own
         self.diverged = None
         self._to_record = 0
         self._to_check = self.check_every
@@ -185,11 +190,17 @@ class Loop:
                 to_check -= 1
                 if to_check == 0:
                     to_check = self.check_every
-                    reason = plant.check()
+                    reason = self._check()
                     if reason is not None:
                         break
         self._to_record, self._to_check = to_record, to_check
         if reason is None:
-            reason = plant.check()
+            reason = self._check()
         self.diverged = reason
+        return reason
+
+    def _check(self) -> str | None:
+        reason = self.plant.check()
+        if reason is None and self.guard is not None:
+            reason = self.guard()
         return reason
