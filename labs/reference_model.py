@@ -56,8 +56,10 @@ The plant, motors and gears included (4.15): **U_s = M\\*(q) · q̈ + b\\*(q, q�
 The ghost arm is the reference model's own response q_ref; e = q_ref − q.
 With an exact model q follows q_ref. The **payload** and **model error** sliders
 change only the plant (M̃\\* ≠ M\\*): r0 has no I-term, so under an unknown load a
-steady-state error remains (§5.1, disadvantages). planar-2r has no drive: there
-U_s stands for the joint torque τ [N m].
+steady-state error remains (§5.1, disadvantages). Even the "exact" model is exact
+only while the joints move one way: with d < 1 on articulated-6r they reverse, the
+motors' Coulomb friction sticks (M_R of (4.7)) and the sign(Ω) term of b\\* cannot
+cancel it. planar-2r has no drive: there U_s stands for the joint torque τ [N m].
 """
 
 ROBOTS = ("articulated-6r", "planar-2r")
