@@ -188,7 +188,11 @@ class MRAC(Controller):
         self.a = self.T**2          # (5.23): a = T^2
         self.b = 2.0 * self.d * self.T  # b = 2 d T
         a0, a1 = 1.0 / self.a, self.b / self.a
-        self._Phi, self._Gam = pt2_zoh(a0, a1, self.dt)
+        Phi, Gam = pt2_zoh(a0, a1, self.dt)
+        # (q, q')[k+1] = Phi (q, q')[k] + Gam q_d[k], unpacked into (n,) coefficient rows
+        self._p00, self._p01 = Phi[:, 0, 0].copy(), Phi[:, 0, 1].copy()
+        self._p10, self._p11 = Phi[:, 1, 0].copy(), Phi[:, 1, 1].copy()
+        self._g0, self._g1 = Gam[:, 0].copy(), Gam[:, 1].copy()
         if not self._lam_given:
             self.lam = self.d / self.T  # = b/(2a), from Q = c diag(1, a) (module docstring)
         if np.any(self.lam >= a1):
@@ -240,17 +244,17 @@ class MRAC(Controller):
         self.K_V = np.clip(self.K_V, self.K_V_min, self.K_V_max)
         self._qR = np.array(meas.q, dtype=float)
         self._qdR = np.array(meas.qd, dtype=float)
-        self._zP = np.zeros((2, self.n))  # sensitivity filter states (value, rate), MIT rule
-        self._zV = np.zeros((2, self.n))
+        zero = np.zeros(self.n)
+        self._zP = (zero, zero)  # sensitivity filter states (value, rate), MIT rule
+        self._zV = (zero, zero)
         zero = np.zeros(self.n)
         self._sig = {"q_R": self._qR.copy(), "qd_R": self._qdR.copy(), "eps": zero,
                      "eps_f": zero, "K_P": self.K_P.copy(), "K_V": self.K_V.copy(), "u": zero}
 
-    def _filter(self, z: np.ndarray, w: np.ndarray) -> np.ndarray:
+    def _step(self, z: tuple[np.ndarray, np.ndarray], w: np.ndarray) -> tuple:
         """One exact ZOH step of G_R = 1/(a s^2 + b s + 1) on the state z = (z, z')."""
-        P, G = self._Phi, self._Gam
-        return np.stack([P[:, 0, 0] * z[0] + P[:, 0, 1] * z[1] + G[:, 0] * w,
-                         P[:, 1, 0] * z[0] + P[:, 1, 1] * z[1] + G[:, 1] * w])
+        return (self._p00 * z[0] + self._p01 * z[1] + self._g0 * w,
+                self._p10 * z[0] + self._p11 * z[1] + self._g1 * w)
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
         """(n,) u = K_P (q_d - q) - K_V q' (Fig. 5.8); then adapt and advance q_R."""
@@ -267,20 +271,21 @@ class MRAC(Controller):
         if self.adapt:
             if self.rule == "lyapunov":
                 gP, gV = eps_f * w1, -eps_f * qd
-                norm = 1.0 + self.mu * (w1 * w1 + qd * qd)
+                norm = 1.0 + self.mu * (w1 * w1 + qd * qd) if self.mu else 1.0
             else:
                 gP, gV = eps * self._zP[0], -eps * self._zV[0]
-                norm = 1.0 + self.mu * (self._zP[0] ** 2 + self._zV[0] ** 2)
-            hs = self.dt * self.K_scale / norm
-            self.K_P = np.clip(self.K_P + hs * self.gamma_P * gP, self.K_P_min, self.K_P_max)
-            self.K_V = np.clip(self.K_V + hs * self.gamma_V * gV, self.K_V_min, self.K_V_max)
+                norm = 1.0 + self.mu * (self._zP[0] ** 2 + self._zV[0] ** 2) if self.mu else 1.0
+            hs = self.dt * self.K_scale
+            if self.mu:
+                hs = hs / norm
+            K_P = self.K_P + hs * self.gamma_P * gP
+            K_V = self.K_V + hs * self.gamma_V * gV
+            self.K_P = np.minimum(np.maximum(K_P, self.K_P_min), self.K_P_max)
+            self.K_V = np.minimum(np.maximum(K_V, self.K_V_min), self.K_V_max)
         if self.rule == "mit":
-            self._zP = self._filter(self._zP, w1)
-            self._zV = self._filter(self._zV, qd)
-        P, G = self._Phi, self._Gam
-        qR = P[:, 0, 0] * self._qR + P[:, 0, 1] * self._qdR + G[:, 0] * q_d
-        self._qdR = P[:, 1, 0] * self._qR + P[:, 1, 1] * self._qdR + G[:, 1] * q_d
-        self._qR = qR
+            self._zP = self._step(self._zP, w1)
+            self._zV = self._step(self._zV, qd)
+        self._qR, self._qdR = self._step((self._qR, self._qdR), q_d)
         return u
 
     def signals(self) -> dict[str, np.ndarray | float]:

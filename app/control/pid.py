@@ -228,7 +228,7 @@ class PID(Controller):
             self._D = self._ad * self._D + self._bd * self.dt * (self.c * ref.qd_d - meas.qd)
         ff = self.ff_J * ref.qdd_d + self.ff_B * ref.qd_d
         u_raw = P + self._I + self._D + ff
-        u = np.clip(u_raw, self.u_min, self.u_max)
+        u = np.minimum(np.maximum(u_raw, self.u_min), self.u_max)
         self._sig.update(e=e, u_P=P, u_I=self._I.copy(), u_D=self._D.copy(), u_ff=ff, u=u,
                          u_raw=u_raw)
         dI = self._ki * e
