@@ -35,14 +35,14 @@ def test_spec_and_state_are_json_and_signals_are_recorded(lab):
     assert spec["id"] == lab and spec["params"] and spec["signals"]
     for p in spec["params"]:
         assert {"name", "label", "unit", "min", "max", "step", "default", "doc"} <= set(p)
-    state = json.loads(json.dumps(s.run(0.05)))
+    state = json.loads(json.dumps(s.run(0.05), allow_nan=False))
     assert {"t", "q", "qd"} <= set(state)
     assert abs(state["t"] - 0.05) < 1e-9
     names = s.spec.signal_names()
     assert set(names) <= set(state)
     h = s.history(names)
     assert len(h["t"]) >= 2 and all(len(h[n]) == len(h["t"]) for n in names)
-    json.dumps(h)
+    json.dumps(h, allow_nan=False)
     s.close()
 
 
@@ -119,6 +119,8 @@ def test_divergence_pauses_only_its_own_session_and_reset_recovers():
     assert calm.state()["t"] == pytest.approx(1.0)
     t_stop = wild.state()["t"]
     assert t_stop < 1.0
+    json.dumps(wild.state(), allow_nan=False)  # strict JSON even with a blown-up state
+    json.dumps(wild.history(), allow_nan=False)
     assert wild.run(1.0)["t"] == t_stop  # a paused session does not move (and does not raise)
     calm.run(0.5)
     assert calm.state()["t"] == pytest.approx(1.5)

@@ -26,11 +26,23 @@ import numpy as np
 
 from app.sim.spec import ParamError
 
-__all__ = ["Recorder"]
+__all__ = ["Recorder", "finite_list"]
 
 #: Default history: 30 s at the default record period of 4 ms (250 Hz).
 DEFAULT_PERIOD = 0.004
 DEFAULT_CAPACITY = 7500
+
+
+def finite_list(a: np.ndarray) -> list | float | None:
+    """``a.tolist()`` with NaN and +-inf as None (strict JSON has no NaN; a diverged run has).
+
+    >>> finite_list(np.array([1.0, np.nan, np.inf]))
+    [1.0, None, None]
+    """
+    a = np.asarray(a)
+    if a.dtype.kind == "f" and not np.isfinite(a).all():
+        return np.where(np.isfinite(a), a, None).tolist()
+    return a.tolist()
 
 
 class Recorder:
@@ -134,5 +146,5 @@ class Recorder:
                 rows = rows[::-1][::stride][::-1]
         out: dict[str, list] = {"t": self._t[rows].tolist()}
         for name in wanted:
-            out[name] = self._bufs[self._index[name]][rows].tolist()
+            out[name] = finite_list(self._bufs[self._index[name]][rows])
         return out

@@ -33,7 +33,7 @@ from app.arm.dh import world_frames
 from app.arm.robot import Robot
 from app.control.base import Controller, Measurement, Setpoint
 from app.sim.loop import Loop, PlantLike
-from app.sim.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder
+from app.sim.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder, finite_list
 from app.sim.scenario import Scenario
 from app.sim.scene import ArmScene
 from app.sim.spec import ParamError, SceneNode
@@ -48,13 +48,15 @@ PAYLOAD_COLOR = (200, 60, 60)
 def jsonable(value: Any) -> Any:
     """numpy arrays / scalars (also nested in dicts, lists) as plain JSON-able Python values.
 
-    >>> jsonable({"q": np.array([1.0, 2.0]), "flag": np.bool_(True), "n": np.int64(3)})
-    {'q': [1.0, 2.0], 'flag': True, 'n': 3}
+    Non-finite floats become None (strict JSON, as browsers parse it, has no NaN).
+
+    >>> jsonable({"q": np.array([1.0, np.nan]), "flag": np.bool_(True), "n": np.int64(3)})
+    {'q': [1.0, None], 'flag': True, 'n': 3}
     """
     if isinstance(value, np.ndarray):
-        return value.tolist()
+        return finite_list(value)
     if isinstance(value, (np.floating, np.integer, np.bool_)):
-        return value.item()
+        value = value.item()
     if isinstance(value, Mapping):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
