@@ -120,3 +120,14 @@ def test_step_action_and_ghost_follow_q_ref():
     poses = s.scene_poses()
     ghost_tip = poses["ghost/joint2"][:3, 3]
     assert np.all(np.isfinite(ghost_tip))
+
+
+def test_slower_controller_sampling_degrades_the_tracking():
+    """The zero-order hold (seed 001 §7.5) costs accuracy as the period h grows."""
+    D = math.radians(STEP_DEG)
+    worst = {}
+    for h in ("1", "20"):
+        t, q, _ = step_response("planar-2r", kind="PT2", T=0.1, d=1.0, h=h)
+        worst[h] = np.abs(q - (q[0] + D * pt2_step(t, 0.1, 1.0)[:, None])).max() / D
+        np.testing.assert_allclose(np.diff(t), max(0.004, int(h) * 1e-3), atol=1e-9)
+    assert worst["20"] > 3 * worst["1"]
