@@ -158,7 +158,7 @@ class MRAC(Controller):
             raise ValueError(f"dt must be > 0, got {dt}")
         self.model = model
         self.n = model.n
-        self.dt = float(dt)
+        self._dt = float(dt)
         self.rule = rule
         self.T = self._vec("T", T, positive=True)
         self.d = self._vec("d", d, positive=True)
@@ -174,8 +174,23 @@ class MRAC(Controller):
         self.adapt = bool(adapt)
         self.gravity = bool(gravity)
         self._derive()
+        self._ready = True
         zero = np.zeros(self.n)
         self.reset(Measurement(0.0, zero, zero))
+
+    @property
+    def dt(self) -> float:
+        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        value = float(value)
+        if not value > 0:
+            raise ValueError(f"dt must be > 0, got {value}")
+        self._dt = value
+        if getattr(self, "_ready", False):
+            self._derive()
 
     # -- tuning ---------------------------------------------------------------
     def _vec(self, name: str, v, positive: bool = False, nonneg: bool = True) -> np.ndarray:

@@ -106,7 +106,7 @@ class PID(Controller):
         if not dt > 0:
             raise ValueError(f"dt must be > 0, got {dt}")
         self.n = int(n)
-        self.dt = float(dt)
+        self._dt = float(dt)
         self.anti_windup = anti_windup
         self.derivative = derivative
         self._Tf_given = Tf is not None
@@ -116,7 +116,22 @@ class PID(Controller):
         for name, v in vals.items():
             setattr(self, name, self._vec(name, v))
         self._derive()
+        self._ready = True
         self.reset(Measurement(0.0, np.zeros(self.n), np.zeros(self.n)))
+
+    @property
+    def dt(self) -> float:
+        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        value = float(value)
+        if not value > 0:
+            raise ValueError(f"dt must be > 0, got {value}")
+        self._dt = value
+        if getattr(self, "_ready", False):
+            self._derive()
 
     @classmethod
     def parallel(cls, n: int, *, Kp, Ki=0.0, Kd=0.0, **options) -> PID:

@@ -130,14 +130,29 @@ class ReferenceModelController(Controller):
             raise ValueError(f"dt must be > 0, got {dt}")
         self.model = model
         self.n = model.n
-        self.dt = float(dt)
+        self._dt = float(dt)
         self.pt1_qd = pt1_qd
         self.kind = self._kind(kind)
         self.T = self._vec("T", T)
         self.d = self._vec("d", d)
         self._derive()
+        self._ready = True
         zero = np.zeros(self.n)
         self.reset(Measurement(0.0, zero, zero))
+
+    @property
+    def dt(self) -> float:
+        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        value = float(value)
+        if not value > 0:
+            raise ValueError(f"dt must be > 0, got {value}")
+        self._dt = value
+        if getattr(self, "_ready", False):
+            self._derive()
 
     # -- tuning ---------------------------------------------------------------
     @staticmethod
@@ -194,7 +209,7 @@ class ReferenceModelController(Controller):
     def reset(self, meas: Measurement) -> None:
         self._qR = np.array(meas.q, dtype=float)
         self._qdR = np.array(meas.qd, dtype=float)
-        self._qd_prev = np.array(meas.q, dtype=float)
+        self._q_d_prev = np.array(meas.q, dtype=float)
         zero = np.zeros(self.n)
         self._r0, self._u, self._e = zero, zero, zero
         self._qR_out, self._qdR_out = self._qR.copy(), self._qdR.copy()
@@ -211,13 +226,13 @@ class ReferenceModelController(Controller):
             qdR = P[:, 1, 0] * self._qR + P[:, 1, 1] * self._qdR + G[:, 1] * q_d
             self._qR, self._qdR = qR, qdR
         else:
-            qd_d = (q_d - self._qd_prev) / self.dt if self.pt1_qd == "difference" else ref.qd_d
-            self._qd_prev = np.array(q_d, dtype=float)
+            qd_d = (q_d - self._q_d_prev) / self._dt if self.pt1_qd == "difference" else ref.qd_d
             # (5.11) with (5.10): B1 qd_d + B0 q_d - A0 q - A1 qd, B2 = 0
             r0 = self.B1 * qd_d + self.B0 * (q_d - q) - self.A1 * qd
             self._qR_out = self._qR
             self._qdR_out = (q_d - self._qR) / self.T
             self._qR = q_d + (self._qR - q_d) * self._decay
+        self._q_d_prev = np.array(q_d, dtype=float)  # both kinds: a later PT1 sees no old step
         u = self.model.inverse(q, qd, r0)
         self._r0, self._u = r0, u
         self._e = self._qR_out - q

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.control.base import Setpoint
+from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.reference_model import ReferenceModelController, pt1_step, pt2_step
 from app.robots import load
@@ -144,3 +144,29 @@ def test_time_constant_changed_mid_run_changes_the_response(sim):
     late = t >= 1.0
     expected = q0 + step + pt2_closed_form(t[late] - 1.0, 0.05, 0.7)[:, None] * step
     assert np.max(np.abs(res["q"][late] - expected) / np.abs(step)) < 0.02
+
+
+def test_a_new_sampling_period_rederives_the_exact_q_ref(sim):
+    robot = load("planar-2r")
+    ctrl = ReferenceModelController(RobotModel(robot), kind="PT2", T=0.1, d=0.6)
+    ctrl.dt = 4e-3
+    step = np.array([0.2, -0.1])
+    q0, res = step_run(sim, robot, ctrl, step, 0.3)
+    assert res["t"][1] == pytest.approx(4e-3)
+    np.testing.assert_allclose(res["q_ref"], q0 + pt2_step(res["t"], 0.1, 0.6)[:, None] * step,
+                               atol=1e-10)
+    with pytest.raises(ValueError):
+        ctrl.dt = 0.0
+
+
+def test_switching_pt2_to_pt1_live_gives_no_kick():
+    """PT1's discrete qd_d only sees steps of q_d, not the kind switch itself."""
+    m = RobotModel(load("planar-2r"))
+    ctrl = ReferenceModelController(m, kind="PT2", T=0.1)
+    q = np.array([0.1, 0.2])
+    ctrl.reset(Measurement(0.0, q, np.zeros(2)))
+    q_d = np.array([0.3, 0.0])
+    ctrl.update(Measurement(0.0, q, np.zeros(2)), Setpoint.hold(q_d))
+    ctrl.set_gains(kind="PT1")
+    ctrl.update(Measurement(1e-3, q, np.zeros(2)), Setpoint.hold(q_d))
+    np.testing.assert_allclose(ctrl.signals()["r0"], (q_d - q) / 0.1**2, atol=1e-9)
