@@ -183,3 +183,14 @@ def test_scene_version_bumps_when_the_geometry_changes():
 
 def test_docstring_examples():
     assert doctest.testmod(app.session).failed == 0
+
+
+def test_a_rebuild_starts_afresh_even_after_a_divergence():
+    spec = lab_spec("reference-model")
+    s = Session.open("reference-model", **spec.presets["too fast for the sampling (diverges)"])
+    s.run(0.5)
+    assert s.paused
+    s.set(robot="articulated-6r", T=0.1, d=1.0, model_error=1.0)
+    assert not s.paused and s.state()["t"] == 0.0 and len(s.state()["q"]) == 6
+    s.run(0.2)
+    assert s.state()["t"] == pytest.approx(0.2)

@@ -312,6 +312,7 @@ class SimRuntime(LabRuntime):
         self._new_loop()
         self.restart()
         self.new_recorder()
+        self.pause_reason = None  # a fresh start at t = 0 (a rebuild) is not paused
 
     def _new_loop(self) -> None:
         self.loop = Loop(self.plant, self.controller, self.scenario, on_record=self._record,
