@@ -61,12 +61,14 @@ Public API
 kind "motor_pd" | "link_pd" | "fl" (gains dict: Kp, Kd | poles or p);
 ``closed_loop_poles(kind, gains, params, q1_eq=0.0) -> (4,) complex``;
 ``link_pd_stability_limit(params, Kd=0.0, q1_eq=0.0) -> float`` (K_P threshold; -inf if
-no K_P > 0 stabilises, e.g. without friction).
+no K_P > 0 stabilises, e.g. without friction);
+``poly_from_poles(poles) -> (5,)`` (1, c3, c2, c1, c0) of prod (s - p_i).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from math import cos, sin
 
 import numpy as np
 
@@ -98,9 +100,9 @@ def fl_coordinates(p: FlexibleJointParams, x: np.ndarray) -> np.ndarray:
     x: (4,) state (q1, q1', q2, q2') [rad, rad/s]. With B_l = 0:
     T3 = -(Mgl sin x1 + k (x1 - x3))/I, T4 = -(Mgl cos x1 + k)/I x2 + (k/I) x4.
     """
-    x1, x2, x3, x4 = x
-    T3 = -(p.Mgl * np.sin(x1) + p.k * (x1 - x3) + p.B_l * x2) / p.I
-    T4 = -(p.Mgl * np.cos(x1) + p.k) / p.I * x2 - p.B_l / p.I * T3 + p.k / p.I * x4
+    x1, x2, x3, x4 = (float(v) for v in x)
+    T3 = -(p.Mgl * sin(x1) + p.k * (x1 - x3) + p.B_l * x2) / p.I
+    T4 = -(p.Mgl * cos(x1) + p.k) / p.I * x2 - p.B_l / p.I * T3 + p.k / p.I * x4
     return np.array([x1, x2, T3, T4])
 
 
@@ -114,9 +116,9 @@ def fl_alpha_beta(p: FlexibleJointParams, x: np.ndarray) -> tuple[float, float]:
     dT4/dx2 = -(Mgl cos x1 + k)/I + (B_l/I)^2,  dT4/dx3 = -(B_l/I)(k/I),  dT4/dx4 = k/I,
     f2 = T3, f4 = (k (x1 - x3) - B_m x4)/J.
     """
-    x1, x2, x3, x4 = x
+    x1, x2, x3, x4 = (float(v) for v in x)
     I, J, k, Bl, Mgl = p.I, p.J, p.k, p.B_l, p.Mgl
-    s1, c1 = np.sin(x1), np.cos(x1)
+    s1, c1 = sin(x1), cos(x1)
     f2 = -(Mgl * s1 + k * (x1 - x3) + Bl * x2) / I
     f4 = (k * (x1 - x3) - p.B_m * x4) / J
     dT4 = (Mgl * s1 / I * x2 + Bl / I * (Mgl * c1 + k) / I,
@@ -125,7 +127,7 @@ def fl_alpha_beta(p: FlexibleJointParams, x: np.ndarray) -> tuple[float, float]:
            k / I)
     LfT4 = dT4[0] * x2 + dT4[1] * f2 + dT4[2] * x4 + dT4[3] * f4
     beta = I * J / k
-    return float(-beta * LfT4), float(beta)
+    return -beta * LfT4, beta
 
 
 def poly_from_poles(poles) -> np.ndarray:
