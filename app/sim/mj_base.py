@@ -8,6 +8,7 @@ plant they drive. State accessors return COPIES (safe to keep).
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 
 import mujoco
@@ -16,6 +17,21 @@ import numpy as np
 from app.sim.plant_guard import DivergenceGuard
 
 __all__ = ["MjPlantBase"]
+
+log = logging.getLogger("armlab.mujoco")
+
+
+def _route_mujoco_warnings() -> None:
+    """Send MuJoCo's warnings to logging instead of stderr and ./MUJOCO_LOG.TXT.
+
+    A diverging student controller makes MuJoCo warn; by default it then prints
+    and appends to a log file in the server's working directory. The divergence
+    itself is reported per session by `DivergenceGuard` (warning counters), so
+    here the text only needs to reach the server log. The callback is
+    process-global; installing it is idempotent.
+    """
+    if mujoco.get_mju_user_warning() is None:
+        mujoco.set_mju_user_warning(lambda msg: log.warning("MuJoCo: %s", msg.strip()))
 
 
 class MjPlantBase:
@@ -30,6 +46,7 @@ class MjPlantBase:
     data: mujoco.MjData
 
     def __init__(self, qacc_limit: float) -> None:
+        _route_mujoco_warnings()
         self._guard = DivergenceGuard(qacc_limit)
 
     def _bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
