@@ -20,12 +20,13 @@ from typing import Any
 import numpy as np
 
 from app.web.numbers import numbers_html
-from app.web.plots import plot_signals
+from app.web.plots import history_arrays, plot_arrays, plot_signals
 from app.web.scene import SceneLayout
 
 __all__ = ["HostedSession", "jsonable"]
 
 STEP_SECONDS = 0.1  # the panel's "Step" button
+MAX_CATCH_UP_S = 0.25  # most simulated time one tick makes up for skipped ticks
 
 
 def jsonable(obj: Any) -> Any:
@@ -78,6 +79,7 @@ class HostedSession:
         self.rtf = 1.0
         self.sim_total = 0.0  # since opening, for the bench
         self.wall_total = 0.0
+        self._owed = 0.0  # simulated time due from ticks skipped while the lock was busy
 
     # ------------------------------------------------------------ bookkeeping
     def touch(self) -> None:
@@ -105,21 +107,26 @@ class HostedSession:
         """One real-time tick: ``dt`` simulated seconds for ``wall`` elapsed wall seconds.
 
         ``dt`` < ``wall`` when the loop is overloaded (the worker caps a tick),
-        which shows as a real-time factor below 1. Held, stopped or busy
-        (a long REST ``run`` holds the lock) sessions skip the tick.
+        which shows as a real-time factor below 1. A tick skipped because a
+        REST call holds the session is owed and caught up next time (up to
+        ``MAX_CATCH_UP_S``); held or stopped sessions do not advance.
         """
         if not self.playing or self.closed:
+            self._owed = 0.0
             return
+        self._owed = min(self._owed + dt, MAX_CATCH_UP_S)
+        self.rt_wall += wall
+        self.wall_total += wall
         if not self.lock.acquire(blocking=False):
             return
         try:
             if self.s.paused:
+                self._owed = 0.0
                 return
-            self.s.advance_realtime(dt)
-            self.rt_sim += dt
-            self.rt_wall += wall
-            self.sim_total += dt
-            self.wall_total += wall
+            owed, self._owed = self._owed, 0.0
+            self.s.advance_realtime(owed)
+            self.rt_sim += owed
+            self.sim_total += owed
         except Exception as exc:  # a broken controller stops this session, nothing else
             self.fail(exc)
         finally:
@@ -145,7 +152,7 @@ class HostedSession:
         with self.lock:
             layout = self.layout()
             poses = self.s.scene_poses()
-        return layout, layout.pack(poses), layout.extent(poses)
+            return layout, layout.pack(poses), layout.extent(poses)
 
     def push_frame(self) -> int:
         """Pack the current poses once and send what moved to every tab."""
@@ -157,9 +164,8 @@ class HostedSession:
         self.dirty = False
         with self.lock:
             layout = self.layout()
-            poses = self.s.scene_poses()
+            packed = layout.pack(self.s.scene_poses())
             events = self._new_events()
-        packed = layout.pack(poses)
         sent = 0
         for v in views:
             try:
@@ -197,9 +203,15 @@ class HostedSession:
             self.rtf = self.rt_sim / self.rt_wall
             self.rt_sim = self.rt_wall = 0.0
         numbers = numbers_html(self.spec.signals, state)
+        plot_data = None
+        if history is not None:
+            arrays = history_arrays(history, self._plot_names)
+            plot_data = [tuple(np.ascontiguousarray(a, dtype=np.float64)
+                               for a in plot_arrays(p, history, arrays))
+                         for p in self.spec.plots]
         for v in views:
             try:
-                v.refresh(history, numbers, params, (t, self.playing, paused, self.rtf))
+                v.refresh(plot_data, numbers, params, (t, self.playing, paused, self.rtf))
             except Exception:
                 v.closed = True
 

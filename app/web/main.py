@@ -58,6 +58,20 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 "sessions": len(pool.where), "max_sessions": chosen.session_limit,
                 "restarts": pool.restarts}
 
+    @app.get("/api/stats", tags=["health"],
+             summary="Load per worker: sessions, tabs, real-time factor, CPU by thread, memory")
+    async def stats() -> list[dict]:
+        pool: WorkerPool = app.state.pool
+        out = []
+        for w in await pool.stats():
+            sessions = w.pop("sessions", {})  # the ids are secrets: report aggregates only
+            rtf = sorted(x["rtf"] for x in sessions.values() if x["playing"])
+            w.update(n_sessions=len(sessions),
+                     n_tabs=sum(x["clients"] for x in sessions.values()),
+                     n_playing=len(rtf), rtf_min=rtf[0] if rtf else None)
+            out.append(w)
+        return out
+
     app.include_router(labs.router)
     app.include_router(sessions.router)
     app.include_router(docs.router)

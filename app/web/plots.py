@@ -17,7 +17,7 @@ import numpy as np
 
 from app.sim.spec import Plot
 
-__all__ = ["PALETTE", "plot_arrays", "plot_signals", "uplot_config"]
+__all__ = ["PALETTE", "history_arrays", "plot_arrays", "plot_signals", "uplot_config"]
 
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
            "#5c7cfa")
@@ -53,18 +53,25 @@ def uplot_config(plot: Plot) -> dict[str, Any]:
     }
 
 
-def _column(values: Sequence[Any], index: int | None) -> np.ndarray:
-    if not len(values):
-        return np.zeros(0)
-    if index is None:
-        arr = np.asarray(values, dtype=float)
-        return arr if arr.ndim == 1 else arr.reshape(len(values), -1)[:, 0]
-    arr = np.asarray(values, dtype=float).reshape(len(values), -1)
-    return arr[:, index] if index < arr.shape[1] else np.full(len(values), np.nan)
+def _signal_arrays(history: Mapping[str, Sequence[Any]], names: Sequence[str]
+                   ) -> dict[str, np.ndarray]:
+    out = {}
+    for name in names:
+        values = history.get(name, ())
+        try:
+            arr = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):  # ragged or None entries
+            arr = np.asarray([np.nan if v is None else v for v in values], dtype=float)
+        out[name] = arr.reshape(len(values), -1) if len(values) else np.zeros((0, 1))
+    return out
 
 
-def plot_arrays(plot: Plot, history: Mapping[str, Sequence[Any]]) -> tuple[np.ndarray, ...]:
+def plot_arrays(plot: Plot, history: Mapping[str, Sequence[Any]],
+                arrays: Mapping[str, np.ndarray] | None = None) -> tuple[np.ndarray, ...]:
     """(t, y_1, ..., y_k) float arrays of equal length for one chart.
+
+    ``arrays`` (signal -> (M, k) array) lets several charts share one conversion
+    of the history's nested lists.
 
     >>> from app.sim.spec import Series
     >>> p = Plot("q", "joint 1", "rad", (Series("q", 0), Series("q_ref", 0, dashed=True)))
@@ -72,11 +79,21 @@ def plot_arrays(plot: Plot, history: Mapping[str, Sequence[Any]]) -> tuple[np.nd
     >>> [a.tolist() for a in plot_arrays(p, h)]
     [[0.0, 0.1], [0.0, 0.5], [0.1, 0.6]]
     """
+    if arrays is None:
+        arrays = history_arrays(history, [s.signal for s in plot.series])
     t = np.asarray(history.get("t", ()), dtype=float)
     cols = [t]
     for s in plot.series:
-        y = _column(history.get(s.signal, ()), s.index)
-        if len(y) != len(t):
-            y = np.full(len(t), np.nan)
-        cols.append(y)
+        a = arrays.get(s.signal)
+        k = 0 if s.index is None else s.index
+        if a is None or a.shape[0] != len(t) or k >= a.shape[1]:
+            cols.append(np.full(len(t), np.nan))
+        else:
+            cols.append(a[:, k])
     return tuple(cols)
+
+
+def history_arrays(history: Mapping[str, Sequence[Any]], names: Sequence[str]
+                   ) -> dict[str, np.ndarray]:
+    """Each named signal of a history as a float (M, k) array (scalars: k = 1)."""
+    return _signal_arrays(history, names)

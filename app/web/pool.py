@@ -188,6 +188,7 @@ class WorkerPool:
         self.workers: list[WorkerHandle] = []
         self.where: dict[str, tuple[WorkerHandle, str]] = {}  # sid -> (worker, lab)
         self.lost: dict[str, float] = {}
+        self.born: dict[str, float] = {}  # sid -> when the front learnt of it
         self.restarts = 0
         self._opening = 0
         self._watchdog: asyncio.Task | None = None
@@ -253,6 +254,7 @@ class WorkerPool:
                 if w.proc is not None and w.proc.poll() is not None:
                     w._died(f"worker {w.index} exited with {w.proc.returncode}")
                     continue
+                asked = time.monotonic()
                 try:
                     await w.call("ping", timeout=PING_TIMEOUT_S)
                     stats = await w.call("stats", timeout=PING_TIMEOUT_S)
@@ -263,8 +265,10 @@ class WorkerPool:
                     continue
                 hosted = set(stats["sessions"])
                 for sid, (host, _) in list(self.where.items()):
-                    if host is w and sid not in hosted:
-                        del self.where[sid]  # reaped for idleness
+                    # reaped for idleness (a session opened after we asked is not in the list)
+                    if host is w and sid not in hosted and self.born.get(sid, 0.0) < asked:
+                        del self.where[sid]
+                        self.born.pop(sid, None)
             cutoff = time.monotonic() - LOST_KEEP_S
             for sid, when in list(self.lost.items()):
                 if when < cutoff:
@@ -297,6 +301,7 @@ class WorkerPool:
         finally:
             self._opening -= 1
         self.where[info["id"]] = (w, lab)
+        self.born[info["id"]] = time.monotonic()
         return info
 
     def route(self, sid: str) -> tuple[WorkerHandle, str]:

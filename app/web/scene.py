@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import trimesh
-from viser import _messages
 
 from app.sim.spec import SceneNode
+from app.web.fastpath import update_scene_node
 
 __all__ = ["Group", "SceneLayout", "SceneView", "wxyz_from_R"]
 
@@ -198,30 +198,36 @@ class SceneLayout:
             T = poses.get(name)
             if T is not None:
                 out[i] = T
-        self._last = out.copy()
         return out
 
     def pack(self, poses: Mapping[str, np.ndarray]) -> dict[str, dict[str, np.ndarray]]:
         """Per group, the float32 arrays of this frame: positions, wxyzs (and scales)."""
         T = self.stack(poses)
+        R_all = T[:, :3, :3]
+        Q_all = wxyz_from_R(R_all).astype(np.float32)  # one conversion for every node
+        P_all = T[:, :3, 3]
         out: dict[str, dict[str, np.ndarray]] = {}
         for g in self.groups:
-            Tg = T[self._idx[g.name]]
-            R = Tg[:, :3, :3]
-            p = Tg[:, :3, 3] + R[:, :, 2] * self._caps[g.name][:, None]
+            idx = self._idx[g.name]
+            p = P_all[idx]
+            caps = self._caps[g.name]
+            if caps.any():
+                p = p + R_all[idx, :, 2] * caps[:, None]
             entry: dict[str, np.ndarray] = {}
             if g.dynamic_scale:
-                R, s = _axes_and_scale(R.copy())
+                R, s = _axes_and_scale(R_all[idx].copy())
                 scales = np.asarray(g.scales, dtype=float)
                 ell = np.asarray([r == "ellipsoid" for r in g.role])
                 scales[ell] = s[ell]
                 entry["batched_scales"] = scales.astype(np.float32)
+                q = wxyz_from_R(R).astype(np.float32)
+            else:
+                q = Q_all[idx]
             entry["batched_positions"] = p.astype(np.float32)
-            entry["batched_wxyzs"] = wxyz_from_R(R).astype(np.float32)
+            entry["batched_wxyzs"] = q
             out[g.name] = entry
         for i, _ in self.labels:
-            out[f"{self.prefix}/label_{i}"] = {
-                "position": (T[i, :3, 3] + 0.02).astype(np.float32)}
+            out[f"{self.prefix}/label_{i}"] = {"position": (P_all[i] + 0.02).astype(np.float32)}
         return out
 
     def extent(self, poses: Mapping[str, np.ndarray]) -> tuple[np.ndarray, float]:
@@ -241,6 +247,7 @@ class SceneView:
         self.layout = layout
         self.sent: dict[str, dict[str, np.ndarray]] = {}
         self.handles: list = []
+        self.label_names = {f"{layout.prefix}/label_{i}" for i, _ in layout.labels}
 
     def create(self, packed: Mapping[str, Mapping[str, np.ndarray]]) -> None:
         """Add every group (and label) at the poses in ``packed``."""
@@ -268,19 +275,22 @@ class SceneView:
             self.handles.append(h)
         self.sent = {k: {p: a.copy() for p, a in v.items()} for k, v in packed.items()}
 
-    def update(self, packed: Mapping[str, Mapping[str, np.ndarray]]) -> int:
-        """Send each group whose arrays moved, one message per group; returns messages sent."""
+    def update(self, packed: Mapping[str, Mapping[str, np.ndarray]], labels: bool = True) -> int:
+        """Send each group whose arrays moved, one message per group; returns messages sent.
+
+        ``labels=False`` leaves the frame labels where they are this time (they
+        follow at a lower rate: one message per label is most of a frame).
+        """
         sent = 0
         for name, arrays in packed.items():
+            if not labels and name in self.label_names:
+                continue
             last = self.sent.get(name)
             if last is not None and all(
                     last[k].shape == a.shape and float(np.max(np.abs(last[k] - a), initial=0.0))
                     <= _MOVE_TOL for k, a in arrays.items()):
                 continue
-            # One message carrying all of the group's arrays (private but stable
-            # in viser 1.1.1: the path every handle setter takes, owner-stamped).
-            self.scene._queue_scene_message(_messages.SceneNodeUpdateMessage(
-                name, {k: a.copy() for k, a in arrays.items()}))
+            update_scene_node(self.scene, name, {k: a.copy() for k, a in arrays.items()})
             self.sent[name] = {k: a.copy() for k, a in arrays.items()}
             sent += 1
         return sent

@@ -40,7 +40,7 @@ class Settings:
     workers: int = 0
     max_sessions: int = 0
     idle_minutes: float = 10.0
-    realtime_hz: float = 60.0
+    realtime_hz: float = 30.0
     stream_hz: float = 30.0
     plot_hz: float = 4.0
     plot_window_s: float = 10.0

@@ -15,14 +15,16 @@ from typing import Any
 import numpy as np
 
 from app.sim.spec import LabSpec
+from app.web.fastpath import update_gui
 from app.web.panel import Panel, PanelHost
-from app.web.plots import plot_arrays, uplot_config
+from app.web.plots import uplot_config
 from app.web.scene import SceneLayout, SceneView
 
 __all__ = ["LabView"]
 
 EVENT_COLORS = {"diverged": "red", "singular": "yellow", "info": "blue"}
 EVENT_TITLES = {"diverged": "Simulation stopped", "singular": "Singularity", "info": "Note"}
+LABEL_EVERY = 3  # frame labels follow every 3rd pose frame (10 Hz at 30 Hz), or at once on change
 
 
 class LabView:
@@ -37,6 +39,7 @@ class LabView:
         self.sid = sid
         self.closed = False
         self.messages = 0
+        self.frames = 0
         gui = client.gui
         gui.configure_theme(
             titlebar_content={"buttons": (
@@ -85,22 +88,24 @@ class LabView:
         """Send the groups that moved (in one atomic window); messages queued."""
         if self.closed:
             return 0
+        self.frames += 1
+        labels = flush or self.frames % LABEL_EVERY == 0
         with self.client.atomic():
-            n = self.scene.update(packed)
+            n = self.scene.update(packed, labels=labels)
         if n and flush:
             self.client.flush()
         self.messages += n
         return n
 
-    def refresh(self, history: Mapping[str, Sequence[Any]] | None, numbers: str,
+    def refresh(self, plot_data: Sequence[tuple[np.ndarray, ...]] | None, numbers: str,
                 params: Mapping[str, Any], status: tuple[float, bool, bool, float]) -> None:
-        """Plot data, live numbers, status line and the session's parameter values."""
+        """Plot data (one tuple per spec plot), live numbers, status, parameter values."""
         if self.closed:
             return
         with self.client.atomic():
-            if history is not None:
-                for handle, p in zip(self.plots, self.spec.plots, strict=True):
-                    handle.data = plot_arrays(p, history)
+            if plot_data is not None:
+                for handle, data in zip(self.plots, plot_data, strict=False):
+                    update_gui(handle, {"data": data})
             self.panel.set_numbers(numbers)
             self.panel.set_status(*status)
             self.panel.sync(params)

@@ -53,6 +53,27 @@ def session_id_from_path(path: str) -> str:
     return path.rsplit("/", 1)[-1]
 
 
+def thread_cpu() -> dict[str, float]:
+    """CPU seconds used so far by each thread of this process, by Python thread name."""
+    names = {t.native_id: t.name for t in threading.enumerate()}
+    out: dict[str, float] = {}
+    tick = os.sysconf("SC_CLK_TCK")
+    try:
+        tids = os.listdir("/proc/self/task")
+    except OSError:
+        return out
+    for tid in tids:
+        try:
+            with open(f"/proc/self/task/{tid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        name = names.get(int(tid), "other")
+        name = "viser-pool" if name.startswith("ThreadPoolExecutor") else name
+        out[name] = out.get(name, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
 def _rss_bytes() -> int:
     try:
         with open("/proc/self/status") as f:
@@ -85,6 +106,8 @@ class Worker:
         self.frames_sent = 0
         self.tick_busy_s = 0.0
         self.ticks = 0
+        self.frame_ticks = 0
+        self.cpu = {"advance": 0.0, "frame": 0.0, "refresh": 0.0}  # loop thread CPU [s]
         self._loop = threading.Thread(target=self._run_loop, name="realtime", daemon=True)
 
     # ------------------------------------------------------------- tabs
@@ -143,24 +166,32 @@ class Worker:
             wall = now - last
             last = now
             sessions = list(self.sessions.values())
+            c0 = time.thread_time()
             for h in sessions:
                 h.advance(min(wall, MAX_TICK_S), wall)
+            c1 = time.thread_time()
             now = time.perf_counter()
-            if now >= next_frame:
-                next_frame = max(next_frame + frame_dt, now)
+            if now >= next_frame - 0.3 * tick:  # a tick woken a little early still streams
+                next_frame = max(next_frame + frame_dt, now - 0.3 * tick)
+                self.frame_ticks += 1
                 for h in sessions:
                     self._frame(h)
             else:
                 for h in sessions:
                     if h.dirty:
                         self._frame(h)
-            if now >= next_plot:
-                next_plot = max(next_plot + plot_dt, now)
+            c2 = time.thread_time()
+            if now >= next_plot - 0.3 * tick:
+                next_plot = max(next_plot + plot_dt, now - 0.3 * tick)
                 for h in sessions:
                     try:
                         h.push_refresh()
                     except Exception:
                         traceback.print_exc()
+            c3 = time.thread_time()
+            self.cpu["advance"] += c1 - c0
+            self.cpu["frame"] += c2 - c1
+            self.cpu["refresh"] += c3 - c2
             if now >= next_reap:
                 next_reap = now + 5.0
                 self._reap()
@@ -280,7 +311,9 @@ class Worker:
                              "idle_s": now - h.last_used, "rtf": h.rtf,
                              "sim_s": h.sim_total, "wall_s": h.wall_total}
         return {"pid": os.getpid(), "rss": _rss_bytes(), "frames_sent": self.frames_sent,
-                "ticks": self.ticks, "tick_busy_s": self.tick_busy_s, "sessions": sessions}
+                "ticks": self.ticks, "frame_ticks": self.frame_ticks,
+                "tick_busy_s": self.tick_busy_s, "loop_cpu": dict(self.cpu),
+                "threads": thread_cpu(), "sessions": sessions}
 
     def op_play(self, sid: str, playing: bool) -> dict[str, Any]:
         h = self._get(sid)

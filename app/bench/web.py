@@ -1,0 +1,279 @@
+"""``armlab bench web``: how many students this machine holds in real time.
+
+Starts ``armlab serve`` on a free loopback port and ramps up simulated
+students: each opens ``/labs/reference-model/`` (articulated-6r, 1 kHz
+controller and plant, real time) and keeps a websocket reader on its page,
+speaking viser's protocol (`app.web.probe`), like a browser tab receiving
+the 3D stream. At each load it prints, over a measuring window:
+
+- the real-time factor of the sessions (simulated / wall seconds, from the
+  API), the lowest and the median;
+- the pose frames per second each tab received (30 Hz is the stream rate);
+- the CPU the front (relay) and the workers used, and the bench's own CPU
+  (the simulated tabs run on the same cores, so the figures are cautious).
+
+"Holds N in real time" means every session's real-time factor >= 0.95 and
+the median tab receives >= 90 % of the 30 Hz stream. Then, at
+``--latency-at`` sessions, the slider-to-scene latency: a simulated tab
+moves a joint slider of a ``dh-kinematics`` page (an instant pose change)
+and times the first websocket frame carrying the new pose; and the memory
+of an idle session (opened by the API, no tab, held) and of an active one.
+
+    armlab bench web [--steps 20,30,40,50,60,70] [--window 8] [--latency-at 40]
+                     [--trials 40] [--workers N]
+
+A figure for sizing a server, not a test: nothing here passes or fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import contextlib
+import os
+import resource
+import socket
+import statistics
+import subprocess
+import sys
+import time
+
+import httpx
+
+__all__ = ["main"]
+
+LAB = "reference-model"
+STREAM_HZ = 30.0
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a process (Linux /proc)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def _rss_mb(pid: int) -> float:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return 0.0
+
+
+def _own_cpu_s() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+class Tab:
+    """One simulated student: a session page and a websocket reader counting frames."""
+
+    def __init__(self, base: str, lab: str) -> None:
+        self.base, self.lab = base, lab
+        self.sid = ""
+        self.frames = 0
+        self.probe = None
+        self.task: asyncio.Task | None = None
+
+    async def open(self, http: httpx.AsyncClient) -> Tab:
+        from app.web.probe import ViserProbe
+
+        r = await http.get(f"/labs/{self.lab}/", follow_redirects=False)
+        if r.status_code != 303:
+            raise RuntimeError(f"/labs/{self.lab}/ answered {r.status_code}: {r.text[:200]}")
+        path = r.headers["location"]
+        self.sid = path.rstrip("/").rsplit("/", 1)[-1]
+        self.probe = await ViserProbe().open("ws" + self.base[4:] + path.rstrip("/"))
+        self.task = asyncio.create_task(self._read())
+        return self
+
+    async def _read(self) -> None:
+        ws = self.probe.ws
+        with contextlib.suppress(Exception):
+            async for _ in ws:  # count only: decoding 30 Hz x N frames would load the cores
+                self.frames += 1
+
+    async def close(self) -> None:
+        if self.task is not None:
+            self.task.cancel()
+        if self.probe is not None:
+            with contextlib.suppress(Exception):
+                await self.probe.close()
+
+
+async def _sim_times(http: httpx.AsyncClient, tabs: list[Tab]) -> dict[str, float]:
+    async def one(tab: Tab) -> tuple[str, float]:
+        r = await http.get(f"/api/sessions/{tab.sid}")
+        return tab.sid, float(r.json()["state"]["t"])
+
+    return dict(await asyncio.gather(*(one(t) for t in tabs)))
+
+
+async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, list[int]],
+                   window: float) -> dict[str, float]:
+    f0 = {t.sid: t.frames for t in tabs}
+    st0 = (await http.get("/api/stats")).json()
+    s0 = await _sim_times(http, tabs)
+    c0 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
+    own0, w0 = _own_cpu_s(), time.perf_counter()
+    await asyncio.sleep(window)
+    wall = time.perf_counter() - w0
+    s1 = await _sim_times(http, tabs)
+    wall_sim = time.perf_counter() - w0  # the second poll ends later than the window
+    c1 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
+    st1 = (await http.get("/api/stats")).json()
+    split = {"advance": 0.0, "frame": 0.0, "refresh": 0.0, "viser": 0.0, "frame_hz": 0.0}
+    for a, b in zip(st0, st1, strict=True):
+        if "loop_cpu" not in a or "loop_cpu" not in b or a["pid"] != b["pid"]:
+            continue
+        for k in ("advance", "frame", "refresh"):
+            split[k] += (b["loop_cpu"][k] - a["loop_cpu"][k]) / wall_sim
+        other_b = sum(v for k, v in b["threads"].items() if k != "realtime")
+        other_a = sum(v for k, v in a["threads"].items() if k != "realtime")
+        split["viser"] += (other_b - other_a) / wall_sim
+        split["frame_hz"] += (b["frame_ticks"] - a["frame_ticks"]) / wall_sim / len(st1)
+    rtf = [(s1[t.sid] - s0[t.sid]) / wall_sim for t in tabs]
+    fps = [(t.frames - f0[t.sid]) / wall for t in tabs]
+    return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),
+            "fps_min": min(fps), "fps_med": statistics.median(fps),
+            "front_cpu": (c1["front"] - c0["front"]) / wall,
+            "workers_cpu": (c1["workers"] - c0["workers"]) / wall,
+            "bench_cpu": (_own_cpu_s() - own0) / wall, **split}
+
+
+async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[float]:
+    """Slider move -> first frame with the moved pose, on a dh-kinematics page [ms]."""
+    from app.web.probe import ViserProbe
+
+    r = await http.get("/labs/dh-kinematics/", follow_redirects=False)
+    path = r.headers["location"]
+    probe = await ViserProbe().open("ws" + base[4:] + path.rstrip("/"))
+    spec = (await http.get("/api/labs/dh-kinematics")).json()
+    q1 = next(p for p in spec["params"] if p["name"] == "q1")
+    label = f"{q1['label']} [{q1['unit']}]" if q1["unit"] else q1["label"]
+    await probe.wait_for(label)
+    await probe.drain(1.0)
+    out = []
+    for k in range(trials):
+        await probe.drain(0.15)  # let the previous move settle
+        before = probe.pose_updates
+        t0 = time.perf_counter()
+        await probe.move(label, float(10.0 + 5.0 * (k % 2)))
+        while probe.pose_updates == before:
+            await probe.recv(timeout=5.0)
+        out.append(1e3 * (probe.last_pose_at - t0))
+    await probe.close()
+    return out
+
+
+async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int) -> float:
+    """RSS growth per idle session (API-opened, held, no tab) [MB], then closes them."""
+    before = sum(_rss_mb(p) for p in worker_pids)
+    sids = []
+    for _ in range(n):
+        r = await http.post("/api/sessions", json={"lab": LAB})
+        sids.append(r.json()["id"])
+    await asyncio.sleep(1.0)
+    after = sum(_rss_mb(p) for p in worker_pids)
+    for sid in sids:
+        await http.delete(f"/api/sessions/{sid}")
+    return (after - before) / n
+
+
+async def _bench(base: str, front_pid: int, steps: list[int], window: float, latency_at: int,
+                 trials: int) -> None:
+    async with httpx.AsyncClient(base_url=base, timeout=60.0) as http:
+        health = (await http.get("/api/health")).json()
+        worker_pids = [w["pid"] for w in health["workers"]]
+        pids = {"front": [front_pid], "workers": worker_pids}
+        print(f"server: {len(worker_pids)} workers on {os.cpu_count()} cores; lab {LAB} "
+              "(articulated-6r, h = 1 ms), stream 30 Hz")
+        base_rss = sum(_rss_mb(p) for p in worker_pids)
+        idle_mb = await _memory(http, worker_pids, 10)
+        tabs: list[Tab] = []
+        print(f"\n{'sessions':>8} {'rtf min':>8} {'rtf med':>8} {'fps min':>8} {'fps med':>8} "
+              f"{'front %':>8} {'workers %':>9} {'bench %':>8}  real time   worker CPU % by "
+              "part: physics / pose frames / plots+numbers / viser+RPC threads, stream Hz")
+        held = 0
+        latency: list[float] = []
+        active_mb = float("nan")
+        for n in sorted(set(steps) | {latency_at}):
+            while len(tabs) < n:
+                tabs.append(await Tab(base, LAB).open(http))
+            await asyncio.sleep(3.0)  # warm up: tabs built, sessions running
+            m = await _measure(http, tabs, pids, window)
+            ok = m["rtf_min"] >= 0.95 and m["fps_med"] >= 0.9 * STREAM_HZ
+            held = n if ok else held
+            print(f"{n:8d} {m['rtf_min']:8.3f} {m['rtf_med']:8.3f} {m['fps_min']:8.1f} "
+                  f"{m['fps_med']:8.1f} {100 * m['front_cpu']:8.0f} "
+                  f"{100 * m['workers_cpu']:9.0f} {100 * m['bench_cpu']:8.0f}  "
+                  f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
+                  f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
+                  f"{m['frame_hz']:.1f} Hz", flush=True)
+            if n == latency_at:
+                active_mb = (sum(_rss_mb(p) for p in worker_pids) - base_rss) / n
+                latency = await _latency(base, http, trials)
+        for t in tabs:
+            await t.close()
+    print(f"\nholds in real time: {held} sessions (every rtf >= 0.95, median tab >= 27 fps)")
+    if latency:
+        q = statistics.quantiles(latency, n=20)
+        print(f"slider-to-scene latency at {latency_at} sessions ({len(latency)} moves): "
+              f"median {statistics.median(latency):.1f} ms, p95 {q[18]:.1f} ms, "
+              f"max {max(latency):.1f} ms")
+    print(f"memory per idle session: {idle_mb:.1f} MB; per active session (tab + stream): "
+          f"{active_mb:.1f} MB (worker RSS growth)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="armlab bench web", description=__doc__.split("\n\n")[0])
+    p.add_argument("--steps", default="20,30,40,50,60,70",
+                   help="session counts to measure (ramped up in order)")
+    p.add_argument("--window", type=float, default=8.0, help="seconds measured per step")
+    p.add_argument("--latency-at", type=int, default=40, help="sessions while timing sliders")
+    p.add_argument("--trials", type=int, default=40, help="slider moves timed")
+    p.add_argument("--workers", type=int, default=0, help="worker processes (default: cores)")
+    a = p.parse_args(argv or [])
+    steps = [int(s) for s in a.steps.split(",") if s.strip()]
+    port = _free_port()
+    cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port), "--max-sessions",
+           "1000", "--idle-minutes", "60"] + (["--workers", str(a.workers)] if a.workers else [])
+    server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90.0
+        while True:
+            try:
+                if httpx.get(f"{base}/api/health", timeout=2.0).json().get("ok"):
+                    break
+            except (httpx.HTTPError, ValueError):
+                pass
+            if time.monotonic() > deadline or server.poll() is not None:
+                print("armlab bench web: the server did not start", file=sys.stderr)
+                return 1
+            time.sleep(0.3)
+        asyncio.run(_bench(base, server.pid, steps, a.window, a.latency_at, a.trials))
+    finally:
+        server.terminate()
+        try:
+            server.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            server.kill()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
