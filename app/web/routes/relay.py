@@ -26,6 +26,12 @@ CLOSE_UNKNOWN = 4404  # application close code: no such session
 CLOSE_DOWN = 4503  # the session's worker is down
 
 
+async def _refuse(ws: WebSocket, proto: str | None, code: int, reason: str) -> None:
+    """Accept, then close with a reason the page can show (a bare refusal is a mute 403)."""
+    await ws.accept(subprotocol=proto)
+    await ws.close(code=code, reason=reason)
+
+
 @router.websocket("/labs/{lab_id}/s/{sid}")
 async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
     pool = ws.app.state.pool
@@ -36,10 +42,10 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
         if lab != lab_id:
             raise UnknownSessionError(sid)
     except UnknownSessionError:
-        await ws.close(code=CLOSE_UNKNOWN, reason="unknown session: reload the page")
+        await _refuse(ws, proto, CLOSE_UNKNOWN, "unknown session: reload the page")
         return
     except WorkerDownError:
-        await ws.close(code=CLOSE_DOWN, reason="session lost: reload the page")
+        await _refuse(ws, proto, CLOSE_DOWN, "session lost: reload the page")
         return
     try:
         upstream = await connect(
@@ -47,7 +53,7 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
             subprotocols=[proto] if proto else None, compression=None, max_size=None,
             open_timeout=10, ping_interval=None, close_timeout=2)
     except (OSError, TimeoutError, websockets.InvalidHandshake):
-        await ws.close(code=1011, reason="the session's worker is not reachable")
+        await _refuse(ws, proto, 1011, "the session's worker is not reachable")
         return
     await ws.accept(subprotocol=upstream.subprotocol)
 

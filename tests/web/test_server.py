@@ -1,0 +1,209 @@
+"""A live ``armlab serve``: pages, the websocket relay, capacity, and crash isolation.
+
+A simulated tab (`app.web.probe.ViserProbe`, viser's own wire protocol)
+connects through the front's one port exactly as the browser does.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import re
+import signal
+import time
+
+import httpx
+import pytest
+
+from app.session import lab_spec
+from app.web.panel import param_label
+from app.web.probe import ViserProbe
+
+pytestmark = pytest.mark.server
+
+
+@pytest.fixture(scope="module")
+def live(live_factory):
+    return live_factory("--workers", "2", "--max-sessions", "6")
+
+
+def open_page(live, lab: str) -> str:
+    """GET /labs/<lab>/ -> the session page path it redirects to."""
+    r = live.http.get(f"/labs/{lab}/", follow_redirects=False)
+    assert r.status_code == 303, r.text
+    return r.headers["location"]
+
+
+def sid_of(path: str) -> str:
+    return path.rstrip("/").rsplit("/", 1)[-1]
+
+
+def test_landing_page_and_static_files_load_nothing_from_outside(live):
+    for path in ("/", "/static/about.html", "/static/app.js", "/static/style.css", "/docs"):
+        r = live.http.get(path)
+        assert r.status_code == 200, path
+        # every script, style or font reference is a path on this server
+        refs = re.findall(r'(?:src|href)="([^"]+)"', r.text) + re.findall(r"url\(([^)]+)\)",
+                                                                           r.text)
+        assert all(ref.startswith(("/", "#", "data:")) for ref in refs), (path, refs)
+
+
+def test_docs_page_uses_the_vendored_swagger_ui(live):
+    html = live.http.get("/docs").text
+    assert "/static/vendor/swagger-ui/swagger-ui-bundle.js" in html
+    assert "cdn" not in html.lower() and '"validatorUrl": null' in html
+    js = live.http.get("/static/vendor/swagger-ui/swagger-ui-bundle.js")
+    assert js.status_code == 200 and len(js.content) > 500_000
+    assert live.http.get("/openapi.json").json()["paths"]["/api/sessions/{sid}/params"]
+
+
+def test_lab_url_opens_a_new_session_and_its_page_is_the_viser_client(live):
+    path = open_page(live, "euler-angles")
+    assert re.fullmatch(r"/labs/euler-angles/s/[A-Za-z0-9_-]{20,}/", path)
+    page = live.http.get(path)
+    assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
+    assert "<title>Euler angles · armlab</title>" in page.text
+    info = live.http.get(f"/api/sessions/{sid_of(path)}").json()
+    assert info["lab"] == "euler-angles" and info["playing"] is True  # a page session runs live
+
+
+def test_two_visits_of_a_lab_url_get_two_sessions(live):
+    a, b = open_page(live, "euler-angles"), open_page(live, "euler-angles")
+    assert sid_of(a) != sid_of(b)
+
+
+def test_unknown_lab_page_is_a_404_page_listing_the_labs(live):
+    r = live.http.get("/labs/no-such-lab/")
+    assert r.status_code == 404 and "text/html" in r.headers["content-type"]
+    assert "no-such-lab" in r.text and 'href="/labs/euler-angles/"' in r.text
+
+
+def test_page_of_an_ended_session_redirects_to_a_fresh_session(live):
+    path = open_page(live, "euler-angles")
+    live.http.delete(f"/api/sessions/{sid_of(path)}")
+    r = live.http.get(path, follow_redirects=False)
+    assert r.status_code == 303 and r.headers["location"] == "/labs/euler-angles/"
+
+
+def test_lab_url_without_slash_redirects(live):
+    r = live.http.get("/labs/euler-angles", follow_redirects=False)
+    assert r.status_code == 307 and r.headers["location"] == "/labs/euler-angles/"
+
+
+async def _attach(live, path: str) -> tuple[ViserProbe, list[dict]]:
+    probe = await ViserProbe().open(live.ws + path.rstrip("/"))
+    messages = await probe.drain(2.5)
+    return probe, messages
+
+
+def test_relay_attaches_a_tab_to_its_session_with_the_generated_panel_and_scene(live):
+    path = open_page(live, "dh-kinematics")
+    spec = lab_spec("dh-kinematics")
+
+    async def run():
+        probe, messages = await _attach(live, path)
+        await probe.close()
+        return probe, messages
+
+    probe, messages = asyncio.run(run())
+    kinds = {m["type"] for m in messages}
+    assert {"BatchedMeshesMessage", "BatchedAxesMessage", "GridMessage", "GuiSliderMessage",
+            "GuiUplotMessage", "LabelMessage"} <= kinds
+    for p in spec.params:  # one widget per parameter, labelled with symbol and unit
+        assert param_label(p) in probe.gui, param_label(p)
+    labels = {m["props"]["text"] for m in messages if m["type"] == "LabelMessage"}
+    assert {"K0", "K6", "TCP"} <= labels
+    assert probe.pose_updates >= 0
+    assert live.http.get(f"/api/sessions/{sid_of(path)}").json()["clients"] in (0, 1)
+
+
+def test_a_slider_moved_in_a_tab_sets_the_param_and_moves_the_scene(live):
+    path = open_page(live, "dh-kinematics")
+    sid = sid_of(path)
+    q1 = lab_spec("dh-kinematics").param("q1")
+
+    async def run():
+        probe, _ = await _attach(live, path)
+        before = probe.pose_updates
+        await probe.move(param_label(q1), 45.0)
+        await probe.drain(1.0)
+        moved = probe.pose_updates - before
+        await probe.close()
+        return moved
+
+    moved = asyncio.run(run())
+    assert live.http.get(f"/api/sessions/{sid}").json()["params"]["q1"] == 45.0
+    assert moved >= 1
+
+
+def test_a_reconnecting_tab_finds_its_session_as_it_left_it(live):
+    path = open_page(live, "euler-angles")
+    sid = sid_of(path)
+    live.http.patch(f"/api/sessions/{sid}/params", json={"B": 42.0})
+
+    async def run():
+        first, _ = await _attach(live, path)
+        await first.close()
+        second, messages = await _attach(live, path)
+        await second.close()
+        return second
+
+    second = asyncio.run(run())
+    b = lab_spec("euler-angles").param("B")
+    assert second.gui[param_label(b)]["value"] == 42.0
+    assert live.http.get(f"/api/sessions/{sid}").json()["params"]["B"] == 42.0
+
+
+def test_websocket_for_an_unknown_session_is_closed_with_a_reason(live):
+    async def run():
+        probe = ViserProbe()
+        await probe.open(live.ws + "/labs/euler-angles/s/not-a-session")
+        try:
+            await probe.recv(timeout=5)
+        except Exception as exc:  # ConnectionClosed
+            return exc
+        return None
+
+    exc = asyncio.run(run())
+    assert exc is not None and "unknown session" in str(exc)
+
+
+def test_full_server_answers_a_clear_page_and_503_json(live_factory):
+    small = live_factory("--workers", "1", "--max-sessions", "2")
+    open_page(small, "euler-angles")
+    open_page(small, "euler-angles")
+    page = small.http.get("/labs/euler-angles/", follow_redirects=False)
+    assert page.status_code == 503 and "text/html" in page.headers["content-type"]
+    assert "full" in page.text and "--max-sessions" in page.text
+    api = small.http.post("/api/sessions", json={"lab": "euler-angles"})
+    assert api.status_code == 503 and "full" in api.json()["detail"]
+    assert small.health()["sessions"] == 2
+
+
+def test_a_killed_worker_loses_only_its_sessions_and_is_restarted(live_factory):
+    server = live_factory("--workers", "2", "--max-sessions", "10")
+    sids = [server.http.post("/api/sessions", json={"lab": "euler-angles"}).json()["id"]
+            for _ in range(4)]
+    health = server.health()
+    pids = [w["pid"] for w in health["workers"]]
+    victim = pids[0]
+    os.kill(victim, signal.SIGKILL)
+    time.sleep(1.0)
+    answers = {sid: server.http.post(f"/api/sessions/{sid}/run", json={"seconds": 0.1})
+               for sid in sids}
+    lost = [sid for sid, r in answers.items() if r.status_code == 503]
+    kept = [sid for sid, r in answers.items() if r.status_code == 200]
+    assert lost and kept and len(lost) + len(kept) == 4  # sessions are spread over both
+    assert all("worker" in answers[sid].json()["detail"] for sid in lost)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        health = server.health()
+        if health["restarts"] >= 1 and all(w["alive"] for w in health["workers"]):
+            break
+        time.sleep(0.5)
+    assert health["restarts"] >= 1 and victim not in [w["pid"] for w in health["workers"]]
+    fresh = server.http.post("/api/sessions", json={"lab": "euler-angles"})
+    assert fresh.status_code == 201
+    for sid in kept:
+        assert server.http.get(f"/api/sessions/{sid}").status_code == 200
+    assert httpx.get(f"{server.url}/api/health", timeout=5).json()["ok"]
