@@ -46,8 +46,8 @@ class LabView:
                 {"text": "armlab: all labs", "icon": None, "href": "/"},
                 {"text": "Help", "icon": "Description", "href": "/static/about.html"},
             ), "image": None},
-            control_layout="fixed", control_width="large", dark_mode=False,
-            show_logo=False, show_share_button=False)
+            control_width="large", dark_mode=False, show_logo=False, show_share_button=False)
+        gui.main_panel.dock_right()
         gui.set_panel_label(spec.title)
         client.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.1,
                               section_size=0.5, plane="xy")

@@ -1,0 +1,91 @@
+"""Small pieces of the web layer: settings, the CLI, CSV, numbers, plots, panel labels."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+
+import numpy as np
+import pytest
+
+from app.sim.spec import Param, Plot, Series, Signal
+from app.web import serve
+from app.web.errors import validation_message
+from app.web.host import jsonable
+from app.web.numbers import numbers_html
+from app.web.plots import plot_arrays, plot_signals, uplot_config
+from app.web.routes.sessions import history_csv
+from app.web.settings import Settings, get_settings
+
+
+def test_settings_defaults_use_every_core_and_env_overrides(monkeypatch):
+    get_settings.cache_clear()
+    monkeypatch.setenv("ARMLAB_PORT", "8123")
+    monkeypatch.setenv("ARMLAB_IDLE_MINUTES", "2.5")
+    try:
+        s = get_settings()
+        assert s.port == 8123 and s.idle_minutes == 2.5
+        assert get_settings() is s  # cached: read once
+    finally:
+        get_settings.cache_clear()
+    d = Settings()
+    assert d.n_workers >= 1 and d.session_limit == 30 * d.n_workers
+    assert Settings(workers=3, max_sessions=7).n_workers == 3
+    assert Settings(workers=3, max_sessions=7).session_limit == 7
+
+
+def test_serve_command_line_maps_onto_settings():
+    s = serve.parse(["--host", "0.0.0.0", "--port", "9000", "--workers", "3",
+                     "--max-sessions", "12", "--idle-minutes", "4"])
+    assert (s.host, s.port, s.workers, s.max_sessions, s.idle_minutes) == (
+        "0.0.0.0", 9000, 3, 12, 4.0)
+    with pytest.raises(SystemExit):
+        serve.parse(["--port", "0"])
+
+
+def test_history_csv_round_trips_scalars_vectors_and_matrices():
+    hist = {"t": [0.0, 0.001], "x": [1.5, None], "q": [[1.0, 2.0], [3.0, 4.0]],
+            "T": [[[1, 0], [0, 1]], [[0, 1], [1, 0]]]}
+    rows = list(csv.reader(io.StringIO(history_csv(hist))))
+    assert rows[0] == ["t", "x", "q[1]", "q[2]", "T[1,1]", "T[1,2]", "T[2,1]", "T[2,2]"]
+    assert rows[2] == ["0.001", "", "3.0", "4.0", "0", "1", "1", "0"]
+
+
+def test_jsonable_turns_non_finite_numbers_into_null():
+    out = jsonable({"a": [np.inf, -np.inf, np.nan, 1.0], "m": np.eye(2)})
+    assert out == {"a": [None, None, None, 1.0], "m": [[1.0, 0.0], [0.0, 1.0]]}
+
+
+def test_live_numbers_show_units_matrices_and_flags():
+    sigs = (Signal("R", "", (3, 3), label="R"), Signal("singular", "", (), label="singular"),
+            Signal("m", "kg"), Signal("big", "", (100,)))
+    html = numbers_html(sigs, {"R": np.eye(3).tolist(), "singular": True, "m": 2.5,
+                               "big": list(range(100))})
+    assert html.count("<tr><td>") == 3 and "yes" in html and "m [kg]" in html and "2.5" in html
+    assert "big" not in html  # too many numbers to read: plots and CSV show those
+
+
+def test_plot_series_pick_the_indexed_element_and_dashed_references():
+    p = Plot("q1", "Joint 1", "rad", (Series("q", 0, "q_1"), Series("q_ref", 0, "q_ref,1",
+                                                                    dashed=True)))
+    assert plot_signals([p, p]) == ["q", "q_ref"]
+    cfg = uplot_config(p)
+    assert cfg["series"][2]["dash"] and "dash" not in cfg["series"][1]
+    assert cfg["scales"]["x"]["time"] is False
+    t, q, qr = plot_arrays(p, {"t": [0, 1], "q": [[5, 6], [7, 8]], "q_ref": [[1, 2], [3, 4]]})
+    assert q.tolist() == [5, 7] and qr.tolist() == [1, 3]
+    t, q, qr = plot_arrays(p, {"t": [0, 1]})  # a signal not recorded: gaps, not a crash
+    assert len(q) == 2 and all(math.isnan(x) for x in q)
+
+
+def test_validation_errors_name_the_field():
+    name, msg = validation_message([{"loc": ("body", "seconds"), "msg": "Input should be a "
+                                     "valid number"}])
+    assert name == "seconds" and msg.startswith("seconds: Input should be")
+
+
+def test_param_widget_label_is_symbol_and_unit():
+    from app.web.panel import param_label
+
+    assert param_label(Param("T", "T", "s", 0.01, 1, 0.01, 0.1)) == "T [s]"

@@ -1,0 +1,75 @@
+"""The batched scene: quaternions, capsule caps and ellipsoid axes against independent maths."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from app.session import Session, lab_ids
+from app.sim.spec import SceneNode
+from app.web.scene import SceneLayout, _axes_and_scale, wxyz_from_R
+
+
+def test_quaternions_match_scipy_on_random_and_half_turn_rotations():
+    rng = np.random.default_rng(0)
+    R = Rotation.random(500, random_state=1).as_matrix()
+    half_turns = Rotation.from_rotvec(np.pi * rng.normal(size=(50, 3)) /
+                                      np.linalg.norm(rng.normal(size=(50, 3)), axis=1,
+                                                     keepdims=True)).as_matrix()
+    for mats in (R, half_turns, np.eye(3)[None]):
+        q = wxyz_from_R(mats)
+        ref = Rotation.from_matrix(mats).as_quat()[:, [3, 0, 1, 2]]  # scipy: x, y, z, w
+        same = np.minimum(np.abs(q - ref).max(axis=1), np.abs(q + ref).max(axis=1))
+        assert same.max() < 1e-9
+        assert np.allclose(Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), mats, atol=1e-9)
+
+
+def test_capsule_becomes_a_cylinder_and_two_caps_at_its_ends():
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_euler("xyz", [0.3, -0.7, 1.1]).as_matrix()
+    T[:3, 3] = (0.1, 0.2, 0.3)
+    lay = SceneLayout(1, [SceneNode("link", "capsule", (0.4, 0.05), (10, 20, 30))])
+    packed = lay.pack({"link": T})
+    caps = packed["/lab/v1/solid_sphere"]["batched_positions"]
+    assert np.allclose(caps[0], T[:3, 3]) and np.allclose(caps[1], T[:3, 3] + 0.4 * T[:3, 2])
+    cyl = next(g for g in lay.groups if g.shape == "cylinder")
+    assert cyl.scales == [(0.05, 0.05, 0.4)] and cyl.colors == [(10, 20, 30)]
+
+
+def test_ghost_parts_are_a_separate_translucent_group():
+    lay = SceneLayout(2, [SceneNode("a", "sphere", (0.1,)),
+                          SceneNode("ghost/a", "sphere", (0.1,), opacity=0.3)])
+    by_name = {g.name: g for g in lay.groups}
+    assert by_name["/lab/v2/ghost_sphere"].translucent
+    assert by_name["/lab/v2/ghost_sphere"].opacities == [0.3]
+    assert not by_name["/lab/v2/solid_sphere"].translucent
+
+
+def test_ellipsoid_block_splits_into_rotation_and_semi_axes_even_when_one_collapses():
+    R = Rotation.from_euler("zyx", [0.4, 0.2, -0.9]).as_matrix()
+    for s in ([0.3, 0.2, 0.1], [0.3, 0.0, 0.1]):
+        M = R @ np.diag(s)
+        R_out, s_out = _axes_and_scale(M[None].copy())
+        assert np.allclose(R_out[0] @ np.diag(np.where(np.array(s) > 0, s, 0)), M, atol=1e-12)
+        assert np.allclose(R_out[0].T @ R_out[0], np.eye(3), atol=1e-12)
+        assert np.isclose(np.linalg.det(R_out[0]), 1.0)
+        assert np.allclose(s_out[0], np.maximum(s, 1e-4))
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_every_lab_scene_packs_to_finite_arrays_of_matching_sizes(lab):
+    s = Session.open(lab)
+    try:
+        s.run(0.2)
+        version, nodes = s.scene_nodes()
+        lay = SceneLayout(version, nodes)
+        packed = lay.pack(s.scene_poses())
+        for g in lay.groups:
+            arr = packed[g.name]
+            assert arr["batched_positions"].shape == (len(g.nodes), 3)
+            assert arr["batched_wxyzs"].shape == (len(g.nodes), 4)
+            assert all(np.isfinite(a).all() for a in arr.values())
+        assert len(lay.labels) == sum(1 for n in nodes if n.label)
+    finally:
+        s.close()

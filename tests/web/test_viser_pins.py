@@ -1,0 +1,117 @@
+"""Pins on viser 1.1.1 internals the web layer relies on (DESIGN.md, web front).
+
+If a viser upgrade moves any of these, these tests say which one:
+- the client page is one self-contained index.html titled "Viser";
+- a tab's raw websocket connection (and its request path, which carries the
+  session id through the relay) is in ``WebsockServer._live_connections``
+  while the connect callbacks run;
+- ``SceneApi._queue_scene_message`` and ``GuiUpdateMessage`` carry several
+  properties in one message (`app.web.fastpath`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import viser
+
+from app.web.probe import ViserProbe
+from app.web.settings import Settings
+from app.web.worker import Worker
+
+
+def test_viser_is_the_pinned_version_with_its_single_file_client():
+    assert viser.__version__ == "1.1.1"
+    build = Path(viser.__file__).parent / "client" / "build"
+    assert [p.name for p in build.iterdir()] == ["index.html"]
+    assert b"<title>Viser</title>" in (build / "index.html").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def worker():
+    w = Worker(Settings())
+    w.start()
+    yield w
+    w.shutdown()
+
+
+def _connect(worker: Worker, path: str, seconds: float = 2.0) -> ViserProbe:
+    async def run() -> ViserProbe:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}{path}")
+        await probe.drain(seconds)
+        await probe.close()
+        return probe
+
+    return asyncio.run(run())
+
+
+def test_the_websocket_path_reaches_the_connect_callback_and_picks_the_session(worker):
+    a = worker.op_open("euler-angles", live=False)["id"]
+    b = worker.op_open("euler-angles", {"A": 50.0}, live=False)["id"]
+    seen: list[str] = []
+    worker.server.on_client_connect(lambda client: seen.append(worker._client_path(client)))
+    probe = _connect(worker, f"/s/{b}")
+    assert f"/s/{b}" in seen
+    # the tab got session b's panel (A = 50), not a's
+    assert probe.gui["A | φ [deg]"]["value"] == 50.0
+    assert worker.sessions[a].views == []
+
+
+def test_an_unknown_session_path_gets_a_notice_not_a_panel(worker):
+    probe = _connect(worker, "/s/nobody", seconds=1.5)
+    assert not any(label.startswith("A |") for label in probe.gui)
+
+
+def test_one_scene_message_moves_a_batched_group_and_one_gui_message_sets_plot_data(worker):
+    sid = worker.op_open("dh-kinematics", live=True)["id"]
+    got: list[dict] = []
+
+    async def run() -> None:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        await probe.drain(1.5)
+        worker.op_set(sid, {"q1": 60.0})
+        got.extend(await probe.drain(1.5))
+        await probe.close()
+
+    asyncio.run(run())
+    updates = [m for m in got if m["type"] == "SceneNodeUpdateMessage"
+               and "batched_positions" in m["updates"]]
+    assert updates, "no pose update after moving q1"
+    assert all({"batched_positions", "batched_wxyzs"} <= set(m["updates"]) for m in updates)
+    plots = [m for m in got if m["type"] == "GuiUpdateMessage" and "data" in m["updates"]]
+    assert plots and all(len(m["updates"]["data"]) >= 2 for m in plots)
+    t = np.asarray(plots[-1]["updates"]["data"][0])
+    assert t.size > 0 and np.all(np.diff(t) > 0)
+
+
+def test_the_real_time_loop_advances_a_live_session_with_wall_time(worker):
+    sid = worker.op_open("euler-angles", live=True)["id"]
+    t0, w0 = worker.op_info(sid)["state"]["t"], time.perf_counter()
+    time.sleep(1.0)
+    t1, w1 = worker.op_info(sid)["state"]["t"], time.perf_counter()
+    assert (t1 - t0) == pytest.approx(w1 - w0, rel=0.25)
+    held = worker.op_open("euler-angles", live=False)["id"]
+    time.sleep(0.3)
+    assert worker.op_info(held)["state"]["t"] == 0.0
+
+
+def test_a_session_whose_controller_raises_stops_alone(worker):
+    good = worker.op_open("euler-angles", live=True)["id"]
+    bad = worker.op_open("euler-angles", live=True)["id"]
+    h = worker.sessions[bad]
+
+    def broken(seconds: float) -> None:
+        raise FloatingPointError("controller blew up")
+
+    h.s.advance_realtime = broken
+    time.sleep(0.5)
+    assert h.playing is False and "controller blew up" in (worker.op_info(bad)["error"] or "")
+    t0 = worker.op_info(good)["state"]["t"]
+    time.sleep(0.3)
+    assert worker.op_info(good)["state"]["t"] > t0
+    assert threading.active_count() > 1 and worker._loop.is_alive()
