@@ -56,8 +56,9 @@ the exact ZOH discretisation used for q_ref (also by `app.control.mrac`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from scipy.linalg import expm
 
 from app.control.base import Controller, Measurement, Setpoint
 from app.control.model import RobotModel
@@ -88,21 +89,50 @@ def pt2_step(t: np.ndarray | float, T: float, d: float) -> np.ndarray:
 def pt2_zoh(a0: np.ndarray, a1: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact ZOH discretisation of x'' + a1 x' + a0 x = a0 u per joint (seed 000 eq. 5.4).
 
-    a0, a1: (n,) [1/s^2], [1/s]; h: sample period [s]. Returns Phi (n, 2, 2) and
-    Gamma (n, 2) with (x, x')[k+1] = Phi (x, x')[k] + Gamma u[k] for u held over
-    the sample: the blocks of expm([[A, B], [0, 0]] h), A = [[0, 1], [-a0, -a1]],
-    B = (0, a0).
+    a0, a1: (n,) [1/s^2], [1/s] (a0 > 0); h: sample period [s]. Returns Phi (n, 2, 2) and
+    Gamma (n, 2) with (x, x')[k+1] = Phi (x, x')[k] + Gamma u[k] for u held over the
+    sample: the blocks of expm([[A, B], [0, 0]] h), A = [[0, 1], [-a0, -a1]], B = (0, a0),
+    in closed form (no scipy: its expm wakes BLAS threads that then spin for seconds).
+
+    A 2 x 2 matrix with eigenvalues mu +- i w (mu = -a1/2, w^2 = a0 - a1^2/4) has
+    e^{A h} = e^{mu h} [cos(w h) I + sin(w h)/w (A - mu I)] (Cayley-Hamilton); cosh/sinh
+    when w^2 < 0 (overdamped), 1 and h when w = 0. For constant u the state settles at
+    (u, 0), so x[k+1] - (u, 0) = Phi (x[k] - (u, 0)): Gamma = (I - Phi) (1, 0)^T.
+
+    Critically damped, T = h = 0.1 s: Phi = e^{-1} [[1 + h/T, h], [-h/T^2, 1 - h/T]]:
+
+    >>> Phi, Gam = pt2_zoh([100.0], [20.0], 0.1)
+    >>> (Phi[0] * math.e).round(12).tolist(), (Gam[0] * math.e).round(12).tolist()
+    ([[2.0, 0.1], [-10.0, 0.0]], [0.718281828459, 10.0])
     """
-    a0, a1 = np.atleast_1d(a0), np.atleast_1d(a1)
+    a0 = np.atleast_1d(np.asarray(a0, dtype=float))
+    a1 = np.atleast_1d(np.asarray(a1, dtype=float))
     n = a0.size
     Phi = np.empty((n, 2, 2))
     Gam = np.empty((n, 2))
     for i in range(n):
-        aug = np.zeros((3, 3))
-        aug[0, 1] = 1.0
-        aug[1, 0], aug[1, 1], aug[1, 2] = -a0[i], -a1[i], a0[i]
-        E = expm(aug * h)
-        Phi[i], Gam[i] = E[:2, :2], E[:2, 2]
+        A0, A1 = float(a0[i]), float(a1[i])
+        mu = -0.5 * A1
+        w2 = A0 - 0.25 * A1 * A1
+        if w2 > 0.0:                       # underdamped: e^{mu h} (cos, sin/w)
+            w, E = math.sqrt(w2), math.exp(mu * h)
+            c, s = E * math.cos(w * h), E * math.sin(w * h) / w
+        elif w2 < 0.0 and math.sqrt(-w2) * h > 1.0:
+            # strongly overdamped: real poles s1 = mu + k (as -a0/(a1/2 + k), no cancellation)
+            # and s2 = mu - k; e^{mu h} cosh(k h) = (e^{s1 h} + e^{s2 h})/2, likewise sinh
+            k = math.sqrt(-w2)
+            e1, e2 = math.exp(-A0 / (0.5 * A1 + k) * h), math.exp((mu - k) * h)
+            c, s = 0.5 * (e1 + e2), 0.5 * (e1 - e2) / k
+        elif w2 < 0.0:                     # overdamped, k h <= 1: e^{mu h} (cosh, sinh/k)
+            k, E = math.sqrt(-w2), math.exp(mu * h)
+            c, s = E * math.cosh(k * h), E * math.sinh(k * h) / k
+        else:                              # critically damped: the limit w -> 0
+            E = math.exp(mu * h)
+            c, s = E, E * h
+        # Phi = c I + s (A - mu I), A - mu I = [[-mu, 1], [-a0, -a1 - mu]]
+        Phi[i, 0, 0], Phi[i, 0, 1] = c - mu * s, s
+        Phi[i, 1, 0], Phi[i, 1, 1] = -A0 * s, c + mu * s
+        Gam[i, 0], Gam[i, 1] = 1.0 - Phi[i, 0, 0], -Phi[i, 1, 0]
     return Phi, Gam
 
 
