@@ -65,6 +65,8 @@ class RobotModel:
         # F_D* (eq. 5.25): viscous friction seen at the plant input, diagonal part.
         self.friction_diag = np.diag(self.input_map.A_tau * self.fd[None, :]).copy() \
             + self.input_map.friction_diag
+        # (4.16) with tau = RNE + F_D qd as one product: U_s = W (tau_RNE, qdd, qd, sigma)
+        self._W_inverse = self.input_map.stacked(self.fd)
 
     # -- the rigid arm, seed 000 eq. (4.4a) ----------------------------------
     def M(self, q: np.ndarray) -> np.ndarray:
@@ -124,8 +126,10 @@ class RobotModel:
         Seed 000 eq. (4.15a) evaluated as (4.16): one RNE pass for
         tau = M qdd + b (eq. 4.4a), then U_s = K_M^-1 S_G^-1 tau +
         K_M^-1 [J_A T_G^-1 qdd + M_R(T_G^-1 qd)]. Without a drive: tau.
+        The drive form is one product, the viscous joint friction F_D qd of tau folded
+        into it (`InputMap.stacked`): U_s = W (tau_RNE, qdd, qd, sign(T_G^-1 qd)).
         """
-        tau = pin.rnea(self.model, self.data, q, qd, qdd) + self.fd * qd
+        tau = pin.rnea(self.model, self.data, q, qd, qdd)  # M qdd + C + G (eq. 4.4a)
         if not self.has_drive:
-            return tau
-        return self.input_map(tau, qd, qdd)
+            return tau + self.fd * qd                       # + F_D qd (eq. 4.2)
+        return self.input_map.apply(self._W_inverse, tau, qdd, qd)

@@ -13,7 +13,14 @@ first term is the gear and motor-constant map; the bracket is the motor-side
 inertia and friction, added when the controller knows the motion qd, qdd.
 
 The constant matrices K_M^-1 S_G^-1 and K_M^-1 J_A T_G^-1 are formed once at
-construction (no inverse inside the loop).
+construction (no inverse inside the loop). With both qd and qdd given, (4.16) is
+ONE matrix-vector product (numpy's per-call overhead, not the flops, is the cost
+of 6-vectors): with sigma = sign(T_G^-1 qd),
+
+    U_s = [K_M^-1 S_G^-1 | K_M^-1 J_A T_G^-1 | K_M^-1 F_v T_G^-1 | K_M^-1 F_c] (tau, qdd, qd, sigma)
+
+(`stacked`; a controller model folds its joint friction F_D qd into the qd block,
+`RobotModel.inverse`).
 
 Public API
 ----------
@@ -23,7 +30,10 @@ Public API
     ``.A_acc`` (n, n) = K_M^-1 J_A T_G^-1 (zeros without a drive),
     ``.motor_friction(qd) -> (n,)`` K_M^-1 M_R(T_G^-1 qd) [V] (zeros without a drive),
     ``.friction_diag`` (n,) diagonal of the viscous part d(K_M^-1 M_R)/d qd,
-    ``__call__(tau, qd=None, qdd=None) -> (n,)`` plant input (eq. 4.16).
+    ``__call__(tau, qd=None, qdd=None) -> (n,)`` plant input (eq. 4.16),
+    ``stacked(F_D=None) -> (n, 3n | 4n)`` the blocks of (4.16) side by side (F_D (n,):
+    joint viscous friction F_D qd added to tau), ``apply(W, tau, qdd, qd) -> (n,)``
+    U_s = W (tau, qdd, qd[, sigma]) for such a W.
 """
 
 from __future__ import annotations
@@ -67,6 +77,32 @@ class InputMap:
         # Viscous part of K_M^-1 M_R(T_G^-1 qd) as a matrix: K_M^-1 F_v S_G^T.
         self._Fv_matrix = self._Fv_K[:, None] * self._Omega_of_qd
         self.friction_diag = np.diag(self._Fv_matrix).copy()
+        self._W = self.stacked()
+
+    def stacked(self, F_D: np.ndarray | None = None) -> np.ndarray:
+        """(n, 3n), (n, 4n) with Coulomb friction: W with U_s = W (tau, qdd, qd[, sigma]).
+
+        Seed 000 eq. (4.16) with M_R(Omega) = F_v Omega + F_c sign(Omega) (4.7),
+        Omega = T_G^-1 qd, sigma = sign(Omega):
+        W = [K_M^-1 S_G^-1 | K_M^-1 J_A T_G^-1 | K_M^-1 F_v T_G^-1 | K_M^-1 F_c].
+        F_D (n,): joint viscous friction, tau -> tau + F_D qd (eq. 4.2), i.e. the qd
+        block gains K_M^-1 S_G^-1 F_D. Without a drive: [I | 0 | F_D].
+        """
+        qd_block = self._Fv_matrix.copy()
+        if F_D is not None:
+            qd_block += self.A_tau * np.asarray(F_D, dtype=float)[None, :]
+        blocks = [self.A_tau, self.A_acc, qd_block]
+        if self.has_coulomb:
+            blocks.append(np.diag(self._Fc_K))
+        return np.hstack(blocks)
+
+    def apply(self, W: np.ndarray, tau: np.ndarray, qdd: np.ndarray,
+              qd: np.ndarray) -> np.ndarray:
+        """(n,) U_s = W (tau, qdd, qd[, sign(T_G^-1 qd)]) for W = `stacked` (eq. 4.16)."""
+        if self.has_coulomb:
+            sigma = np.sign(np.dot(self._Omega_of_qd, qd))  # sign(Omega), Omega = T_G^-1 qd
+            return np.dot(W, np.concatenate((tau, qdd, qd, sigma)))
+        return np.dot(W, np.concatenate((tau, qdd, qd)))
 
     def motor_friction(self, qd: np.ndarray) -> np.ndarray:
         """(n,) K_M^-1 M_R(Omega) [V], Omega = T_G^-1 qd (seed 000 eq. 4.7, 4.8, 4.15b).
@@ -92,6 +128,8 @@ class InputMap:
         """
         if not self.has_drive:
             return np.array(tau, dtype=float)
+        if qd is not None and qdd is not None:
+            return self.apply(self._W, tau, qdd, qd)  # (4.16) as one product
         u = self.A_tau @ tau
         if qdd is not None:
             u += self.A_acc @ qdd

@@ -13,7 +13,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+from app.arm import actuators
+from app.control.output import InputMap
 from app.control.reference_model import pt2_zoh
+from app.robots import load
 
 
 @pytest.mark.parametrize("T", [0.002, 0.02, 0.1, 1.0])
@@ -27,3 +30,22 @@ def test_pt2_zoh_closed_form_equals_matrix_exponential(T, d, h):
     scale = np.abs(E).max()
     np.testing.assert_allclose(Phi[0], E[:2, :2], rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(Gam[0], E[:2, 2], rtol=0, atol=1e-12 * scale)
+
+
+def test_stacked_input_map_with_joint_friction_equals_actuators_eq_4_16():
+    robot = load("articulated-6r")
+    imap = InputMap(robot)
+    F_D = np.linspace(0.5, 3.0, 6)
+    W = imap.stacked(F_D)
+    assert W.shape == (6, 24)  # tau, qdd, qd and sign(Omega) blocks (RV6 has Coulomb friction)
+    rng = np.random.default_rng(11)
+    for k in range(5):
+        tau, qd, qdd = rng.normal(size=(3, 6)) * [[50.0], [1.0], [5.0]]
+        if k == 0:
+            qd[:] = 0.0  # at rest sign(Omega) = 0: no Coulomb term
+        if k == 1:
+            qd[3:] = 0.0
+        U_ref = actuators.inverse_model_from_tau(robot.drive, tau + F_D * qd, qdd, qd)
+        np.testing.assert_allclose(imap.apply(W, tau, qdd, qd), U_ref, rtol=1e-13, atol=1e-12)
+        np.testing.assert_allclose(imap(tau, qd, qdd), actuators.inverse_model_from_tau(
+            robot.drive, tau, qdd, qd), rtol=1e-13, atol=1e-12)
