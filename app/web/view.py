@@ -61,8 +61,11 @@ class LabView:
         if self.panel.plot_folder is not None:
             with self.panel.plot_folder:
                 for p in spec.plots:
-                    empty = tuple(np.zeros(0) for _ in range(len(p.series) + 1))
-                    self.plots.append(gui.add_uplot(empty, **uplot_config(p)))
+                    # Never an empty x column: viser's chart keeps its x zoom relative to the
+                    # data span, and the span of no data (inf - inf) would stick as NaN.
+                    blank = (np.array([0.0, 1.0]),) + tuple(
+                        np.full(2, np.nan) for _ in p.series)
+                    self.plots.append(gui.add_uplot(blank, **uplot_config(p)))
 
     def frame_camera(self, extent: tuple[np.ndarray, float]) -> None:
         """Look at the robot from the front-right, far enough to see its reach."""
