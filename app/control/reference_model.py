@@ -52,6 +52,14 @@ dt=1e-3)`` (model: `RobotModel`; T [s] and d scalar or (n,)).
 ``pt2_step(t, T, d) / pt1_step(t, T)``: the closed-form unit step responses of
 (5.5) / (5.7) (for plots and tests). ``pt2_zoh(a0, a1, h) -> (Phi (n,2,2), Gamma (n,2))``:
 the exact ZOH discretisation used for q_ref (also by `app.control.mrac`).
+``diag_blocks(rows, cols, {(i, j): c})``: stacks per-joint coefficient vectors into one
+matrix, so a per-joint linear law over several (n,) vectors is a single product.
+
+Hot path: at 1 kHz numpy's per-call overhead (not the flops) is what 6-vectors
+cost, so (5.11) and the q_ref update are evaluated together as ONE matrix-vector
+product over the stacked vector z = (q_d - q, qd, q_d, q, q_ref, qd_ref) (PT2) or
+(q_d - q, qd, q_d, q, qd_d, q_ref) (PT1), see ``_derive``; the equations are written
+next to each block.
 """
 
 from __future__ import annotations
@@ -63,7 +71,7 @@ import numpy as np
 from app.control.base import Controller, Measurement, Setpoint
 from app.control.model import RobotModel
 
-__all__ = ["ReferenceModelController", "pt2_step", "pt1_step", "pt2_zoh"]
+__all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh"]
 
 _KINDS = ("PT1", "PT2")
 
@@ -141,6 +149,24 @@ def pt1_step(t: np.ndarray | float, T: float) -> np.ndarray:
     return 1.0 - np.exp(-np.asarray(t, dtype=float) / T)
 
 
+def diag_blocks(rows: int, cols: int, blocks: dict[tuple[int, int], np.ndarray]) -> np.ndarray:
+    """(rows n, cols n) matrix of diagonal (n, n) blocks: block (i, j) = diag(blocks[i, j]).
+
+    Per-joint linear laws y_i = sum_j c_ij x_j (each c_ij an (n,) vector of per-joint
+    coefficients) as one matrix-vector product y = F x over stacked vectors.
+
+    >>> diag_blocks(1, 2, {(0, 0): np.array([1.0, 2.0]), (0, 1): np.array([3.0, 4.0])})
+    array([[1., 0., 3., 0.],
+           [0., 2., 0., 4.]])
+    """
+    n = len(next(iter(blocks.values())))
+    F = np.zeros((rows * n, cols * n))
+    idx = np.arange(n)
+    for (i, j), c in blocks.items():
+        F[i * n + idx, j * n + idx] = c
+    return F
+
+
 class ReferenceModelController(Controller):
     """U_s = M*~(q) r0 + b*~(q, qd) with a PT2 / PT1 reference model, seed 000 §5.1.
 
@@ -199,7 +225,22 @@ class ReferenceModelController(Controller):
         return a
 
     def _derive(self) -> None:
-        """A0, A1, B0, B1, B2 of (5.9) / (5.10) and the exact ZOH q_ref update."""
+        """A0, A1, B0, B1, B2 of (5.9) / (5.10) and the exact ZOH q_ref update.
+
+        The sample's linear part as one matrix, y = F z (block rows and columns are (n,)
+        vectors; each block a diagonal of per-joint coefficients):
+        PT2, z = (q_d - q, qd, q_d, q, q_ref, qd_ref), y = (r0, e, q_ref+, qd_ref+):
+            r0      = B0 (q_d - q) - A1 qd                        (5.11) with (5.9)
+            e       = q_ref - q
+            q_ref+  = Phi_00 q_ref + Phi_01 qd_ref + Gamma_0 q_d   exact ZOH of (5.4)
+            qd_ref+ = Phi_10 q_ref + Phi_11 qd_ref + Gamma_1 q_d
+        PT1, z = (q_d - q, qd, q_d, q, qd_d, q_ref), y = (r0, e, q_ref+, qd_ref):
+            r0      = B0 (q_d - q) - A1 qd + B1 qd_d              (5.11) with (5.10)
+            e       = q_ref - q
+            q_ref+  = e^{-h/T} q_ref + (1 - e^{-h/T}) q_d          exact ZOH of 1/(1 + T s)
+            qd_ref  = (q_d - q_ref) / T                            its rate now
+        """
+        one = np.ones(self.n)
         T, h = self.T, self.dt
         self.A0 = 1.0 / T**2
         self.B0 = self.A0.copy()
@@ -208,10 +249,23 @@ class ReferenceModelController(Controller):
             self.A1 = 2.0 * self.d / T
             self.B1 = np.zeros(self.n)
             self._Phi, self._Gam = pt2_zoh(self.A0, self.A1, h)
+            P, G = self._Phi, self._Gam
+            # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 q_ref, 5 qd_ref
+            self._F = diag_blocks(4, 6, {
+                (0, 0): self.B0, (0, 1): -self.A1,
+                (1, 4): one, (1, 3): -one,
+                (2, 4): P[:, 0, 0], (2, 5): P[:, 0, 1], (2, 2): G[:, 0],
+                (3, 4): P[:, 1, 0], (3, 5): P[:, 1, 1], (3, 2): G[:, 1]})
         else:
             self.A1 = 2.0 / T
             self.B1 = 1.0 / T
             self._decay = np.exp(-h / T)
+            # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 qd_d, 5 q_ref
+            self._F = diag_blocks(4, 6, {
+                (0, 0): self.B0, (0, 1): -self.A1, (0, 4): self.B1,
+                (1, 5): one, (1, 3): -one,
+                (2, 5): self._decay, (2, 2): 1.0 - self._decay,
+                (3, 2): 1.0 / T, (3, 5): -1.0 / T})
 
     def coefficients(self) -> dict[str, np.ndarray]:
         """The diagonals of A0, A1, B0, B1, B2 (eq. 5.8-5.10), each (n,)."""
@@ -233,39 +287,45 @@ class ReferenceModelController(Controller):
         self._derive()
         if self.kind != old_kind and self.kind == "PT2":
             # the ghost arm keeps its place and the PT1 velocity it last showed
-            self._qdR = np.array(self._qdR_out, dtype=float)
+            self._x = np.concatenate((self._qR, self._qdR_out))
+        elif self.kind != old_kind:
+            self._qR = self._x[:self.n]  # PT1 goes on from the PT2's q_ref
 
     # -- the loop ---------------------------------------------------------------
     def reset(self, meas: Measurement) -> None:
-        self._qR = np.array(meas.q, dtype=float)
-        self._qdR = np.array(meas.qd, dtype=float)
+        # PT2 state x = (q_ref, qd_ref) stacked; PT1 state q_ref (both start at the measurement)
+        self._x = np.concatenate((np.asarray(meas.q, dtype=float),
+                                  np.asarray(meas.qd, dtype=float)))
+        self._qR = self._x[:self.n]
         self._q_d_prev = np.array(meas.q, dtype=float)
         zero = np.zeros(self.n)
         self._r0, self._u, self._e = zero, zero, zero
-        self._qR_out, self._qdR_out = self._qR.copy(), self._qdR.copy()
+        self._qR_out, self._qdR_out = self._x[:self.n].copy(), self._x[self.n:].copy()
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
         """(n,) U_s = M*~ r0 + b*~ (eq. 5.14); advances q_ref by one sample."""
         q, qd, q_d = meas.q, meas.qd, ref.q_d
+        n = self.n
         if self.kind == "PT2":
-            # (5.11) with B1 = B2 = 0 (5.9)
-            r0 = self.B0 * (q_d - q) - self.A1 * qd
-            self._qR_out, self._qdR_out = self._qR, self._qdR
-            P, G = self._Phi, self._Gam
-            qR = P[:, 0, 0] * self._qR + P[:, 0, 1] * self._qdR + G[:, 0] * q_d
-            qdR = P[:, 1, 0] * self._qR + P[:, 1, 1] * self._qdR + G[:, 1] * q_d
-            self._qR, self._qdR = qR, qdR
+            # y = (r0, e, q_ref+, qd_ref+) = F (q_d - q, qd, q_d, q, q_ref, qd_ref), _derive
+            x = self._x
+            z = np.concatenate((q_d - q, qd, q_d, q, x))
+            y = np.dot(self._F, z)
+            self._qR_out, self._qdR_out = x[:n], x[n:]
+            self._x = y[2 * n:]
         else:
             qd_d = (q_d - self._q_d_prev) / self._dt if self.pt1_qd == "difference" else ref.qd_d
-            # (5.11) with (5.10): B1 qd_d + B0 q_d - A0 q - A1 qd, B2 = 0
-            r0 = self.B1 * qd_d + self.B0 * (q_d - q) - self.A1 * qd
-            self._qR_out = self._qR
-            self._qdR_out = (q_d - self._qR) / self.T
-            self._qR = q_d + (self._qR - q_d) * self._decay
-        self._q_d_prev = np.array(q_d, dtype=float)  # both kinds: a later PT1 sees no old step
+            # y = (r0, e, q_ref+, qd_ref) = F (q_d - q, qd, q_d, q, qd_d, q_ref), _derive
+            z = np.concatenate((q_d - q, qd, q_d, q, qd_d, self._qR))
+            y = np.dot(self._F, z)
+            self._qR_out, self._qdR_out = self._qR, y[3 * n:]
+            self._qR = y[2 * n:3 * n]
+        # q_d[k] (the copy inside z) for the next sample: both kinds, so a later PT1
+        # sees no old step
+        self._q_d_prev = z[2 * n:3 * n]
+        r0 = y[:n]
         u = self.model.inverse(q, qd, r0)
-        self._r0, self._u = r0, u
-        self._e = self._qR_out - q
+        self._r0, self._u, self._e = r0, u, y[n:2 * n]
         return u
 
     def signals(self) -> dict[str, np.ndarray | float]:

@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from app.arm import actuators
+from app.arm import actuators, dynamics
+from app.control.base import Measurement, Setpoint
+from app.control.model import RobotModel
 from app.control.output import InputMap
-from app.control.reference_model import pt2_zoh
+from app.control.reference_model import ReferenceModelController, pt2_zoh
 from app.robots import load
 
 
@@ -49,3 +51,56 @@ def test_stacked_input_map_with_joint_friction_equals_actuators_eq_4_16():
         np.testing.assert_allclose(imap.apply(W, tau, qdd, qd), U_ref, rtol=1e-13, atol=1e-12)
         np.testing.assert_allclose(imap(tau, qd, qdd), actuators.inverse_model_from_tau(
             robot.drive, tau, qdd, qd), rtol=1e-13, atol=1e-12)
+
+
+def _zoh_by_expm(a0, a1, h):
+    out = []
+    for A0, A1 in zip(a0, a1, strict=True):
+        E = expm(np.array([[0.0, 1.0, 0.0], [-A0, -A1, A0], [0.0, 0.0, 0.0]]) * h)
+        out.append(E[:2])
+    return np.array(out)  # (n, 2, 3): [Phi | Gamma]
+
+
+@pytest.mark.parametrize("kind", ["PT2", "PT1"])
+@pytest.mark.parametrize("pt1_qd", ["difference", "setpoint"])
+def test_reference_model_sample_equals_eq_5_11_5_14_written_out(kind, pt1_qd):
+    robot = load("articulated-6r")
+    model = RobotModel(robot)
+    n, h = robot.n, 2e-3
+    T, d = np.linspace(0.05, 0.3, n), np.linspace(0.4, 1.6, n)
+    ctrl = ReferenceModelController(model, kind=kind, T=T, d=d, pt1_qd=pt1_qd, dt=h)
+    rng = np.random.default_rng(5)
+    q0, qd0 = rng.normal(size=(2, n))
+    ctrl.reset(Measurement(0.0, q0, qd0))
+    A0, A1, B1 = 1 / T**2, (2 * d / T if kind == "PT2" else 2 / T), 1 / T
+    ZOH = _zoh_by_expm(A0, A1, h)
+    qR, qdR, q_d_prev = q0.copy(), qd0.copy(), q0.copy()
+    for k in range(6):
+        q, qd = rng.normal(size=(2, n))
+        if k == 2:
+            qd[:] = 0.0  # at rest: no Coulomb friction in b*
+        q_d, qd_d, qdd_d = rng.normal(size=(3, n))
+        u = ctrl.update(Measurement(k * h, q, qd), Setpoint(q_d, qd_d, qdd_d))
+        sig = ctrl.signals()
+        # (5.11) with (5.9) / (5.10), element by element
+        if kind == "PT2":
+            r0 = A0 * (q_d - q) - A1 * qd
+        else:
+            qd_used = (q_d - q_d_prev) / h if pt1_qd == "difference" else qd_d
+            r0 = B1 * qd_used + A0 * (q_d - q) - A1 * qd
+        # (5.14) from app.arm: M*(q) r0 + b*(q, qd) with numpy RNE / Walker-Orin
+        M = dynamics.mass_matrix(robot, q)
+        b = dynamics.bias(robot, q, qd)
+        U_ref = actuators.inverse_model(robot.drive, M, b, r0, qd)
+        np.testing.assert_allclose(sig["r0"], r0, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(u, U_ref, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(sig["q_ref"], qR, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(sig["e"], qR - q, rtol=0, atol=1e-12)
+        if kind == "PT2":
+            np.testing.assert_allclose(sig["qd_ref"], qdR, rtol=0, atol=1e-12)
+            x = np.einsum("nij,nj->ni", ZOH, np.stack([qR, qdR, q_d], axis=1))
+            qR, qdR = x[:, 0], x[:, 1]
+        else:
+            np.testing.assert_allclose(sig["qd_ref"], (q_d - qR) / T, rtol=1e-12, atol=1e-9)
+            qR = q_d + (qR - q_d) * np.exp(-h / T)
+        q_d_prev = q_d
