@@ -81,6 +81,12 @@ adapt=True, gravity=False, dt=1e-3)`` (model: `RobotModel`; vectors (n,) or scal
     alpha (= M*_nom/K_P), beta (= (K_V + F_D*)/K_P).
 ``SingleAxisModel(M, F_D=0.0)``: a stand-in `RobotModel`-like for a 1-DOF (or n
 decoupled) plant M q'' + F_D q' = u, for labs/tests without a robot.
+
+Hot path: every per-joint LINEAR quantity of a sample (w1 = q_d - q, eps, eps_f, the
+regressors, the exact ZOH steps of q_R and of the MIT sensitivity filters) is one
+matrix-vector product y = F z (``_derive`` writes the equations next to the blocks);
+K_P and K_V are kept stacked as K = (K_P, K_V), so u = K_P w1 - K_V q' and both
+adaptation laws are a few operations on 2n-vectors.
 """
 
 from __future__ import annotations
@@ -89,7 +95,7 @@ import numpy as np
 
 from app.control.base import Controller, Measurement, Setpoint
 from app.control.model import RobotModel
-from app.control.reference_model import pt2_zoh
+from app.control.reference_model import diag_blocks, pt2_zoh
 
 __all__ = ["MRAC", "SingleAxisModel"]
 
@@ -200,6 +206,19 @@ class MRAC(Controller):
         return a
 
     def _derive(self) -> None:
+        """a, b of (5.23), lam, and the sample's linear part F (y = F z).
+
+        z = (q, q', q_d, x), state x = (q_R, q_R') [Lyapunov] or (q_R, q_R', z_P, z_P',
+        z_V, z_V') [MIT]; each block of F a diagonal of per-joint coefficients:
+            y0 = w1 = q_d - q,  y1 = -q'                   regressor of u (Fig. 5.8)
+            y2 = y3 = eps_f (Lyapunov) | eps (MIT)         adaptation error
+            y4, y5 = (w1, -q') (Lyapunov) | (z_P, -z_V) (MIT)   adaptation regressor
+            y6 = eps = q_R - q,  y7 = eps_f = lam eps + (q_R' - q')
+            y8.. = x+: (q_R, q_R')+ = Phi (q_R, q_R') + Gamma q_d   exact ZOH of (5.23)
+                       (z_P, z_P')+ = Phi (z_P, z_P') + Gamma w1,  (z_V, z_V')+ likewise
+                       with q'   (G_R filters of the MIT rule)
+        so dK = rate * y[2:4] * y[4:6] is (dK_P, dK_V) of either rule, u = K y[0:2] summed.
+        """
         self.a = self.T**2          # (5.23): a = T^2
         self.b = 2.0 * self.d * self.T  # b = 2 d T
         a0, a1 = 1.0 / self.a, self.b / self.a
@@ -212,6 +231,39 @@ class MRAC(Controller):
             self.lam = self.d / self.T  # = b/(2a), from Q = c diag(1, a) (module docstring)
         if np.any(self.lam >= a1):
             raise ValueError(f"lam must be < b/a = 2 d/T = {a1} (strict positive realness)")
+        one = np.ones(self.n)
+        Q, QD, QDES, QR, QDR, ZP, ZPD, ZV, ZVD = range(9)  # column blocks of z
+        mit = self.rule == "mit"
+        F = {(0, QDES): one, (0, Q): -one,                       # w1 = q_d - q
+             (1, QD): -one,                                      # -q'
+             (6, QR): one, (6, Q): -one,                         # eps = q_R - q
+             (7, QR): self.lam, (7, Q): -self.lam, (7, QDR): one, (7, QD): -one,  # eps_f
+             (8, QR): self._p00, (8, QDR): self._p01, (8, QDES): self._g0,    # q_R+
+             (9, QR): self._p10, (9, QDR): self._p11, (9, QDES): self._g1}    # q_R'+
+        if mit:
+            F.update({(2, QR): one, (2, Q): -one, (3, QR): one, (3, Q): -one,  # eps, eps
+                      (4, ZP): one, (5, ZV): -one,                              # z_P, -z_V
+                      # G_R[w1]: (z_P, z_P')+ = Phi (z_P, z_P') + Gamma (q_d - q)
+                      (10, ZP): self._p00, (10, ZPD): self._p01,
+                      (10, QDES): self._g0, (10, Q): -self._g0,
+                      (11, ZP): self._p10, (11, ZPD): self._p11,
+                      (11, QDES): self._g1, (11, Q): -self._g1,
+                      # G_R[q']: (z_V, z_V')+ = Phi (z_V, z_V') + Gamma q'
+                      (12, ZV): self._p00, (12, ZVD): self._p01, (12, QD): self._g0,
+                      (13, ZV): self._p10, (13, ZVD): self._p11, (13, QD): self._g1})
+        else:
+            for r in (2, 3):                                       # eps_f, eps_f
+                F.update({(r, QR): self.lam, (r, Q): -self.lam, (r, QDR): one, (r, QD): -one})
+            F.update({(4, QDES): one, (4, Q): -one, (5, QD): -one})  # w1, -q'
+        self._F = diag_blocks(14 if mit else 10, 9 if mit else 5, F)
+        if hasattr(self, "K_scale"):
+            self._rates()
+
+    def _rates(self) -> None:
+        """Forward-Euler adaptation rates h K_P0 (gamma_P, gamma_V), stacked like K."""
+        self._hs = self.dt * self.K_scale
+        self._gamma2 = np.concatenate((self.gamma_P, self.gamma_V))
+        self._hs2 = np.concatenate((self._hs, self._hs)) * self._gamma2
 
     def set_gains(self, **gains) -> None:
         """Change T, d, gamma_P, gamma_V, mu, lam, adapt, gravity live (no reset)."""
@@ -242,69 +294,88 @@ class MRAC(Controller):
             raise
 
     # -- the loop ---------------------------------------------------------------
+    @property
+    def K_P(self) -> np.ndarray:
+        """(n,) current position gains K_P."""
+        return self._K[:self.n]
+
+    @K_P.setter
+    def K_P(self, value) -> None:
+        self._K = np.concatenate((np.asarray(value, dtype=float).reshape(self.n),
+                                  self._K[self.n:]))
+
+    @property
+    def K_V(self) -> np.ndarray:
+        """(n,) current velocity gains K_V."""
+        return self._K[self.n:]
+
+    @K_V.setter
+    def K_V(self, value) -> None:
+        self._K = np.concatenate((self._K[:self.n],
+                                  np.asarray(value, dtype=float).reshape(self.n)))
+
     def reset(self, meas: Measurement) -> None:
         M_nom = self._M_nom
         if M_nom is None:
             M_nom = np.diag(self.model.inertia(np.asarray(meas.q, dtype=float))).copy()
         self.M_nominal_used = M_nom
         F = self.model.friction_diag
-        self.K_P = M_nom / self.a if self._K_P0 is None else self._K_P0.copy()
-        self.K_V = self.b * self.K_P - F if self._K_V0 is None else self._K_V0.copy()
+        K_P = M_nom / self.a if self._K_P0 is None else self._K_P0.copy()
+        K_V = self.b * K_P - F if self._K_V0 is None else self._K_V0.copy()
         self.K_scale = M_nom / self.a  # the nominal K_P0: gammas are relative to it
         K_P_min, K_P_max, K_V_min, K_V_max = self._bounds
-        self.K_P_min = 1e-3 * self.K_P if K_P_min is None else self._vec("K_P_min", K_P_min, True)
-        self.K_P_max = 1e3 * self.K_P if K_P_max is None else self._vec("K_P_max", K_P_max, True)
+        self.K_P_min = 1e-3 * K_P if K_P_min is None else self._vec("K_P_min", K_P_min, True)
+        self.K_P_max = 1e3 * K_P if K_P_max is None else self._vec("K_P_max", K_P_max, True)
         self.K_V_min = self._vec("K_V_min", K_V_min, nonneg=False)
         self.K_V_max = self._vec("K_V_max", K_V_max, nonneg=False)
-        self.K_V = np.clip(self.K_V, self.K_V_min, self.K_V_max)
-        self._qR = np.array(meas.q, dtype=float)
-        self._qdR = np.array(meas.qd, dtype=float)
+        K_V = np.clip(K_V, self.K_V_min, self.K_V_max)
+        self._K = np.concatenate((K_P, K_V))  # K = (K_P, K_V)
+        self._K_min = np.concatenate((self.K_P_min, self.K_V_min))
+        self._K_max = np.concatenate((self.K_P_max, self.K_V_max))
+        self._rates()
+        # x = (q_R, q_R') [+ MIT filter states (z_P, z_P', z_V, z_V') = 0]
         zero = np.zeros(self.n)
-        self._zP = (zero, zero)  # sensitivity filter states (value, rate), MIT rule
-        self._zV = (zero, zero)
-        zero = np.zeros(self.n)
-        self._sig = {"q_R": self._qR.copy(), "qd_R": self._qdR.copy(), "eps": zero,
-                     "eps_f": zero, "K_P": self.K_P.copy(), "K_V": self.K_V.copy(), "u": zero}
-
-    def _step(self, z: tuple[np.ndarray, np.ndarray], w: np.ndarray) -> tuple:
-        """One exact ZOH step of G_R = 1/(a s^2 + b s + 1) on the state z = (z, z')."""
-        return (self._p00 * z[0] + self._p01 * z[1] + self._g0 * w,
-                self._p10 * z[0] + self._p11 * z[1] + self._g1 * w)
+        parts = [np.asarray(meas.q, dtype=float), np.asarray(meas.qd, dtype=float)]
+        self._x = np.concatenate(parts + ([zero] * 4 if self.rule == "mit" else []))
+        self._last = None
+        self._sig0 = {"q_R": self._x[:self.n].copy(), "qd_R": self._x[self.n:2 * self.n].copy(),
+                      "eps": zero, "eps_f": zero, "K_P": K_P.copy(), "K_V": K_V.copy(),
+                      "u": zero}
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
         """(n,) u = K_P (q_d - q) - K_V q' (Fig. 5.8); then adapt and advance q_R."""
-        q, qd, q_d = meas.q, meas.qd, ref.q_d
-        w1 = q_d - q
-        eps = self._qR - q
-        epsd = self._qdR - qd
-        u = self.K_P * w1 - self.K_V * qd
+        q, qd, n = meas.q, meas.qd, self.n
+        x, K = self._x, self._K
+        y = np.dot(self._F, np.concatenate((q, qd, ref.q_d, x)))  # y = F z, see _derive
+        t = K * y[:2 * n]
+        u = t[:n] + t[n:]                      # u = K_P w1 - K_V q'
         if self.gravity:
             u = u + self.model.gravity_input(q)
-        eps_f = self.lam * eps + epsd
-        self._sig = {"q_R": self._qR, "qd_R": self._qdR, "eps": eps, "eps_f": eps_f,
-                     "K_P": self.K_P, "K_V": self.K_V, "u": u}
+        self._last = (x, y, K, u)
         if self.adapt:
-            if self.rule == "lyapunov":
-                gP, gV = eps_f * w1, -eps_f * qd
-                norm = 1.0 + self.mu * (w1 * w1 + qd * qd) if self.mu else 1.0
-            else:
-                gP, gV = eps * self._zP[0], -eps * self._zV[0]
-                norm = 1.0 + self.mu * (self._zP[0] ** 2 + self._zV[0] ** 2) if self.mu else 1.0
-            hs = self.dt * self.K_scale
+            # Lyapunov: dK_P = rate_P eps_f w1, dK_V = -rate_V eps_f q'
+            # MIT:      dK_P = rate_P eps z_P,  dK_V = -rate_V eps z_V
+            g = y[2 * n:4 * n] * y[4 * n:6 * n]
             if self.mu:
-                hs = hs / norm
-            K_P = self.K_P + hs * self.gamma_P * gP
-            K_V = self.K_V + hs * self.gamma_V * gV
-            self.K_P = np.minimum(np.maximum(K_P, self.K_P_min), self.K_P_max)
-            self.K_V = np.minimum(np.maximum(K_V, self.K_V_min), self.K_V_max)
-        if self.rule == "mit":
-            self._zP = self._step(self._zP, w1)
-            self._zV = self._step(self._zV, qd)
-        self._qR, self._qdR = self._step((self._qR, self._qdR), q_d)
+                w = y[4 * n:6 * n]
+                sq = w * w
+                norm = 1.0 + self.mu * (sq[:n] + sq[n:])  # 1 + mu (w1^2 + w2^2)
+                hs = self._hs / norm
+                rate = np.concatenate((hs, hs)) * self._gamma2
+            else:
+                rate = self._hs2
+            self._K = np.minimum(np.maximum(K + rate * g, self._K_min), self._K_max)
+        self._x = y[8 * n:]
         return u
 
     def signals(self) -> dict[str, np.ndarray | float]:
-        s = dict(self._sig)
+        if self._last is None:
+            s = dict(self._sig0)
+        else:
+            x, y, K, u = self._last
+            n = self.n
+            s = {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": y[6 * n:7 * n],
+                 "eps_f": y[7 * n:8 * n], "K_P": K[:n], "K_V": K[n:], "u": u}
         s["alpha"] = self.M_nominal_used / s["K_P"]
         s["beta"] = (s["K_V"] + self.model.friction_diag) / s["K_P"]
         return s

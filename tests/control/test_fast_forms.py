@@ -16,6 +16,7 @@ from scipy.linalg import expm
 from app.arm import actuators, dynamics
 from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
+from app.control.mrac import MRAC
 from app.control.output import InputMap
 from app.control.reference_model import ReferenceModelController, pt2_zoh
 from app.robots import load
@@ -104,3 +105,55 @@ def test_reference_model_sample_equals_eq_5_11_5_14_written_out(kind, pt1_qd):
             np.testing.assert_allclose(sig["qd_ref"], (q_d - qR) / T, rtol=1e-12, atol=1e-9)
             qR = q_d + (qR - q_d) * np.exp(-h / T)
         q_d_prev = q_d
+
+
+@pytest.mark.parametrize("rule", ["lyapunov", "mit"])
+@pytest.mark.parametrize("mu", [0.0, 2.0])
+@pytest.mark.parametrize("gravity", [False, True])
+def test_mrac_sample_equals_fig_5_8_and_adaptation_laws_written_out(rule, mu, gravity):
+    robot = load("articulated-6r")
+    model = RobotModel(robot)
+    n, h, T, d = robot.n, 1e-3, 0.1, 0.8
+    gP, gV = 300.0, 30.0
+    ctrl = MRAC(model, T=T, d=d, gamma_P=gP, gamma_V=gV, rule=rule, mu=mu, gravity=gravity,
+                K_V_max=0.4, dt=h)
+    rng = np.random.default_rng(9)
+    q0, qd0 = rng.normal(size=(2, n)) * 0.3
+    ctrl.reset(Measurement(0.0, q0, qd0))
+    M_nom = np.diag(actuators.M_star(robot.drive, dynamics.mass_matrix(robot, q0)))
+    a, b = T**2, 2 * d * T
+    K_P, K_V = M_nom / a, np.minimum(b * M_nom / a - model.friction_diag, 0.4)
+    np.testing.assert_allclose(ctrl.K_P, K_P, rtol=1e-12)
+    np.testing.assert_allclose(ctrl.K_V, K_V, rtol=1e-12)
+    ZOH = _zoh_by_expm(np.full(n, 1 / a), np.full(n, b / a), h)
+    lam = d / T
+    qR, qdR = q0.copy(), qd0.copy()
+    zP = zPd = zV = zVd = np.zeros(n)
+    for k in range(8):
+        q, qd, q_d = rng.normal(size=(3, n)) * 0.3
+        u = ctrl.update(Measurement(k * h, q, qd), Setpoint.hold(q_d))
+        sig = ctrl.signals()
+        u_ref = K_P * (q_d - q) - K_V * qd                       # Fig. 5.8
+        if gravity:  # U_s holding G(q): K_M^-1 S_G^-1 G(q) (seed 000 eq. 4.16)
+            u_ref = u_ref + np.linalg.solve(robot.drive.S_G, dynamics.gravity(robot, q)) \
+                / robot.drive.K_M
+        eps, epsd = qR - q, qdR - qd
+        eps_f = lam * eps + epsd
+        np.testing.assert_allclose(u, u_ref, rtol=1e-12, atol=1e-12)
+        for name, want in (("q_R", qR), ("qd_R", qdR), ("eps", eps), ("eps_f", eps_f),
+                           ("K_P", K_P), ("K_V", K_V)):
+            np.testing.assert_allclose(sig[name], want, rtol=1e-12, atol=1e-12, err_msg=name)
+        # adaptation (module docstring): rates relative to K_P0 = M*_ii / a, forward Euler
+        w1, w2 = (q_d - q, qd) if rule == "lyapunov" else (zP, zV)
+        e_a = eps_f if rule == "lyapunov" else eps
+        norm = 1.0 + mu * (w1**2 + w2**2)
+        K_P = np.clip(K_P + h * (M_nom / a) * gP * e_a * w1 / norm, 1e-3 * M_nom / a,
+                      1e3 * M_nom / a)
+        K_V = np.clip(K_V - h * (M_nom / a) * gV * e_a * w2 / norm, 0.0, 0.4)
+        # exact ZOH of the reference model (5.23) and of the MIT filters G_R
+        def step(x, xd, w):
+            return tuple(np.einsum("nij,nj->ni", ZOH, np.stack([x, xd, w], axis=1)).T)
+
+        zP, zPd = step(zP, zPd, q_d - q)
+        zV, zVd = step(zV, zVd, qd)
+        qR, qdR = step(qR, qdR, q_d)
