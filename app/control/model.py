@@ -61,7 +61,10 @@ class RobotModel:
         self.fd = np.array([lk.fd for lk in robot.links], dtype=float)
         self.input_map = InputMap(robot)
         self.has_drive = self.input_map.has_drive
-        self._lower = np.tril_indices(self.n, -1)
+        lower = np.tril_indices(self.n, -1)
+        # flat indices of the strict lower triangle and of its mirror image (symmetrise M)
+        self._lower_flat = np.ravel_multi_index(lower, (self.n, self.n))
+        self._upper_flat = np.ravel_multi_index(lower[::-1], (self.n, self.n))
         # F_D* (eq. 5.25): viscous friction seen at the plant input, diagonal part.
         self.friction_diag = np.diag(self.input_map.A_tau * self.fd[None, :]).copy() \
             + self.input_map.friction_diag
@@ -71,8 +74,9 @@ class RobotModel:
     # -- the rigid arm, seed 000 eq. (4.4a) ----------------------------------
     def M(self, q: np.ndarray) -> np.ndarray:
         """(n, n) joint-space inertia matrix M(q) [kg m^2 | kg] (pin.crba, symmetrised)."""
-        M = pin.crba(self.model, self.data, q)
-        M[self._lower] = M.T[self._lower]
+        M = np.ascontiguousarray(pin.crba(self.model, self.data, q))  # fresh, C order
+        flat = M.reshape(-1)                             # a view of M
+        flat[self._lower_flat] = flat[self._upper_flat]  # M_ik = M_ki below the diagonal
         return M
 
     def b(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -107,7 +111,7 @@ class RobotModel:
         """(n, n) M*(q) with a drive, else M(q): the plant's input-side inertia."""
         if not self.has_drive:
             return self.M(q)
-        return self.input_map.A_tau @ self.M(q) + self.input_map.A_acc  # (4.15b), fast form
+        return np.dot(self.input_map.A_tau, self.M(q)) + self.input_map.A_acc  # (4.15b)
 
     def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """(n,) b*(q, qd) with a drive, else b(q, qd)."""

@@ -163,36 +163,40 @@ class Loop:
         total = seconds / self.sample_period + self._carry
         samples = int(total + 1e-9)
         self._carry = max(total - samples, 0.0)
-        plant, controller, scenario = self.plant, self.controller, self.scenario
+        plant = self.plant
+        # bound methods, looked up once per run (the loop body runs at 1 kHz)
+        update, setpoint, step = self.controller.update, self.scenario.setpoint, plant.step
         k, on_record = self.steps_per_sample, self.on_record
+        record_every, check_every = self.record_every, self.check_every
         plain = self.q_quantum == 0.0 and self.q_noise == 0.0 and self.qd_noise == 0.0
         to_record, to_check = self._to_record, self._to_check
         reason = None
+        u = self.u
         with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported, not warned
             for _ in range(samples):
                 t = plant.t
                 meas = Measurement(t, plant.q, plant.qd) if plain else self.measure()
-                ref = scenario.setpoint(t)
-                u = controller.update(meas, ref)
-                self.u = u
+                ref = setpoint(t)
+                u = update(meas, ref)
                 if to_record == 0:
-                    to_record = self.record_every
+                    to_record = record_every
                     # NaN, inf or absurd: one dot product catches all (MuJoCo would ignore
                     # a NaN input and flag it, so the plant check covers the samples between)
-                    if not float(u @ u) < 1e300:
+                    if not float(np.dot(u, u)) < 1e300:
                         reason = (f"controller output diverged at t = {t:.4f} s (NaN, inf or "
                                   f"|u| > 1e150): u = {np.array2string(u, precision=3)}")
                         break
                     if on_record is not None:
                         on_record(t, meas, ref, u)
                 to_record -= 1
-                plant.step(u, k)
+                step(u, k)
                 to_check -= 1
                 if to_check == 0:
-                    to_check = self.check_every
+                    to_check = check_every
                     reason = self._check()
                     if reason is not None:
                         break
+        self.u = u  # the input held now (the last sample's)
         self._to_record, self._to_check = to_record, to_check
         if reason is None:
             reason = self._check()

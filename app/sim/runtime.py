@@ -53,6 +53,16 @@ def jsonable(value: Any) -> Any:
     >>> jsonable({"q": np.array([1.0, np.nan]), "flag": np.bool_(True), "n": np.int64(3)})
     {'q': [1.0, None], 'flag': True, 'n': 3}
     """
+    tp = type(value)  # exact types first: state() runs this at display rate
+    if tp is float:
+        return value if math.isfinite(value) else None
+    if tp is np.ndarray and value.ndim == 1 and value.dtype.kind == "f":
+        out = value.tolist()
+        # a finite sum means every entry is finite (NaN and inf propagate; an overflow
+        # of finite entries only takes the exact path)
+        return out if math.isfinite(sum(out)) else finite_list(value)
+    if tp is dict:
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, np.ndarray):
         return finite_list(value)
     if isinstance(value, (np.floating, np.integer, np.bool_)):
