@@ -28,7 +28,8 @@ Public API
     with a drive: ``M_star(q) -> (n, n)``, ``b_star(q, qd) -> (n,)`` (ValueError without);
     plant-input forms (U_s with a drive, tau without):
     ``inertia(q)`` (M* or M), ``bias(q, qd)`` (b* or b), ``gravity_input(q)``
-    (K_M^-1 S_G^-1 g or g), ``inverse(q, qd, qdd)`` (M* qdd + b* or M qdd + b),
+    (K_M^-1 S_G^-1 g or g), ``inverse(q, qd, qdd, sigma=None)`` (M* qdd + b* or
+    M qdd + b; sigma = sign(T_G^-1 qd) if the caller computed it already),
     ``friction_diag`` (n,) diagonal viscous friction in plant-input units
     (F_D* of seed 000 eq. (5.25): K_M^-1 (S_G^-1 F_D + F_v T_G^-1) diagonal, or F_D).
 """
@@ -124,16 +125,18 @@ class RobotModel:
         g = pin.computeGeneralizedGravity(self.model, self.data, q)
         return self.input_map.A_tau @ g if self.has_drive else g.copy()
 
-    def inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    def inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                sigma: np.ndarray | None = None) -> np.ndarray:
         """(n,) plant input causing qdd at (q, qd): M* qdd + b* or M qdd + b.
 
         Seed 000 eq. (4.15a) evaluated as (4.16): one RNE pass for
         tau = M qdd + b (eq. 4.4a), then U_s = K_M^-1 S_G^-1 tau +
         K_M^-1 [J_A T_G^-1 qdd + M_R(T_G^-1 qd)]. Without a drive: tau.
         The drive form is one product, the viscous joint friction F_D qd of tau folded
-        into it (`InputMap.stacked`): U_s = W (tau_RNE, qdd, qd, sign(T_G^-1 qd)).
+        into it (`InputMap.stacked`): U_s = W (tau_RNE, qdd, qd, sigma), sigma =
+        sign(T_G^-1 qd) the motors' Coulomb direction (given, or computed here).
         """
         tau = pin.rnea(self.model, self.data, q, qd, qdd)  # M qdd + C + G (eq. 4.4a)
         if not self.has_drive:
             return tau + self.fd * qd                       # + F_D qd (eq. 4.2)
-        return self.input_map.apply(self._W_inverse, tau, qdd, qd)
+        return self.input_map.apply(self._W_inverse, tau, qdd, qd, sigma)

@@ -28,12 +28,15 @@ Public API
     ``.has_drive`` (bool), ``.n`` (int),
     ``.A_tau`` (n, n) = K_M^-1 S_G^-1 (identity without a drive),
     ``.A_acc`` (n, n) = K_M^-1 J_A T_G^-1 (zeros without a drive),
+    ``.T_G_inv`` (n, n) = S_G^T, motor speeds Omega = T_G^-1 qd (zeros without a drive),
+    ``.has_coulomb`` (bool) whether M_R has a Coulomb part F_c sign(Omega),
     ``.motor_friction(qd) -> (n,)`` K_M^-1 M_R(T_G^-1 qd) [V] (zeros without a drive),
     ``.friction_diag`` (n,) diagonal of the viscous part d(K_M^-1 M_R)/d qd,
     ``__call__(tau, qd=None, qdd=None) -> (n,)`` plant input (eq. 4.16),
     ``stacked(F_D=None) -> (n, 3n | 4n)`` the blocks of (4.16) side by side (F_D (n,):
-    joint viscous friction F_D qd added to tau), ``apply(W, tau, qdd, qd) -> (n,)``
-    U_s = W (tau, qdd, qd[, sigma]) for such a W.
+    joint viscous friction F_D qd added to tau), ``apply(W, tau, qdd, qd, sigma=None) -> (n,)``
+    U_s = W (tau, qdd, qd[, sigma]) for such a W (sigma = sign(T_G^-1 qd), computed
+    here unless the caller has it).
 """
 
 from __future__ import annotations
@@ -59,7 +62,7 @@ class InputMap:
         if drive is None:
             self.A_tau = np.eye(self.n)
             self.A_acc = np.zeros((self.n, self.n))
-            self._Omega_of_qd = np.zeros((self.n, self.n))
+            self.T_G_inv = np.zeros((self.n, self.n))  # no motors: Omega = 0
             self._Fv_K = np.zeros(self.n)
             self._Fc_K = np.zeros(self.n)
             self.U_max = np.full(self.n, np.inf)
@@ -68,14 +71,14 @@ class InputMap:
             # K_M^-1 S_G^-1: solve S_G X = I once, then scale rows by 1/K_M (eq. 4.16).
             self.A_tau = K_inv[:, None] * np.linalg.solve(drive.S_G, np.eye(self.n))
             # T_G^-1 = S_G^T (eq. 4.11); K_M^-1 J_A T_G^-1 (eq. 4.14).
-            self._Omega_of_qd = np.array(drive.S_G.T)
-            self.A_acc = (K_inv * drive.J_A)[:, None] * self._Omega_of_qd
+            self.T_G_inv = np.array(drive.S_G.T)
+            self.A_acc = (K_inv * drive.J_A)[:, None] * self.T_G_inv
             self._Fv_K = K_inv * drive.F_v
             self._Fc_K = K_inv * drive.F_c
             self.U_max = np.array(drive.U_max)
         self.has_coulomb = bool(np.any(self._Fc_K != 0.0))
         # Viscous part of K_M^-1 M_R(T_G^-1 qd) as a matrix: K_M^-1 F_v S_G^T.
-        self._Fv_matrix = self._Fv_K[:, None] * self._Omega_of_qd
+        self._Fv_matrix = self._Fv_K[:, None] * self.T_G_inv
         self.friction_diag = np.diag(self._Fv_matrix).copy()
         self._W = self.stacked()
 
@@ -96,11 +99,16 @@ class InputMap:
             blocks.append(np.diag(self._Fc_K))
         return np.hstack(blocks)
 
-    def apply(self, W: np.ndarray, tau: np.ndarray, qdd: np.ndarray,
-              qd: np.ndarray) -> np.ndarray:
-        """(n,) U_s = W (tau, qdd, qd[, sign(T_G^-1 qd)]) for W = `stacked` (eq. 4.16)."""
+    def apply(self, W: np.ndarray, tau: np.ndarray, qdd: np.ndarray, qd: np.ndarray,
+              sigma: np.ndarray | None = None) -> np.ndarray:
+        """(n,) U_s = W (tau, qdd, qd[, sigma]) for W = `stacked` (eq. 4.16).
+
+        sigma: (n,) sign(Omega), Omega = T_G^-1 qd (computed here if None; used only
+        with Coulomb friction).
+        """
         if self.has_coulomb:
-            sigma = np.sign(np.dot(self._Omega_of_qd, qd))  # sign(Omega), Omega = T_G^-1 qd
+            if sigma is None:
+                sigma = np.sign(np.dot(self.T_G_inv, qd))  # sign(Omega), Omega = T_G^-1 qd
             return np.dot(W, np.concatenate((tau, qdd, qd, sigma)))
         return np.dot(W, np.concatenate((tau, qdd, qd)))
 
@@ -111,7 +119,7 @@ class InputMap:
         """
         u = self._Fv_matrix @ qd
         if self.has_coulomb:
-            u += self._Fc_K * np.sign(self._Omega_of_qd @ qd)
+            u += self._Fc_K * np.sign(self.T_G_inv @ qd)
         return u
 
     def __call__(

@@ -58,8 +58,9 @@ matrix, so a per-joint linear law over several (n,) vectors is a single product.
 Hot path: at 1 kHz numpy's per-call overhead (not the flops) is what 6-vectors
 cost, so (5.11) and the q_ref update are evaluated together as ONE matrix-vector
 product over the stacked vector z = (q_d - q, qd, q_d, q, q_ref, qd_ref) (PT2) or
-(q_d - q, qd, q_d, q, qd_d, q_ref) (PT1), see ``_derive``; the equations are written
-next to each block.
+(q_d - q, qd, q_d, q, qd_d, q_ref) (PT1), see ``_derive``; the equations are written next to
+each block. The same product gives the motor speeds Omega = T_G^-1 qd whose sign the
+inverse model's Coulomb term needs.
 """
 
 from __future__ import annotations
@@ -229,16 +230,19 @@ class ReferenceModelController(Controller):
 
         The sample's linear part as one matrix, y = F z (block rows and columns are (n,)
         vectors; each block a diagonal of per-joint coefficients):
-        PT2, z = (q_d - q, qd, q_d, q, q_ref, qd_ref), y = (r0, e, q_ref+, qd_ref+):
-            r0      = B0 (q_d - q) - A1 qd                        (5.11) with (5.9)
+        PT2, z = (q_d - q, qd, q_d, q, q_ref, qd_ref), y = (r0, e, q_ref+, qd_ref+, Omega):
+            r0      = B0 (q_d - q) - A1 qd                        (5.11) with (5.9), A0 = B0
             e       = q_ref - q
             q_ref+  = Phi_00 q_ref + Phi_01 qd_ref + Gamma_0 q_d   exact ZOH of (5.4)
             qd_ref+ = Phi_10 q_ref + Phi_11 qd_ref + Gamma_1 q_d
-        PT1, z = (q_d - q, qd, q_d, q, qd_d, q_ref), y = (r0, e, q_ref+, qd_ref):
-            r0      = B0 (q_d - q) - A1 qd + B1 qd_d              (5.11) with (5.10)
+        PT1, z = (q_d - q, qd, q_d, q, qd_d, q_ref), y = (r0, e, q_ref+, qd_ref, Omega):
+            r0      = B1 qd_d + B0 (q_d - q) - A1 qd              (5.11) with (5.10)
             e       = q_ref - q
             q_ref+  = e^{-h/T} q_ref + (1 - e^{-h/T}) q_d          exact ZOH of 1/(1 + T s)
             qd_ref  = (q_d - q_ref) / T                            its rate now
+        both: Omega = T_G^-1 qd (motor speeds, eq. 4.8), for the inverse model's sign(Omega)
+        (only with Coulomb friction in the model's drive). The tracking error enters as
+        the difference q_d - q (exact for small errors; B0 q_d - A0 q would lose digits).
         """
         one = np.ones(self.n)
         T, h = self.T, self.dt
@@ -251,7 +255,7 @@ class ReferenceModelController(Controller):
             self._Phi, self._Gam = pt2_zoh(self.A0, self.A1, h)
             P, G = self._Phi, self._Gam
             # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 q_ref, 5 qd_ref
-            self._F = diag_blocks(4, 6, {
+            F = diag_blocks(5, 6, {
                 (0, 0): self.B0, (0, 1): -self.A1,
                 (1, 4): one, (1, 3): -one,
                 (2, 4): P[:, 0, 0], (2, 5): P[:, 0, 1], (2, 2): G[:, 0],
@@ -261,11 +265,18 @@ class ReferenceModelController(Controller):
             self.B1 = 1.0 / T
             self._decay = np.exp(-h / T)
             # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 qd_d, 5 q_ref
-            self._F = diag_blocks(4, 6, {
+            F = diag_blocks(5, 6, {
                 (0, 0): self.B0, (0, 1): -self.A1, (0, 4): self.B1,
                 (1, 5): one, (1, 3): -one,
                 (2, 5): self._decay, (2, 2): 1.0 - self._decay,
                 (3, 2): 1.0 / T, (3, 5): -1.0 / T})
+        n = self.n
+        self._coulomb = self.model.input_map.has_coulomb
+        if self._coulomb:
+            F[4 * n:, n:2 * n] = self.model.input_map.T_G_inv  # Omega = T_G^-1 qd
+            self._F = F
+        else:
+            self._F = F[:4 * n]
 
     def coefficients(self) -> dict[str, np.ndarray]:
         """The diagonals of A0, A1, B0, B1, B2 (eq. 5.8-5.10), each (n,)."""
@@ -307,24 +318,25 @@ class ReferenceModelController(Controller):
         q, qd, q_d = meas.q, meas.qd, ref.q_d
         n = self.n
         if self.kind == "PT2":
-            # y = (r0, e, q_ref+, qd_ref+) = F (q_d - q, qd, q_d, q, q_ref, qd_ref), _derive
+            # y = (r0, e, q_ref+, qd_ref+[, Omega]) = F (q_d - q, qd, q_d, q, q_ref, qd_ref)
             x = self._x
             z = np.concatenate((q_d - q, qd, q_d, q, x))
             y = np.dot(self._F, z)
             self._qR_out, self._qdR_out = x[:n], x[n:]
-            self._x = y[2 * n:]
+            self._x = y[2 * n:4 * n]
         else:
             qd_d = (q_d - self._q_d_prev) / self._dt if self.pt1_qd == "difference" else ref.qd_d
-            # y = (r0, e, q_ref+, qd_ref) = F (q_d - q, qd, q_d, q, qd_d, q_ref), _derive
+            # y = (r0, e, q_ref+, qd_ref[, Omega]) = F (q_d - q, qd, q_d, q, qd_d, q_ref)
             z = np.concatenate((q_d - q, qd, q_d, q, qd_d, self._qR))
             y = np.dot(self._F, z)
-            self._qR_out, self._qdR_out = self._qR, y[3 * n:]
+            self._qR_out, self._qdR_out = self._qR, y[3 * n:4 * n]
             self._qR = y[2 * n:3 * n]
         # q_d[k] (the copy inside z) for the next sample: both kinds, so a later PT1
         # sees no old step
         self._q_d_prev = z[2 * n:3 * n]
         r0 = y[:n]
-        u = self.model.inverse(q, qd, r0)
+        sigma = np.sign(y[4 * n:]) if self._coulomb else None  # sign(Omega)
+        u = self.model.inverse(q, qd, r0, sigma)
         self._r0, self._u, self._e = r0, u, y[n:2 * n]
         return u
 
