@@ -211,13 +211,13 @@ class MRAC(Controller):
         z = (q, q', q_d, x), state x = (q_R, q_R') [Lyapunov] or (q_R, q_R', z_P, z_P',
         z_V, z_V') [MIT]; each block of F a diagonal of per-joint coefficients:
             y0 = w1 = q_d - q,  y1 = -q'                   regressor of u (Fig. 5.8)
-            y2 = y3 = eps_f (Lyapunov) | eps (MIT)         adaptation error
-            y4, y5 = (w1, -q') (Lyapunov) | (z_P, -z_V) (MIT)   adaptation regressor
-            y6 = eps = q_R - q,  y7 = eps_f = lam eps + (q_R' - q')
-            y8.. = x+: (q_R, q_R')+ = Phi (q_R, q_R') + Gamma q_d   exact ZOH of (5.23)
-                       (z_P, z_P')+ = Phi (z_P, z_P') + Gamma w1,  (z_V, z_V')+ likewise
-                       with q'   (G_R filters of the MIT rule)
-        so dK = rate * y[2:4] * y[4:6] is (dK_P, dK_V) of either rule, u = K y[0:2] summed.
+            y2 = y3 = eps = q_R - q,  y4 = y5 = eps' = q_R' - q'   (twice: one per gain;
+                 eps_f = lam eps + eps' is formed from them)
+            y6, y7 = (z_P, -z_V)                           MIT regressor (MIT only)
+            then x+: (q_R, q_R')+ = Phi (q_R, q_R') + Gamma q_d   exact ZOH of (5.23)
+                     (z_P, z_P')+ = Phi (z_P, z_P') + Gamma w1,  (z_V, z_V')+ likewise
+                     with q'   (the G_R filters of the MIT rule)
+        Differences enter exactly (coefficients +-1), so the errors keep their digits.
         """
         self.a = self.T**2          # (5.23): a = T^2
         self.b = 2.0 * self.d * self.T  # b = 2 d T
@@ -236,26 +236,25 @@ class MRAC(Controller):
         mit = self.rule == "mit"
         F = {(0, QDES): one, (0, Q): -one,                       # w1 = q_d - q
              (1, QD): -one,                                      # -q'
-             (6, QR): one, (6, Q): -one,                         # eps = q_R - q
-             (7, QR): self.lam, (7, Q): -self.lam, (7, QDR): one, (7, QD): -one,  # eps_f
-             (8, QR): self._p00, (8, QDR): self._p01, (8, QDES): self._g0,    # q_R+
-             (9, QR): self._p10, (9, QDR): self._p11, (9, QDES): self._g1}    # q_R'+
+             (2, QR): one, (2, Q): -one, (3, QR): one, (3, Q): -one,      # eps = q_R - q
+             (4, QDR): one, (4, QD): -one, (5, QDR): one, (5, QD): -one}  # eps' = q_R' - q'
         if mit:
-            F.update({(2, QR): one, (2, Q): -one, (3, QR): one, (3, Q): -one,  # eps, eps
-                      (4, ZP): one, (5, ZV): -one,                              # z_P, -z_V
-                      # G_R[w1]: (z_P, z_P')+ = Phi (z_P, z_P') + Gamma (q_d - q)
-                      (10, ZP): self._p00, (10, ZPD): self._p01,
-                      (10, QDES): self._g0, (10, Q): -self._g0,
-                      (11, ZP): self._p10, (11, ZPD): self._p11,
-                      (11, QDES): self._g1, (11, Q): -self._g1,
+            F.update({(6, ZP): one, (7, ZV): -one})              # z_P, -z_V
+        r = 8 if mit else 6                                      # first row block of x+
+        self._x_at = r * self.n
+        F.update({(r, QR): self._p00, (r, QDR): self._p01, (r, QDES): self._g0,        # q_R+
+                  (r + 1, QR): self._p10, (r + 1, QDR): self._p11, (r + 1, QDES): self._g1})
+        if mit:
+            F.update({  # G_R[w1]: (z_P, z_P')+ = Phi (z_P, z_P') + Gamma (q_d - q)
+                      (10, ZP): self._p00, (10, ZPD): self._p01, (10, QDES): self._g0,
+                      (10, Q): -self._g0,
+                      (11, ZP): self._p10, (11, ZPD): self._p11, (11, QDES): self._g1,
+                      (11, Q): -self._g1,
                       # G_R[q']: (z_V, z_V')+ = Phi (z_V, z_V') + Gamma q'
                       (12, ZV): self._p00, (12, ZVD): self._p01, (12, QD): self._g0,
                       (13, ZV): self._p10, (13, ZVD): self._p11, (13, QD): self._g1})
-        else:
-            for r in (2, 3):                                       # eps_f, eps_f
-                F.update({(r, QR): self.lam, (r, Q): -self.lam, (r, QDR): one, (r, QD): -one})
-            F.update({(4, QDES): one, (4, Q): -one, (5, QD): -one})  # w1, -q'
-        self._F = diag_blocks(14 if mit else 10, 9 if mit else 5, F)
+        self._F = diag_blocks(14 if mit else 8, 9 if mit else 5, F)
+        self._lam2 = np.concatenate((self.lam, self.lam))
         if hasattr(self, "K_scale"):
             self._rates()
 
@@ -351,31 +350,37 @@ class MRAC(Controller):
         u = t[:n] + t[n:]                      # u = K_P w1 - K_V q'
         if self.gravity:
             u = u + self.model.gravity_input(q)
-        self._last = (x, y, K, u)
+        if self.rule == "lyapunov":
+            e_a = self._lam2 * y[2 * n:4 * n] + y[4 * n:6 * n]  # (eps_f, eps_f), lam eps + eps'
+            phi = y[:2 * n]                    # regressor (w1, -q')
+        else:
+            e_a, phi = y[2 * n:4 * n], y[6 * n:8 * n]  # (eps, eps), regressor (z_P, -z_V)
+        self._last = (x, y, K, u, e_a)
         if self.adapt:
             # Lyapunov: dK_P = rate_P eps_f w1, dK_V = -rate_V eps_f q'
             # MIT:      dK_P = rate_P eps z_P,  dK_V = -rate_V eps z_V
-            g = y[2 * n:4 * n] * y[4 * n:6 * n]
+            g = e_a * phi
             if self.mu:
-                w = y[4 * n:6 * n]
-                sq = w * w
+                sq = phi * phi
                 norm = 1.0 + self.mu * (sq[:n] + sq[n:])  # 1 + mu (w1^2 + w2^2)
                 hs = self._hs / norm
                 rate = np.concatenate((hs, hs)) * self._gamma2
             else:
                 rate = self._hs2
             self._K = np.minimum(np.maximum(K + rate * g, self._K_min), self._K_max)
-        self._x = y[8 * n:]
+        self._x = y[self._x_at:]
         return u
 
     def signals(self) -> dict[str, np.ndarray | float]:
         if self._last is None:
             s = dict(self._sig0)
         else:
-            x, y, K, u = self._last
+            x, y, K, u, e_a = self._last
             n = self.n
-            s = {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": y[6 * n:7 * n],
-                 "eps_f": y[7 * n:8 * n], "K_P": K[:n], "K_V": K[n:], "u": u}
+            eps = y[2 * n:3 * n]
+            eps_f = e_a[:n] if self.rule == "lyapunov" else self.lam * eps + y[4 * n:5 * n]
+            s = {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": eps, "eps_f": eps_f,
+                 "K_P": K[:n], "K_V": K[n:], "u": u}
         s["alpha"] = self.M_nominal_used / s["K_P"]
         s["beta"] = (s["K_V"] + self.model.friction_diag) / s["K_P"]
         return s
