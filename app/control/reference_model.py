@@ -271,9 +271,10 @@ class ReferenceModelController(Controller):
                 (2, 5): self._decay, (2, 2): 1.0 - self._decay,
                 (3, 2): 1.0 / T, (3, 5): -1.0 / T})
         n = self.n
-        self._coulomb = self.model.input_map.has_coulomb
+        imap = getattr(self.model, "input_map", None)
+        self._coulomb = bool(getattr(imap, "has_coulomb", False))
         if self._coulomb:
-            F[4 * n:, n:2 * n] = self.model.input_map.T_G_inv  # Omega = T_G^-1 qd
+            F[4 * n:, n:2 * n] = imap.T_G_inv  # Omega = T_G^-1 qd
             self._F = F
         else:
             self._F = F[:4 * n]
@@ -335,8 +336,10 @@ class ReferenceModelController(Controller):
         # sees no old step
         self._q_d_prev = z[2 * n:3 * n]
         r0 = y[:n]
-        sigma = np.sign(y[4 * n:]) if self._coulomb else None  # sign(Omega)
-        u = self.model.inverse(q, qd, r0, sigma)
+        if self._coulomb:
+            u = self.model.inverse(q, qd, r0, np.sign(y[4 * n:]))  # sigma = sign(Omega)
+        else:
+            u = self.model.inverse(q, qd, r0)
         self._r0, self._u, self._e = r0, u, y[n:2 * n]
         return u
 
