@@ -172,8 +172,12 @@ async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[floa
         before = probe.pose_updates
         t0 = time.perf_counter()
         await probe.move(label, float(10.0 + 5.0 * (k % 2)))
-        while probe.pose_updates == before:
-            await probe.recv(timeout=5.0)
+        try:
+            while probe.pose_updates == before:
+                await probe.recv(timeout=10.0)
+        except TimeoutError:
+            out.append(float("inf"))  # counted as a miss: no new pose within 10 s
+            continue
         out.append(1e3 * (probe.last_pose_at - t0))
     await probe.close()
     return out
@@ -230,10 +234,14 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
             await t.close()
     print(f"\nholds in real time: {held} sessions (every rtf >= 0.95, median tab >= 27 fps)")
     if latency:
-        q = statistics.quantiles(latency, n=20)
-        print(f"slider-to-scene latency at {latency_at} sessions ({len(latency)} moves): "
-              f"median {statistics.median(latency):.1f} ms, p95 {q[18]:.1f} ms, "
-              f"max {max(latency):.1f} ms")
+        import numpy as np
+
+        lat = np.asarray(latency)
+        misses = int(np.sum(~np.isfinite(lat)))
+        print(f"slider-to-scene latency at {latency_at} sessions ({len(lat)} moves): "
+              f"median {np.median(lat):.1f} ms, p95 {np.percentile(lat, 95):.1f} ms, "
+              f"max {np.max(lat):.1f} ms" + (f", {misses} without a frame in 10 s"
+                                               if misses else ""))
     print(f"memory per idle session: {idle_mb:.1f} MB; per active session (tab + stream): "
           f"{active_mb:.1f} MB (worker RSS growth)")
 

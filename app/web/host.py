@@ -140,11 +140,19 @@ class HostedSession:
             v.notify("Simulation stopped", f"internal error: {self.error}", "red")
 
     # --------------------------------------------------------------- frames
-    def layout(self) -> SceneLayout:
-        """The scene layout of the session's current scene_nodes() (caller holds the lock)."""
+    def layout(self, check: bool = True) -> SceneLayout:
+        """The scene layout of the session's current scene_nodes() (caller holds the lock).
+
+        The node list only changes when parameters change (a rebuild), so the
+        30 Hz frames reuse the layout and only a changed session (``dirty``) or
+        the plot-rate refresh asks the session again (``check``).
+        """
+        if self._layout is not None and not check:
+            return self._layout
         version, nodes = self.s.scene_nodes()
         if self._layout is None or self._layout.version != version:
             self._layout = SceneLayout(version, nodes)
+            self.dirty = True
         return self._layout
 
     def snapshot(self) -> tuple[SceneLayout, dict[str, Any], tuple[np.ndarray, float]]:
@@ -163,7 +171,7 @@ class HostedSession:
         flush = self.dirty
         self.dirty = False
         with self.lock:
-            layout = self.layout()
+            layout = self.layout(check=flush)
             packed = layout.pack(self.s.scene_poses())
             events = self._new_events()
         sent = 0
@@ -192,6 +200,7 @@ class HostedSession:
         if not views:
             return
         with self.lock:
+            self.layout(check=True)  # a rebuild marks the session dirty: next frame swaps nodes
             state = self.s.state()
             params = self.s.params
             paused = bool(self.s.paused)

@@ -24,7 +24,7 @@ import trimesh
 from app.sim.spec import SceneNode
 from app.web.fastpath import update_scene_node
 
-__all__ = ["Group", "SceneLayout", "SceneView", "wxyz_from_R"]
+__all__ = ["Frame", "Group", "SceneLayout", "SceneView", "wxyz_from_R"]
 
 ROOT = "/lab"
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
@@ -133,8 +133,8 @@ class SceneLayout:
     >>> sorted(g.name for g in lay.groups)
     ['/lab/v3/frames', '/lab/v3/solid_cylinder', '/lab/v3/solid_sphere']
     >>> T = np.eye(4); T[:3, 3] = (1.0, 0.0, 0.0)
-    >>> packed = lay.pack({"K0": np.eye(4), "link1": T})
-    >>> packed["/lab/v3/solid_sphere"]["batched_positions"].tolist()  # both caps
+    >>> frame = lay.pack({"K0": np.eye(4), "link1": T})
+    >>> frame["/lab/v3/solid_sphere"]["batched_positions"].tolist()  # both caps
     [[1.0, 0.0, 0.0], [1.0, 0.0, 0.5]]
     """
 
@@ -190,6 +190,8 @@ class SceneLayout:
             [0.0 if r != "cap1" else self.nodes[k].size[0]
              for k, r in zip(g.nodes, g.role, strict=True)]) for g in self.groups}
         self._last = np.tile(np.eye(4), (len(self.nodes), 1, 1))
+        self.entries = self._entries()
+        self.starts = np.asarray([props[0][1] for _, props in self.entries], dtype=np.intp)
 
     def stack(self, poses: Mapping[str, np.ndarray]) -> np.ndarray:
         """World poses (N, 4, 4) in node order; a node missing from ``poses`` keeps its last."""
@@ -200,34 +202,49 @@ class SceneLayout:
                 out[i] = T
         return out
 
-    def pack(self, poses: Mapping[str, np.ndarray]) -> dict[str, dict[str, np.ndarray]]:
-        """Per group, the float32 arrays of this frame: positions, wxyzs (and scales)."""
+    def pack(self, poses: Mapping[str, np.ndarray]) -> Frame:
+        """This frame's arrays for every group (and label), as one flat float32 `Frame`."""
         T = self.stack(poses)
         R_all = T[:, :3, :3]
-        Q_all = wxyz_from_R(R_all).astype(np.float32)  # one conversion for every node
+        Q_all = wxyz_from_R(R_all)  # one conversion for every node
         P_all = T[:, :3, 3]
-        out: dict[str, dict[str, np.ndarray]] = {}
+        parts: list[np.ndarray] = []
         for g in self.groups:
             idx = self._idx[g.name]
             p = P_all[idx]
             caps = self._caps[g.name]
             if caps.any():
                 p = p + R_all[idx, :, 2] * caps[:, None]
-            entry: dict[str, np.ndarray] = {}
             if g.dynamic_scale:
                 R, s = _axes_and_scale(R_all[idx].copy())
                 scales = np.asarray(g.scales, dtype=float)
                 ell = np.asarray([r == "ellipsoid" for r in g.role])
                 scales[ell] = s[ell]
-                entry["batched_scales"] = scales.astype(np.float32)
-                q = wxyz_from_R(R).astype(np.float32)
+                parts += [p.ravel(), wxyz_from_R(R).ravel(), scales.ravel()]
             else:
-                q = Q_all[idx]
-            entry["batched_positions"] = p.astype(np.float32)
-            entry["batched_wxyzs"] = q
-            out[g.name] = entry
+                parts += [p.ravel(), Q_all[idx].ravel()]
         for i, _ in self.labels:
-            out[f"{self.prefix}/label_{i}"] = {"position": (P_all[i] + 0.02).astype(np.float32)}
+            parts.append(P_all[i] + 0.02)
+        return Frame(self, np.concatenate(parts).astype(np.float32))
+
+    def _entries(self) -> list[tuple[str, list[tuple[str, int, int, tuple[int, ...]]]]]:
+        """(node name, [(prop, start, stop, shape)]) in the order `pack` concatenates."""
+        out, k = [], 0
+
+        def take(prop: str, shape: tuple[int, ...]) -> tuple[str, int, int, tuple[int, ...]]:
+            nonlocal k
+            n = int(np.prod(shape))
+            k += n
+            return prop, k - n, k, shape
+
+        for g in self.groups:
+            n = len(g.nodes)
+            props = [take("batched_positions", (n, 3)), take("batched_wxyzs", (n, 4))]
+            if g.dynamic_scale:
+                props.append(take("batched_scales", (n, 3)))
+            out.append((g.name, props))
+        for i, _ in self.labels:
+            out.append((f"{self.prefix}/label_{i}", [take("position", (3,))]))
         return out
 
     def extent(self, poses: Mapping[str, np.ndarray]) -> tuple[np.ndarray, float]:
@@ -239,20 +256,48 @@ class SceneLayout:
         return centre, max(radius, 0.4)
 
 
+class Frame:
+    """One frame of a layout: all group arrays in one flat float32 vector ``data``.
+
+    ``frame[name]`` gives a node's {prop: array} (views into ``data``);
+    `moved` compares two frames group by group in one vectorised pass.
+    """
+
+    def __init__(self, layout: SceneLayout, data: np.ndarray) -> None:
+        self.layout = layout
+        self.data = data
+
+    def __getitem__(self, name: str) -> dict[str, np.ndarray]:
+        for entry, props in self.layout.entries:
+            if entry == name:
+                return {p: self.data[a:b].reshape(shape) for p, a, b, shape in props}
+        raise KeyError(name)
+
+    def keys(self) -> list[str]:
+        return [name for name, _ in self.layout.entries]
+
+    def moved(self, last: Frame | None, tol: float = _MOVE_TOL) -> list[int]:
+        """Indices of the entries that moved by more than ``tol`` since ``last``."""
+        n = len(self.layout.entries)
+        if last is None or last.layout is not self.layout or not n:
+            return list(range(n))
+        diff = np.abs(self.data - last.data)
+        return np.flatnonzero(np.maximum.reduceat(diff, self.layout.starts) > tol).tolist()
+
+
 class SceneView:
     """The nodes of one layout in one client's scene, and their incremental updates."""
 
     def __init__(self, scene, layout: SceneLayout) -> None:
         self.scene = scene
         self.layout = layout
-        self.sent: dict[str, dict[str, np.ndarray]] = {}
+        self.sent: Frame | None = None
         self.handles: list = []
-        self.label_names = {f"{layout.prefix}/label_{i}" for i, _ in layout.labels}
 
-    def create(self, packed: Mapping[str, Mapping[str, np.ndarray]]) -> None:
-        """Add every group (and label) at the poses in ``packed``."""
+    def create(self, frame: Frame) -> None:
+        """Add every group (and label) at the poses of ``frame``."""
         for g in self.layout.groups:
-            arr = packed[g.name]
+            arr = frame[g.name]
             scales = arr.get("batched_scales", np.asarray(g.scales, dtype=np.float32))
             if g.shape == "axes":
                 h = self.scene.add_batched_axes(
@@ -270,30 +315,36 @@ class SceneView:
             self.handles.append(h)
         for i, text in self.layout.labels:
             name = f"{self.layout.prefix}/label_{i}"
-            h = self.scene.add_label(name, text, position=packed[name]["position"],
+            h = self.scene.add_label(name, text, position=frame[name]["position"],
                                      font_screen_scale=0.8)
             self.handles.append(h)
-        self.sent = {k: {p: a.copy() for p, a in v.items()} for k, v in packed.items()}
+        self.sent = Frame(self.layout, frame.data.copy())
 
-    def update(self, packed: Mapping[str, Mapping[str, np.ndarray]], labels: bool = True) -> int:
+    def update(self, frame: Frame, labels: bool = True) -> int:
         """Send each group whose arrays moved, one message per group; returns messages sent.
 
         ``labels=False`` leaves the frame labels where they are this time (they
         follow at a lower rate: one message per label is most of a frame).
         """
-        sent = 0
-        for name, arrays in packed.items():
-            if not labels and name in self.label_names:
+        moved = frame.moved(self.sent)
+        if not moved:
+            return 0
+        sent_data = self.sent.data.copy() if self.sent is not None else frame.data.copy()
+        entries = self.layout.entries
+        n_groups = len(self.layout.groups)
+        count = 0
+        for k in moved:
+            if not labels and k >= n_groups:
                 continue
-            last = self.sent.get(name)
-            if last is not None and all(
-                    last[k].shape == a.shape and float(np.max(np.abs(last[k] - a), initial=0.0))
-                    <= _MOVE_TOL for k, a in arrays.items()):
-                continue
-            update_scene_node(self.scene, name, {k: a.copy() for k, a in arrays.items()})
-            self.sent[name] = {k: a.copy() for k, a in arrays.items()}
-            sent += 1
-        return sent
+            name, props = entries[k]
+            # one message with all the node's arrays, each its own copy (the wire owns it)
+            update_scene_node(self.scene, name, {
+                p: frame.data[a:b].reshape(shape).copy() for p, a, b, shape in props})
+            for _, a, b, _ in props:
+                sent_data[a:b] = frame.data[a:b]
+            count += 1
+        self.sent = Frame(self.layout, sent_data)
+        return count
 
     def remove(self) -> None:
         for h in self.handles:
@@ -302,4 +353,4 @@ class SceneView:
             except Exception:  # the client may already be gone
                 pass
         self.handles.clear()
-        self.sent.clear()
+        self.sent = None

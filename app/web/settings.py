@@ -21,7 +21,9 @@ class Settings:
     """What the front and its workers need to know.
 
     host, port:      where the one public port listens.
-    workers:         simulation worker processes (default: one per core).
+    workers:         simulation worker processes (default: two per core: a worker's
+                     threads share one GIL, so one per core leaves the cores idle
+                     part of the time; ``armlab bench web`` measured it).
     max_sessions:    sessions the whole server holds; beyond it new ones get a
                      clear "full" page (HTML) or 503 (API).
     idle_minutes:    a session with no connected tab and no API use for this
@@ -50,18 +52,20 @@ class Settings:
 
     @property
     def n_workers(self) -> int:
-        """Worker processes to run: ``workers`` or, if 0, the cores this process may use."""
+        """Worker processes to run: ``workers`` or, if 0, two per core this process may use."""
         if self.workers > 0:
             return self.workers
         try:
-            return max(1, len(os.sched_getaffinity(0)))
+            cores = len(os.sched_getaffinity(0))
         except AttributeError:  # not Linux
-            return max(1, os.cpu_count() or 1)
+            cores = os.cpu_count() or 1
+        return 2 * max(1, cores)
 
     @property
     def session_limit(self) -> int:
-        """``max_sessions`` or, if 0, 30 per worker (the bench's real-time figure, rounded down)."""
-        return self.max_sessions if self.max_sessions > 0 else 30 * self.n_workers
+        """``max_sessions`` or, if 0, 12 per worker (24 per core: the bench's real-time figure
+        for playing sessions, plus room for held or idle ones)."""
+        return self.max_sessions if self.max_sessions > 0 else 12 * self.n_workers
 
     def replace(self, **changes: object) -> Settings:
         return dataclasses.replace(self, **changes)

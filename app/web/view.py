@@ -18,7 +18,7 @@ from app.sim.spec import LabSpec
 from app.web.fastpath import update_gui
 from app.web.panel import Panel, PanelHost
 from app.web.plots import uplot_config
-from app.web.scene import SceneLayout, SceneView
+from app.web.scene import Frame, SceneLayout, SceneView
 
 __all__ = ["LabView"]
 
@@ -32,7 +32,7 @@ class LabView:
 
     def __init__(self, client, spec: LabSpec, sid: str, host: PanelHost,
                  params: Mapping[str, Any], layout: SceneLayout,
-                 packed: Mapping[str, Mapping[str, np.ndarray]],
+                 packed: Frame,
                  extent: tuple[np.ndarray, float]) -> None:
         self.client = client
         self.spec = spec
@@ -78,7 +78,7 @@ class LabView:
             camera.position = tuple(centre + 2.4 * radius * direction)
             camera.look_at = tuple(centre)
 
-    def rebuild(self, layout: SceneLayout, packed: Mapping[str, Mapping[str, np.ndarray]]) -> None:
+    def rebuild(self, layout: SceneLayout, packed: Frame) -> None:
         """A new scene_nodes() version (robot or DH table changed): swap the nodes."""
         if self.closed:
             return
@@ -87,7 +87,7 @@ class LabView:
             self.scene = SceneView(self.client.scene, layout)
             self.scene.create(packed)
 
-    def frame(self, packed: Mapping[str, Mapping[str, np.ndarray]], flush: bool = False) -> int:
+    def frame(self, packed: Frame, flush: bool = False) -> int:
         """Send the groups that moved (in one atomic window); messages queued."""
         if self.closed:
             return 0

@@ -31,6 +31,7 @@ import sys
 import threading
 import time
 import traceback
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -378,6 +379,8 @@ def serve(sock: socket.socket, worker: Worker) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # A tab that closes mid-frame: viser warns once per dead connection; nothing is wrong.
+    warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
     parser = argparse.ArgumentParser(prog="python -m app.web.worker")
     parser.add_argument("--socket", required=True, help="the front's Unix socket")
     parser.add_argument("--settings", default="{}", help="Settings fields as JSON")

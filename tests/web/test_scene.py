@@ -30,8 +30,8 @@ def test_capsule_becomes_a_cylinder_and_two_caps_at_its_ends():
     T[:3, :3] = Rotation.from_euler("xyz", [0.3, -0.7, 1.1]).as_matrix()
     T[:3, 3] = (0.1, 0.2, 0.3)
     lay = SceneLayout(1, [SceneNode("link", "capsule", (0.4, 0.05), (10, 20, 30))])
-    packed = lay.pack({"link": T})
-    caps = packed["/lab/v1/solid_sphere"]["batched_positions"]
+    frame = lay.pack({"link": T})
+    caps = frame["/lab/v1/solid_sphere"]["batched_positions"]
     assert np.allclose(caps[0], T[:3, 3]) and np.allclose(caps[1], T[:3, 3] + 0.4 * T[:3, 2])
     cyl = next(g for g in lay.groups if g.shape == "cylinder")
     assert cyl.scales == [(0.05, 0.05, 0.4)] and cyl.colors == [(10, 20, 30)]
@@ -64,9 +64,10 @@ def test_every_lab_scene_packs_to_finite_arrays_of_matching_sizes(lab):
         s.run(0.2)
         version, nodes = s.scene_nodes()
         lay = SceneLayout(version, nodes)
-        packed = lay.pack(s.scene_poses())
+        frame = lay.pack(s.scene_poses())
+        assert frame.moved(frame) == [] and len(frame.moved(None)) == len(lay.entries)
         for g in lay.groups:
-            arr = packed[g.name]
+            arr = frame[g.name]
             assert arr["batched_positions"].shape == (len(g.nodes), 3)
             assert arr["batched_wxyzs"].shape == (len(g.nodes), 4)
             assert all(np.isfinite(a).all() for a in arr.values())
