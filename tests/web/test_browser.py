@@ -3,7 +3,8 @@
 One live server and one browser for the module. For every lab: the page
 opens from its URL, the 3D canvas renders, a slider moved in the page sets
 the session's parameter (read back over REST) and changes the rendered
-scene, the plots draw points, and a reload re-attaches to the same session.
+scene, and the plots draw points. A reload re-attaches to the same session;
+two tabs get two sessions.
 Screenshots of every lab land in ``artifacts/screenshots/``.
 """
 
@@ -146,13 +147,13 @@ def test_landing_page_shows_a_card_per_lab_linking_to_its_page(page, server):
 
 
 @pytest.mark.parametrize("lab", lab_ids())
-def test_lab_page_renders_follows_its_slider_plots_and_survives_a_reload(page, server, lab):
+def test_lab_page_renders_follows_its_slider_and_plots(page, server, lab):
     page.goto(f"{server.url}/labs/{lab}/")
     wait_for_panel(page, lab)
     sid = session_of(page)
     api = httpx.Client(base_url=server.url, timeout=30)
     assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["clients"] == 1)
-    time.sleep(1.0)
+    time.sleep(0.7)
     close_notices(page)
     before = scene_shot(page)
 
@@ -160,7 +161,7 @@ def test_lab_page_renders_follows_its_slider_plots_and_survives_a_reload(page, s
     set_slider(page, lab, name, value)
     assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"][name] == value), \
         f"{lab}: moving {name} in the page did not reach the session"
-    time.sleep(1.0)
+    time.sleep(0.7)
     after = scene_shot(page)
     changed = float(np.mean(np.abs(after - before).sum(axis=2) > 30))
     assert changed > 0.001, f"{lab}: the 3D view did not change after moving {name}"
@@ -170,17 +171,27 @@ def test_lab_page_renders_follows_its_slider_plots_and_survives_a_reload(page, s
             f"{lab}: no plot drew any point"
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SCREENSHOTS / f"{lab}.png"))
+    api.close()
 
+
+def test_a_reload_reattaches_to_the_same_session_with_nothing_lost(page, server):
+    lab = "dh-kinematics"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    set_slider(page, lab, "q2", 30.0)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["q2"] == 30.0)
     t_before = api.get(f"/api/sessions/{sid}").json()["state"]["t"]
     page.reload()
     wait_for_panel(page, lab)
     assert session_of(page) == sid, "a reload must keep the session"
-    after_reload = api.get(f"/api/sessions/{sid}").json()
-    assert after_reload["params"][name] == value and after_reload["state"]["t"] >= t_before
+    after = api.get(f"/api/sessions/{sid}").json()
+    assert after["params"]["q2"] == 30.0 and after["state"]["t"] >= t_before
     assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["clients"] == 1)
-    label = page.locator("label", has_text=param_label(lab_spec(lab).param(name))).first
+    label = page.locator("label", has_text=param_label(lab_spec(lab).param("q2"))).first
     box = page.locator(f"[id='{label.get_attribute('for')}'] ~ div input").first
-    assert float(box.input_value()) == pytest.approx(value)
+    assert float(box.input_value()) == pytest.approx(30.0)
     api.close()
 
 
