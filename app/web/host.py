@@ -2,8 +2,9 @@
 
 `HostedSession` serialises every use of one `app.session.Session` (REST
 calls, the tabs' widgets, the real-time loop) behind one lock, fans frames,
-plots and events out to the session's `LabView`s, and answers the panel's
-requests (`PanelHost`). `jsonable` makes what a session returns safe for
+plots and events out to the session's `LabView`s (computed in the loop
+thread, handed to viser's event loop thread to send), and answers the
+panel's requests (`PanelHost`). `jsonable` makes what a session returns safe for
 JSON (NaN and inf become null: the state of a diverged simulation must
 still be readable).
 """
@@ -27,6 +28,20 @@ __all__ = ["HostedSession", "jsonable"]
 
 STEP_SECONDS = 0.1  # the panel's "Step" button
 MAX_CATCH_UP_S = 0.25  # most simulated time one tick makes up for skipped ticks
+
+
+_NOTED: set[str] = set()
+
+
+def _note_once(exc: BaseException) -> None:
+    """Print a streaming error once per kind. A tab stays attached: only its websocket
+    closing detaches it (viser 1.1.1 sets an asyncio.Event from the pushing thread,
+    which now and then raises "deque mutated during iteration" after the message was
+    queued; the next frame goes out as usual)."""
+    key = f"{type(exc).__name__}: {exc}"
+    if key not in _NOTED:
+        _NOTED.add(key)
+        traceback.print_exception(type(exc), exc, exc.__traceback__, limit=6)
 
 
 def jsonable(obj: Any) -> Any:
@@ -55,6 +70,7 @@ class HostedSession:
     """One session in a worker. ``live`` sessions (opened by a lab page) play in real time."""
 
     def __init__(self, session, *, live: bool, wake: Callable[[], None],
+                 post: Callable[[Callable[[], None]], None] | None = None,
                  plot_window_s: float = 10.0, plot_points: int = 200) -> None:
         self.s = session
         self.id: str = session.id
@@ -68,6 +84,9 @@ class HostedSession:
         self.last_used = time.monotonic()
         self.dirty = True
         self._wake = wake
+        # Runs a callable on viser's event loop thread: viser's message buffers set an
+        # asyncio.Event from the pushing thread (unsafe), so the stream pushes from there.
+        self._post = post if post is not None else (lambda fn: fn())
         self._layout: SceneLayout | None = None
         self._event_seq = -1
         self._plot_names = plot_signals(self.spec.plots)
@@ -136,8 +155,13 @@ class HostedSession:
         self.playing = False
         self.error = f"{type(exc).__name__}: {exc}"
         traceback.print_exception(type(exc), exc, exc.__traceback__, limit=8)
-        for v in list(self.views):
-            v.notify("Simulation stopped", f"internal error: {self.error}", "red")
+        views, error = list(self.views), self.error
+
+        def apply() -> None:
+            for v in views:
+                v.notify("Simulation stopped", f"internal error: {error}", "red")
+
+        self._post(apply)
 
     # --------------------------------------------------------------- frames
     def layout(self, check: bool = True) -> SceneLayout:
@@ -174,18 +198,21 @@ class HostedSession:
             layout = self.layout(check=flush)
             packed = layout.pack(self.s.scene_poses())
             events = self._new_events()
-        sent = 0
-        for v in views:
-            try:
-                if v.scene.layout is not layout:
-                    v.rebuild(layout, packed)
-                else:
-                    sent += v.frame(packed, flush=flush)
-                for e in events:
-                    v.event(e)
-            except Exception:  # a tab that vanished mid-frame
-                v.closed = True
-        return sent
+
+        def apply() -> None:
+            for v in views:
+                try:
+                    if v.scene.layout is not layout:
+                        v.rebuild(layout, packed)
+                    else:
+                        v.frame(packed, flush=flush)
+                    for e in events:
+                        v.event(e)
+                except Exception as exc:  # a tab closing under our feet
+                    _note_once(exc)
+
+        self._post(apply)
+        return len(views)
 
     def _new_events(self) -> list[dict[str, Any]]:
         events = [e for e in self.s.events(max(self._event_seq, 0))
@@ -218,11 +245,16 @@ class HostedSession:
             plot_data = [tuple(np.ascontiguousarray(a, dtype=np.float64)
                                for a in plot_arrays(p, history, arrays))
                          for p in self.spec.plots]
-        for v in views:
-            try:
-                v.refresh(plot_data, numbers, params, (t, self.playing, paused, self.rtf))
-            except Exception:
-                v.closed = True
+        status = (t, self.playing, paused, self.rtf)
+
+        def apply() -> None:
+            for v in views:
+                try:
+                    v.refresh(plot_data, numbers, params, status)
+                except Exception as exc:
+                    _note_once(exc)
+
+        self._post(apply)
 
     # ------------------------------------------------------------ PanelHost
     def gui_set(self, changes: Mapping[str, Any]) -> Mapping[str, Any]:
@@ -264,8 +296,8 @@ class HostedSession:
         for v in list(self.views):
             try:
                 v.panel.sync(params)
-            except Exception:
-                v.closed = True
+            except Exception as exc:
+                _note_once(exc)
 
     def close(self) -> None:
         self.closed = True

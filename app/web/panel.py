@@ -1,10 +1,11 @@
 """The side panel of a lab page, generated from its `LabSpec` in one client's GUI.
 
 Top to bottom: the lab title and lecture section, the simulation buttons
-(play / pause / reset / step, presets, the spec's actions), one folder per
+(play / pause / reset / step, presets, the spec's actions), the lecture
+text with the equation in play (and the CSV download), one folder per
 `Param.group` with a slider, checkbox or dropdown per parameter (labelled
-with the lecture's symbol and unit), the live plots, the live numbers and
-the lecture text with the equation in play. Nothing here is lab-specific.
+with the lecture's symbol and unit), the live plots and the live numbers.
+Nothing here is lab-specific.
 
 `Panel` only builds widgets and forwards what the student does to a
 `PanelHost` (the worker's hosted session); it never touches a Session.
@@ -91,6 +92,11 @@ class Panel:
             button.on_click(lambda ev, name=a.name: self._guard(self.host.gui_action, name)
                             if ev.client is not None else None)
 
+        with gui.add_folder("Lecture"):
+            gui.add_markdown(spec.text or spec.summary)
+            gui.add_markdown(f"[Download the recorded signals (CSV)]({csv_url}) · "
+                             "[REST API](/docs) · [All labs](/)")
+
         groups: dict[str, list[Param]] = {}
         for p in spec.params:
             groups.setdefault(p.group or "Parameters", []).append(p)
@@ -103,10 +109,6 @@ class Panel:
             self.plot_folder = gui.add_folder("Plots")
         with gui.add_folder("Live numbers"):
             self.numbers = gui.add_html("")
-        with gui.add_folder("Lecture"):
-            gui.add_markdown(spec.text or spec.summary)
-            gui.add_markdown(f"[Download the recorded signals (CSV)]({csv_url}) · "
-                             "[REST API](/docs) · [All labs](/)")
 
     def _control(self, p: Param, value: Any):
         gui = self.gui

@@ -102,6 +102,9 @@ class Worker:
         with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own URL banner
             self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         self.port = self.server.get_port()
+        self._viser_loop = self.server.get_event_loop()
+        self._posts: list = []
+        self._posts_lock = threading.Lock()
         self.server.on_client_connect(self.on_connect)
         self.server.on_client_disconnect(self.on_disconnect)
         self.frames_sent = 0
@@ -168,20 +171,23 @@ class Worker:
             last = now
             sessions = list(self.sessions.values())
             c0 = time.thread_time()
+            self._push_dirty(sessions)  # a moved slider first: latency before throughput
+            c1 = time.thread_time()
             for h in sessions:
                 h.advance(min(wall, MAX_TICK_S), wall)
-            c1 = time.thread_time()
+                if self._wake.is_set():  # a change arrived meanwhile: show it now
+                    self._push_dirty(sessions)
+            c2 = time.thread_time()
             now = time.perf_counter()
             if now >= next_frame - 0.3 * tick:  # a tick woken a little early still streams
                 next_frame = max(next_frame + frame_dt, now - 0.3 * tick)
                 self.frame_ticks += 1
                 for h in sessions:
                     self._frame(h)
+                self._flush_posts()
             else:
-                for h in sessions:
-                    if h.dirty:
-                        self._frame(h)
-            c2 = time.thread_time()
+                self._push_dirty(sessions)
+            c3 = time.thread_time()
             if now >= next_plot - 0.3 * tick:
                 next_plot = max(next_plot + plot_dt, now - 0.3 * tick)
                 for h in sessions:
@@ -189,17 +195,50 @@ class Worker:
                         h.push_refresh()
                     except Exception:
                         traceback.print_exc()
-            c3 = time.thread_time()
-            self.cpu["advance"] += c1 - c0
-            self.cpu["frame"] += c2 - c1
-            self.cpu["refresh"] += c3 - c2
+                self._flush_posts()
+            c4 = time.thread_time()
+            self.cpu["advance"] += c2 - c1
+            self.cpu["frame"] += (c1 - c0) + (c3 - c2)
+            self.cpu["refresh"] += c4 - c3
             if now >= next_reap:
                 next_reap = now + 5.0
                 self._reap()
+                self._flush_posts()
             self.tick_busy_s += time.perf_counter() - last
             self.ticks += 1
             self._wake.wait(max(0.0, last + tick - time.perf_counter()))
             self._wake.clear()
+
+    def post(self, fn) -> None:
+        """Queue ``fn`` for viser's event loop thread (sent with the next `_flush_posts`)."""
+        with self._posts_lock:
+            self._posts.append(fn)
+
+    def _flush_posts(self) -> None:
+        """Run the queued stream updates on viser's loop: one wake-up for the whole batch."""
+        with self._posts_lock:
+            fns, self._posts = self._posts, []
+        if not fns:
+            return
+
+        def run() -> None:
+            for fn in fns:
+                try:
+                    fn()
+                except Exception:
+                    traceback.print_exc()
+
+        try:
+            self._viser_loop.call_soon_threadsafe(run)
+        except RuntimeError:  # loop closed: shutting down
+            pass
+
+    def _push_dirty(self, sessions: list[HostedSession]) -> None:
+        self._wake.clear()
+        for h in sessions:
+            if h.dirty:
+                self._frame(h)
+        self._flush_posts()
 
     def _frame(self, h: HostedSession) -> None:
         try:
@@ -226,10 +265,16 @@ class Worker:
         h = self.sessions.pop(sid, None)
         if h is None:
             return
-        for v in list(h.views):
-            with contextlib.suppress(Exception):
-                v.notify("Session closed", "This session was closed. Reload for a new one.",
-                         "red")
+        views = list(h.views)
+
+        def tell() -> None:
+            for v in views:
+                with contextlib.suppress(Exception):
+                    v.notify("Session closed", "This session was closed. Reload for a new one.",
+                             "red")
+
+        self.post(tell)
+        self._flush_posts()
         h.close()
 
     def op_ping(self) -> dict[str, Any]:
@@ -242,7 +287,7 @@ class Worker:
             raise ParamError("params", f"expected an object of name: value, got {params!r}")
         session = self.session_mod.Session.open(lab, **(params or {}))
         s = self.settings
-        h = HostedSession(session, live=live, wake=self.wake,
+        h = HostedSession(session, live=live, wake=self.wake, post=self.post,
                           plot_window_s=s.plot_window_s, plot_points=s.plot_points)
         self.sessions[h.id] = h
         with h.lock:
@@ -381,6 +426,9 @@ def serve(sock: socket.socket, worker: Worker) -> None:
 def main(argv: list[str] | None = None) -> int:
     # A tab that closes mid-frame: viser warns once per dead connection; nothing is wrong.
     warnings.filterwarnings("ignore", message="Queued a .* on a closed connection")
+    # Hand the GIL over more often than every 5 ms: a slider callback waiting for it is
+    # latency the student sees, and the real-time loop does not mind.
+    sys.setswitchinterval(0.002)
     parser = argparse.ArgumentParser(prog="python -m app.web.worker")
     parser.add_argument("--socket", required=True, help="the front's Unix socket")
     parser.add_argument("--settings", default="{}", help="Settings fields as JSON")

@@ -156,11 +156,10 @@ def test_a_reconnecting_tab_finds_its_session_as_it_left_it(live):
 
 def test_websocket_for_an_unknown_session_is_closed_with_a_reason(live):
     async def run():
-        probe = ViserProbe()
-        await probe.open(live.ws + "/labs/euler-angles/s/not-a-session")
         try:
+            probe = await ViserProbe().open(live.ws + "/labs/euler-angles/s/not-a-session")
             await probe.recv(timeout=5)
-        except Exception as exc:  # ConnectionClosed
+        except Exception as exc:  # ConnectionClosed (on the first send or the first read)
             return exc
         return None
 

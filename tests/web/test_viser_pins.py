@@ -115,3 +115,40 @@ def test_a_session_whose_controller_raises_stops_alone(worker):
     time.sleep(0.3)
     assert worker.op_info(good)["state"]["t"] > t0
     assert threading.active_count() > 1 and worker._loop.is_alive()
+
+
+def test_a_diverging_session_tells_its_tab_with_a_notification(worker):
+    from app.session import lab_spec
+
+    preset = dict(lab_spec("reference-model").presets["too fast for the sampling (diverges)"])
+    sid = worker.op_open("reference-model", preset, live=True)["id"]
+    got: list[dict] = []
+
+    def stopped() -> bool:
+        return any(m["type"] == "NotificationShowMessage"
+                   and m["props"]["title"].startswith("Simulation stopped") for m in got)
+
+    async def run() -> None:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        end = time.monotonic() + 30.0  # a few simulated seconds in real time, on a busy box
+        while not stopped() and time.monotonic() < end:
+            got.extend(await probe.drain(1.0))
+        await probe.close()
+
+    asyncio.run(run())
+    assert worker.op_info(sid)["paused"] is True
+    titles = [m["props"]["title"] for m in got if m["type"] == "NotificationShowMessage"]
+    assert any(t.startswith("Simulation stopped") for t in titles), titles
+
+
+def test_idle_sessions_without_a_tab_are_reaped_and_used_ones_kept():
+    w = Worker(Settings(idle_minutes=0.5 / 60.0))  # 0.5 s
+    try:
+        idle = w.op_open("euler-angles")["id"]
+        used = w.op_open("euler-angles")["id"]
+        time.sleep(0.7)
+        w.op_info(used)  # API use counts as activity
+        w._reap()
+        assert idle not in w.sessions and used in w.sessions
+    finally:
+        w.shutdown()
