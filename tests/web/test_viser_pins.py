@@ -138,7 +138,8 @@ def test_a_diverging_session_tells_its_tab_with_a_notification(worker):
     asyncio.run(run())
     assert worker.op_info(sid)["paused"] is True
     titles = [m["props"]["title"] for m in got if m["type"] == "NotificationShowMessage"]
-    assert any(t.startswith("Simulation stopped") for t in titles), titles
+    assert any(t.startswith("Simulation stopped") for t in titles), (
+        titles, worker.op_info(sid)["events"], len(got), worker.sessions[sid].views)
 
 
 def test_idle_sessions_without_a_tab_are_reaped_and_used_ones_kept():
