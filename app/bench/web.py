@@ -172,10 +172,13 @@ async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[floa
         before = probe.pose_updates
         t0 = time.perf_counter()
         await probe.move(label, float(10.0 + 5.0 * (k % 2)))
+        deadline = t0 + 10.0
         try:
-            while probe.pose_updates == before:
-                await probe.recv(timeout=10.0)
+            while probe.pose_updates == before and time.perf_counter() < deadline:
+                await probe.recv(timeout=max(0.01, deadline - time.perf_counter()))
         except TimeoutError:
+            pass
+        if probe.pose_updates == before:
             out.append(float("inf"))  # counted as a miss: no new pose within 10 s
             continue
         out.append(1e3 * (probe.last_pose_at - t0))
@@ -238,9 +241,10 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
 
         lat = np.asarray(latency)
         misses = int(np.sum(~np.isfinite(lat)))
-        print(f"slider-to-scene latency at {latency_at} sessions ({len(lat)} moves): "
+        lat = lat[np.isfinite(lat)] if misses < len(lat) else np.asarray([np.inf])
+        print(f"slider-to-scene latency at {latency_at} sessions ({len(latency)} moves): "
               f"median {np.median(lat):.1f} ms, p95 {np.percentile(lat, 95):.1f} ms, "
-              f"max {np.max(lat):.1f} ms" + (f", {misses} without a frame in 10 s"
+              f"max {np.max(lat):.1f} ms" + (f"; {misses} moves showed no new pose within 10 s"
                                                if misses else ""))
     print(f"memory per idle session: {idle_mb:.1f} MB; per active session (tab + stream): "
           f"{active_mb:.1f} MB (worker RSS growth)")

@@ -33,7 +33,7 @@ __all__ = ["PoolFullError", "RemoteError", "UnknownSessionError", "WorkerDownErr
            "WorkerPool"]
 
 WATCHDOG_S = 2.0  # how often the pool pings and syncs its workers
-PING_TIMEOUT_S = 15.0  # a worker that does not answer a ping this long is hung
+PING_TIMEOUT_S = 20.0  # a worker that misses two pings of this long in a row is hung
 LOST_KEEP_S = 3600.0  # how long a lost session id keeps answering 503 (then 404)
 
 
@@ -69,6 +69,7 @@ class WorkerHandle:
         self.viser_port = 0
         self.alive = False
         self.started = 0.0
+        self.missed = 0  # watchdog pings missed in a row
         self._writer: asyncio.StreamWriter | None = None
         self._reader_task: asyncio.Task | None = None
         self._pending: dict[int, asyncio.Future] = {}
@@ -259,10 +260,12 @@ class WorkerPool:
                     await w.call("ping", timeout=PING_TIMEOUT_S)
                     stats = await w.call("stats", timeout=PING_TIMEOUT_S)
                 except WorkerDownError:
-                    if w.alive:  # hung, not dead: kill it so the restart path runs
+                    w.missed += 1
+                    if w.alive and w.missed >= 2:  # hung, not dead: kill it, restart it
                         w.kill()
                         w._died(f"worker {w.index} stopped answering")
                     continue
+                w.missed = 0
                 hosted = set(stats["sessions"])
                 for sid, (host, _) in list(self.where.items()):
                     # reaped for idleness (a session opened after we asked is not in the list)

@@ -435,7 +435,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     settings = Settings(**json.loads(args.settings))
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-    sock.connect(args.socket)
+    try:
+        sock.connect(args.socket)
+    except OSError as exc:  # the front gave up waiting for us (or is gone): nothing to serve
+        print(f"armlab worker: cannot reach the front at {args.socket}: {exc}", file=sys.stderr)
+        return 1
     worker = Worker(settings)
     worker.start()
     send_frame(sock, {"hello": True, "pid": os.getpid(), "viser_port": worker.port})
