@@ -295,7 +295,7 @@ class HostedSession:
         params = self.s.params
         for v in list(self.views):
             try:
-                v.panel.sync(params)
+                v.panel.sync(params, settle_s=0.0)  # a refused value: show the valid one now
             except Exception as exc:
                 _note_once(exc)
 

@@ -13,6 +13,7 @@ Nothing here is lab-specific.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping
 from typing import Any, Protocol
 
@@ -21,6 +22,7 @@ from app.sim.spec import LabSpec, Param
 __all__ = ["Panel", "PanelHost", "param_label"]
 
 TRANSPORT = ("Play", "Pause", "Reset", "Step")
+SETTLE_S = 0.6  # a widget the student just moved is not overwritten for this long
 NO_PRESET = "(choose a preset)"
 
 
@@ -139,10 +141,16 @@ class Panel:
         except ValueError as exc:  # ParamError / SessionError: tell the student
             self.notify("Not applied", str(exc), "red")
 
-    def sync(self, params: Mapping[str, Any]) -> None:
-        """Show the session's values (after a REST change, a preset or a refused value)."""
+    def sync(self, params: Mapping[str, Any], *, settle_s: float = SETTLE_S) -> None:
+        """Show the session's values (after a REST change, a preset or a refused value).
+
+        A widget changed in the last ``settle_s`` seconds is left alone: its callback
+        may not have reached the session yet, and writing the old value back would
+        undo what the student just did.
+        """
+        now = time.time()
         for name, h in self.controls.items():
-            if name in params and h.value != params[name]:
+            if name in params and h.value != params[name] and now - h.update_timestamp > settle_s:
                 h.value = params[name]
 
     def set_status(self, t: float, playing: bool, paused: bool, rtf: float) -> None:
