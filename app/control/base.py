@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Controller", "Measurement", "Setpoint"]
+__all__ = ["Controller", "DiscreteController", "Measurement", "Setpoint"]
 
 
 @dataclass(frozen=True)
@@ -69,3 +69,34 @@ class Controller(ABC):
             if not hasattr(self, k):
                 raise KeyError(f"{type(self).__name__} has no gain {k!r}")
             setattr(self, k, v)
+
+
+class DiscreteController(Controller):
+    """A controller whose discrete coefficients depend on its sampling period.
+
+    Setting ``dt`` re-derives them (`_derive`), so a sampling-period slider
+    changes the discretisation, not only the loop's hold time (seed 001 §7.5).
+    Subclasses set ``self._dt`` in ``__init__``, call ``_derive()`` and then set
+    ``self._ready = True``.
+    """
+
+    _dt: float = 1e-3
+    _ready: bool = False
+
+    @property
+    def dt(self) -> float:
+        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        value = float(value)
+        if not value > 0:
+            raise ValueError(f"dt must be > 0, got {value}")
+        self._dt = value
+        if self._ready:
+            self._derive()
+
+    @abstractmethod
+    def _derive(self) -> None:
+        """Recompute every coefficient that depends on ``dt``."""

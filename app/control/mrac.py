@@ -93,7 +93,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.control.base import Controller, Measurement, Setpoint
+from app.control.base import DiscreteController, Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.reference_model import diag_blocks, pt2_zoh
 
@@ -121,7 +121,7 @@ class SingleAxisModel:
         return np.zeros(self.n)
 
 
-class MRAC(Controller):
+class MRAC(DiscreteController):
     """Single-axis loops u = K_P (q_d - q) - K_V q' with K_P, K_V adapted (seed 000 §5.3).
 
     model:    `RobotModel` (or `SingleAxisModel`): nominal M*_ii, F_D* for the start gains.
@@ -183,20 +183,6 @@ class MRAC(Controller):
         self._ready = True
         zero = np.zeros(self.n)
         self.reset(Measurement(0.0, zero, zero))
-
-    @property
-    def dt(self) -> float:
-        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
-        return self._dt
-
-    @dt.setter
-    def dt(self, value: float) -> None:
-        value = float(value)
-        if not value > 0:
-            raise ValueError(f"dt must be > 0, got {value}")
-        self._dt = value
-        if getattr(self, "_ready", False):
-            self._derive()
 
     # -- tuning ---------------------------------------------------------------
     def _vec(self, name: str, v, positive: bool = False, nonneg: bool = True) -> np.ndarray:

@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.control.base import Controller, Measurement, Setpoint
+from app.control.base import Controller, DiscreteController, Measurement, Setpoint
 from app.control.model import RobotModel
 
 __all__ = ["PID", "PDGravity", "PD"]
@@ -60,7 +60,7 @@ _AW_SCHEMES = ("back-calculation", "clamping", "none")
 _PID_GAINS = ("K", "Ti", "Td", "N", "Tf", "b", "c", "Tt", "u_min", "u_max", "ff_J", "ff_B")
 
 
-class PID(Controller):
+class PID(DiscreteController):
     """Sampled per-joint PID with filtered D, setpoint weights, saturation, anti-windup.
 
     Seed 001 §7.5 (discrete PID, ZOH) and §7.6 (feedforward J qdd_d + B qd_d).
@@ -118,20 +118,6 @@ class PID(Controller):
         self._derive()
         self._ready = True
         self.reset(Measurement(0.0, np.zeros(self.n), np.zeros(self.n)))
-
-    @property
-    def dt(self) -> float:
-        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
-        return self._dt
-
-    @dt.setter
-    def dt(self, value: float) -> None:
-        value = float(value)
-        if not value > 0:
-            raise ValueError(f"dt must be > 0, got {value}")
-        self._dt = value
-        if getattr(self, "_ready", False):
-            self._derive()
 
     @classmethod
     def parallel(cls, n: int, *, Kp, Ki=0.0, Kd=0.0, **options) -> PID:

@@ -69,7 +69,7 @@ import math
 
 import numpy as np
 
-from app.control.base import Controller, Measurement, Setpoint
+from app.control.base import DiscreteController, Measurement, Setpoint
 from app.control.model import RobotModel
 
 __all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh"]
@@ -168,7 +168,7 @@ def diag_blocks(rows: int, cols: int, blocks: dict[tuple[int, int], np.ndarray])
     return F
 
 
-class ReferenceModelController(Controller):
+class ReferenceModelController(DiscreteController):
     """U_s = M*~(q) r0 + b*~(q, qd) with a PT2 / PT1 reference model, seed 000 §5.1.
 
     model:   the controller's `RobotModel`.
@@ -196,20 +196,6 @@ class ReferenceModelController(Controller):
         self._ready = True
         zero = np.zeros(self.n)
         self.reset(Measurement(0.0, zero, zero))
-
-    @property
-    def dt(self) -> float:
-        """Sampling period h [s]; setting it re-derives the discrete coefficients."""
-        return self._dt
-
-    @dt.setter
-    def dt(self, value: float) -> None:
-        value = float(value)
-        if not value > 0:
-            raise ValueError(f"dt must be > 0, got {value}")
-        self._dt = value
-        if getattr(self, "_ready", False):
-            self._derive()
 
     # -- tuning ---------------------------------------------------------------
     @staticmethod
