@@ -21,14 +21,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from functools import cache
 from typing import Any
 
 import numpy as np
 
 from app.arm import dh, jacobian, rotations
 from app.arm.robot import Robot
-from app.robots import load
+from app.robots import shared
 from app.sim.runtime import KinematicRuntime
 from app.sim.scene import ArmScene, ellipsoid_pose
 from app.sim.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
@@ -66,11 +65,6 @@ NMAX = 6
 ELLIPSOID_SCALE = 0.25  # drawn semi-axis [m] per (m/s per unit joint rate)
 
 
-@cache
-def catalogue(name: str) -> Robot:
-    """The catalogue robot (immutable, so one copy serves every session)."""
-    return load(name)
-
 
 def joint_unit(robot: Robot, i: int) -> float:
     """Slider units per SI unit of joint i (0-based): deg per rad or cm per m."""
@@ -79,7 +73,7 @@ def joint_unit(robot: Robot, i: int) -> float:
 
 def robot_defaults(name: str) -> dict[str, float]:
     """The q_i and DH slider values of a catalogue robot (joints beyond n: 0)."""
-    robot = catalogue(name)
+    robot = shared(name)
     home = robot.pose("home") if "home" in robot.poses else np.zeros(robot.n)
     out: dict[str, float] = {}
     for i in range(NMAX):
@@ -120,7 +114,7 @@ def _params() -> tuple[Param, ...]:
 
 def robot_of(params: Mapping[str, Any]) -> Robot:
     """The catalogue robot with the DH sliders' theta, d, a, alpha (inertia unchanged)."""
-    robot = catalogue(params["robot"])
+    robot = shared(params["robot"])
     for i in range(robot.n):
         k = i + 1
         robot = robot.with_link(i, theta=math.radians(params[f"theta{k}"]), d=params[f"d{k}"],

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from functools import cache
 from typing import Any
 
 import numpy as np
@@ -27,7 +26,7 @@ from app.arm.robot import Robot
 from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.mrac import MRAC
-from app.robots import load
+from app.robots import shared
 from app.sim.plant import Plant
 from app.sim.runtime import ArmSimRuntime
 from app.sim.scenario import QuinticMoves, Scenario, Steps
@@ -126,10 +125,6 @@ PLOTS = (
 )
 
 
-@cache
-def catalogue(name: str) -> Robot:
-    return load(name)
-
 
 def scenario_of(params: Mapping[str, Any], robot: Robot) -> Scenario:
     """swing: quintic moves folded/−Δq_1 <-> stretched/+Δq_1; steps: ±Δq on every joint."""
@@ -161,7 +156,7 @@ class MRACRuntime(ArmSimRuntime):
         self.actions = {"drop_load": self.drop_load}
 
     def _assemble(self, params: Mapping[str, Any]) -> tuple:
-        nominal = catalogue(params["robot"])
+        nominal = shared(params["robot"])
         model = RobotModel(nominal)
         scenario = scenario_of(params, nominal)
         plant = Plant(nominal, payload_mass=params["payload"])
@@ -169,13 +164,13 @@ class MRACRuntime(ArmSimRuntime):
 
     def _install(self, parts: tuple) -> None:
         self.nominal, self.model, plant, controller, scenario = parts
-        self._truth_for(plant.payload_mass, plant=plant)
+        self.truth = self._truth_model(plant.payload_mass, plant)
         self.start(plant, controller, scenario, scenario.start)
 
-    def _truth_for(self, mass: float, *, plant: Plant | None = None) -> None:
+    def _truth_model(self, mass: float, plant: Plant | None = None) -> RobotModel:
         """The TRUE plant model (payload included) for the M*_ii display signal."""
         plant = plant or self.plant
-        self.truth = RobotModel(self.nominal.with_payload(mass, plant.payload_offset))
+        return RobotModel(self.nominal.with_payload(mass, plant.payload_offset))
 
     def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
         if "robot" in changed:
@@ -188,8 +183,7 @@ class MRACRuntime(ArmSimRuntime):
             "motion", "amplitude", "period"} else None
         truth = None
         if "payload" in changed:
-            truth = RobotModel(self.nominal.with_payload(params["payload"],
-                                                         self.plant.payload_offset))
+            truth = self._truth_model(params["payload"])
         gains = {k: params[k] for k in ("T", "d", "gamma_P", "gamma_V", "mu", "adapt",
                                         "gravity") if k in changed}
         controller = controller_of(params, self.model) if "rule" in changed else None
@@ -212,13 +206,13 @@ class MRACRuntime(ArmSimRuntime):
             self.log.emit(self.t, "info", "no load to drop")
             return
         self.set_payload(0.0)
-        self._truth_for(0.0)
+        self.truth = self._truth_model(0.0)
         self.log.emit(self.t, "info", "load dropped: M* falls, the gains are too high")
 
     def restart(self) -> None:
         if hasattr(self, "truth") and self.plant.payload_mass != self.params["payload"]:
             self.set_payload(self.params["payload"])
-            self._truth_for(self.params["payload"])
+            self.truth = self._truth_model(self.params["payload"])
         super().restart()
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from functools import cache
 from typing import Any
 
 import numpy as np
@@ -29,7 +28,7 @@ from app.arm.robot import Robot
 from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.reference_model import ReferenceModelController
-from app.robots import load
+from app.robots import shared
 from app.sim.plant import Plant
 from app.sim.runtime import ArmSimRuntime
 from app.sim.scenario import QuinticMoves, Scenario, Steps
@@ -118,11 +117,6 @@ def _joint_plots() -> tuple[Plot, ...]:
     return tuple(plots)
 
 
-@cache
-def catalogue(name: str) -> Robot:
-    """The nominal catalogue robot (immutable: shared by every session)."""
-    return load(name)
-
 
 def start_pose(robot: Robot) -> np.ndarray:
     return robot.pose(START_POSE[robot.name])
@@ -146,7 +140,7 @@ def controller_of(params: Mapping[str, Any], model: RobotModel) -> ReferenceMode
 
 def plant_robot(params: Mapping[str, Any]) -> Robot:
     """The plant's robot: the nominal one with its inertia scaled (model error)."""
-    robot = catalogue(params["robot"])
+    robot = shared(params["robot"])
     f = params["model_error"]
     return robot if f == 1.0 else robot.scaled_inertia(f)
 
@@ -164,7 +158,7 @@ class ReferenceModelRuntime(ArmSimRuntime):
 
     def _assemble(self, params: Mapping[str, Any]) -> tuple:
         """Every part for ``params``, built before anything is replaced."""
-        nominal = catalogue(params["robot"])
+        nominal = shared(params["robot"])
         model = RobotModel(nominal)
         plant = Plant(plant_robot(params), payload_mass=params["payload"])
         q0 = start_pose(nominal)

@@ -9,11 +9,12 @@ True
 
 from __future__ import annotations
 
+from functools import cache
 from importlib import import_module
 
 from app.arm.robot import Drive, Link, Robot
 
-__all__ = ["Drive", "Link", "Robot", "load", "names"]
+__all__ = ["Drive", "Link", "Robot", "load", "names", "shared"]
 
 # catalogue id -> module in app.robots; each module defines ``make() -> Robot``.
 _CATALOGUE: dict[str, str] = {
@@ -38,3 +39,13 @@ def load(name: str) -> Robot:
     except KeyError:
         raise KeyError(f"unknown robot {name!r}; catalogue: {names()}") from None
     return import_module(f"app.robots.{module}").make()
+
+
+@cache
+def shared(name: str) -> Robot:
+    """The catalogue robot ``name``, built once per process and shared.
+
+    A `Robot` is immutable (frozen dataclasses, read-only arrays; changes make
+    copies), so one instance can serve every session; use `load` for a fresh one.
+    """
+    return load(name)
