@@ -13,24 +13,25 @@ Its output is the plant input: the servo command voltages U_s [V] of seed 000
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 __all__ = ["Controller", "DiscreteController", "Measurement", "Setpoint"]
 
 
-@dataclass(frozen=True)
-class Measurement:
-    """What the controller measures at a sample: t [s], q (n,), qd (n,)."""
+class Measurement(NamedTuple):
+    """What the controller measures at a sample: t [s], q (n,), qd (n,).
+
+    A NamedTuple (immutable, and made at every sample: half the cost of a frozen dataclass).
+    """
 
     t: float
     q: np.ndarray
     qd: np.ndarray
 
 
-@dataclass(frozen=True)
-class Setpoint:
+class Setpoint(NamedTuple):
     """The desired motion at a sample: q_d, qd_d, qdd_d, each (n,)."""
 
     q_d: np.ndarray
