@@ -172,6 +172,10 @@ class Session:
         """World pose (4, 4) of every scene node by name (z up, m)."""
         return self._runtime.scene_poses()
 
+    def scene_pose_array(self) -> np.ndarray:
+        """(N, 4, 4) world poses in the order of `scene_nodes` (the display's fast read)."""
+        return self._runtime.scene_pose_array()
+
     def close(self) -> None:
         """Free the model; any later call raises `SessionError`."""
         if self._rt is not None:

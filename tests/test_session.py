@@ -168,6 +168,17 @@ def test_every_scene_node_has_a_finite_world_pose(lab):
     json.dumps([n.as_dict() for n in nodes])
 
 
+@pytest.mark.parametrize("lab", FIRST_FIVE)
+def test_the_pose_array_is_the_poses_in_node_order(lab):
+    s = Session.open(lab)
+    s.run(0.05)
+    _, nodes = s.scene_nodes()
+    poses, arr = s.scene_poses(), s.scene_pose_array()
+    assert arr.shape == (len(nodes), 4, 4)
+    for n, T in zip(nodes, arr, strict=True):
+        np.testing.assert_array_equal(T, poses[n.name])
+
+
 def test_scene_version_bumps_when_the_geometry_changes():
     s = Session.open("dh-kinematics")
     v0, nodes0 = s.scene_nodes()

@@ -156,9 +156,28 @@ class LabRuntime(ABC):
     def scene_nodes(self) -> list[SceneNode]:
         """The static 3D geometry (bump ``scene_version`` when it changes)."""
 
+    _pose_names: tuple[int, list[str]] = (-1, [])
+
     @abstractmethod
     def scene_poses(self) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every scene node, by name."""
+
+    def scene_pose_array(self) -> np.ndarray:
+        """(N, 4, 4) world poses in ``scene_nodes()`` order: the display's per-frame read.
+
+        This stacks `scene_poses` (a node it leaves out gets the identity);
+        a runtime that can produce the array directly overrides it.
+        """
+        if self._pose_names[0] != self.scene_version:
+            self._pose_names = (self.scene_version, [n.name for n in self.scene_nodes()])
+        names = self._pose_names[1]
+        poses = self.scene_poses()
+        out = np.tile(np.eye(4), (len(names), 1, 1))
+        for i, name in enumerate(names):
+            T = poses.get(name)
+            if T is not None:
+                out[i] = T
+        return out
 
     # -- common behaviour -----------------------------------------------------------
     @property
@@ -413,10 +432,16 @@ class ArmSimRuntime(SimRuntime):
         return nodes
 
     def scene_poses(self) -> dict[str, np.ndarray]:
-        out = self.arm.poses(self.plant.frames())
+        names = [n.name for n in self.scene_nodes()]
+        return dict(zip(names, self.scene_pose_array(), strict=True))
+
+    def scene_pose_array(self) -> np.ndarray:
+        """(N, 4, 4) in ``scene_nodes()`` order: arm, ghost (at the controller's
+        ``ghost_signal``), payload; two batched products, no per-node work."""
+        parts = [self.arm.pose_array(self.plant.frames())]
         if self.ghost is not None:
             q_ghost = self.controller.signals()[self.ghost_signal]
-            out.update(self.ghost.poses(world_frames(self.nominal, q_ghost)))
+            parts.append(self.ghost.pose_array(world_frames(self.nominal, q_ghost)))
         if self.plant.payload_mass > 0.0:
-            out["payload"] = self.plant.payload_pose()
-        return out
+            parts.append(self.plant.payload_pose()[None])
+        return np.concatenate(parts) if len(parts) > 1 else parts[0]

@@ -11,8 +11,9 @@ the origin of K_{i-1} (``<prefix>joint<i>``); frames ``<prefix>K0`` ..
 the tool frame at K_n.
 
 `ArmScene.nodes()` is the static list (it changes only when the DH
-parameters change); `ArmScene.poses(F)` maps world frames F = T_w_i (n+1,
-4, 4) to a world pose per node, cheaply (display rate only).
+parameters change); `ArmScene.pose_array(F)` maps world frames F = T_w_i
+(n+1, 4, 4) to a world pose per node in that order with one batched product
+(every node is rigid in one DH frame), `ArmScene.poses(F)` by name.
 
 >>> from app.arm.robot import Robot
 >>> from app.arm.dh import world_frames
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.arm.dh import link_transform
 from app.arm.robot import Robot
 from app.sim.spec import SceneNode
 
@@ -93,21 +95,8 @@ class ArmScene:
                 d_len = abs(lk.d) if abs(lk.d) > 1e-6 else None
             a_len = abs(lk.a) if abs(lk.a) > 1e-6 else None
             self._segments.append((d_len, a_len, lk.kind == "P"))
-        links = robot.links
-        self._a = np.array([lk.a for lk in links])
-        self._sgn = np.where(self._a >= 0.0, 1.0, -1.0)
-        self._prismatic = np.array([lk.kind == "P" for lk in links])
-        self._flip = np.array([lk.kind == "R" and lk.d < 0.0 for lk in links])
-        self._d_len = np.array([seg[0] or 0.0 for seg in self._segments])
-        self._any_ram, self._any_flip = bool(self._prismatic.any()), bool(self._flip.any())
-        p = prefix
-        self._d_idx = [i for i, seg in enumerate(self._segments) if seg[0] is not None]
-        self._a_idx = [i for i, seg in enumerate(self._segments) if seg[1] is not None]
-        self._d_names = [f"{p}link{i + 1}d" for i in self._d_idx]
-        self._a_names = [f"{p}link{i + 1}a" for i in self._a_idx]
-        self._joint_names = [f"{p}joint{i + 1}" for i in range(robot.n)]
-        self._frame_names = [f"{p}K{i}" for i in range(robot.n + 1)]
-        self._tcp_name = f"{p}tcp"
+        self._names = [n.name for n in self.nodes()]
+        self._src, self._C = self._attachments()
 
     def nodes(self) -> list[SceneNode]:
         """The static node list (names, kinds, sizes, colours)."""
@@ -126,30 +115,57 @@ class ArmScene:
             out.append(SceneNode(f"{p}tcp", "frame", (1.5 * size,), opacity=op, label="TCP"))
         return out
 
-    def poses(self, F: np.ndarray) -> dict[str, np.ndarray]:
-        """World pose (4, 4) of every node from the world DH frames F (n+1, 4, 4).
+    def _attachments(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per node (in `nodes` order): the DH frame it is rigid in, and its pose there.
 
-        Vectorised over the links (display rate only).
+        Every part of the drawing moves rigidly with one DH frame, so a node's
+        world pose is F[src] C (src (N,), C (N, 4, 4) constant):
+        - d segment of a revolute link i: K_{i-1} itself (C = I), turned half
+          about x when d_i < 0 so that it still runs towards the corner;
+        - d segment (ram) of a prismatic link i: rigid in K_i (a prismatic A_i
+          only translates along z_{i-1}): axes of K_{i-1} = R_A^T, origin at
+          the corner o_i - a_i x_i less the ram length along z_{i-1};
+        - a segment of link i: in K_i, from the corner (-a_i, 0, 0) along sgn x_i,
+          axes (x', y', z') = (y_i, sgn z_i, sgn x_i);
+        - joint sphere i: K_{i-1}; frames K_j: K_j; TCP: K_n.
         """
-        F = np.asarray(F, dtype=float)
-        prev, cur = F[:-1], F[1:]
-        corner = cur[:, :3, 3] - self._a[:, None] * cur[:, :3, 0]  # o_{i-1} + d_i z_{i-1}
-        D = prev.copy()  # d segments run along z_{i-1} from o_{i-1} (a ram ends at the corner)
-        if self._any_ram:
-            ram = self._prismatic
-            D[ram, :3, 3] = corner[ram] - self._d_len[ram, None] * prev[ram, :3, 2]
-        if self._any_flip:
-            D[self._flip, :3, 1:3] *= -1.0  # d_i < 0: the segment runs along -z_{i-1}
-        A = np.empty_like(prev)  # a segments: (x', y', z') = (y_i, sgn z_i, sgn x_i)
-        A[:, :3, 0] = cur[:, :3, 1]
-        A[:, :3, 1] = self._sgn[:, None] * cur[:, :3, 2]
-        A[:, :3, 2] = self._sgn[:, None] * cur[:, :3, 0]
-        A[:, :3, 3] = corner
-        A[:, 3] = (0.0, 0.0, 0.0, 1.0)
-        out = dict(zip(self._d_names, D[self._d_idx], strict=True))
-        out.update(zip(self._a_names, A[self._a_idx], strict=True))
-        out.update(zip(self._joint_names, prev.copy(), strict=True))
+        src: list[int] = []
+        C: list[np.ndarray] = []
+        flip = np.diag([1.0, -1.0, -1.0, 1.0])
+        for i, (lk, (d_len, a_len, prismatic)) in enumerate(
+                zip(self.robot.links, self._segments, strict=True)):
+            if d_len is not None:
+                if prismatic:
+                    R_A = link_transform(lk, 0.0)[:3, :3]  # q moves only the origin
+                    ram = np.eye(4)
+                    ram[:3, :3] = R_A.T
+                    ram[:3, 3] = (-lk.a, 0.0, 0.0) - d_len * R_A.T[:, 2]
+                    src.append(i + 1)
+                    C.append(ram)
+                else:
+                    src.append(i)
+                    C.append(flip if lk.d < 0.0 else np.eye(4))
+            if a_len is not None:
+                sgn = 1.0 if lk.a >= 0.0 else -1.0
+                seg = np.zeros((4, 4))
+                seg[1, 0] = 1.0                 # x' = y_i
+                seg[2, 1] = sgn                 # y' = sgn z_i
+                seg[0, 2] = sgn                 # z' = sgn x_i
+                seg[:, 3] = (-lk.a, 0.0, 0.0, 1.0)
+                src.append(i + 1)
+                C.append(seg)
+            src.append(i)
+            C.append(np.eye(4))
         if self.draw_frames:
-            out.update(zip(self._frame_names, F.copy(), strict=True))
-            out[self._tcp_name] = F[-1].copy()
-        return out
+            src += list(range(self.robot.n + 1)) + [self.robot.n]
+            C += [np.eye(4)] * (self.robot.n + 2)
+        return np.asarray(src, dtype=np.intp), np.asarray(C)
+
+    def pose_array(self, F: np.ndarray) -> np.ndarray:
+        """(N, 4, 4) world pose of every node, in `nodes` order, from the world DH
+        frames F (n+1, 4, 4): one batched product F[src] C (see `_attachments`)."""
+        return np.matmul(np.asarray(F, dtype=float)[self._src], self._C)
+
+    def poses(self, F: np.ndarray) -> dict[str, np.ndarray]:
+        """World pose (4, 4) of every node by name, from the world DH frames F (n+1, 4, 4)."""
+        return dict(zip(self._names, self.pose_array(F), strict=True))

@@ -183,7 +183,7 @@ class HostedSession:
         """(layout, packed poses, camera extent) for a tab that is attaching."""
         with self.lock:
             layout = self.layout()
-            poses = self.s.scene_poses()
+            poses = self.s.scene_pose_array()
             return layout, layout.pack(poses), layout.extent(poses)
 
     def push_frame(self) -> int:
@@ -196,7 +196,10 @@ class HostedSession:
         self.dirty = False
         with self.lock:
             layout = self.layout(check=flush)
-            packed = layout.pack(self.s.scene_poses())
+            poses = self.s.scene_pose_array()
+            if len(poses) != len(layout.nodes):  # the geometry changed since the last check
+                layout = self.layout(check=True)
+            packed = layout.pack(poses)
             events = self._new_events()
 
         def apply() -> None:

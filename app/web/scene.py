@@ -5,7 +5,7 @@ into instanced geometry groups: every capsule is a cylinder instance plus two
 sphere caps, spheres and ellipsoids are sphere instances, boxes are cube
 instances, frames are one batched-axes node. Opaque and translucent (ghost)
 parts go in separate groups so depth sorting only touches the ghosts.
-`SceneLayout.pack` maps the per-frame world poses (``scene_poses()``) to the
+`SceneLayout.pack` maps the per-frame world poses (``scene_pose_array()``) to the
 arrays each group needs; `SceneView` sends a group's arrays only when they
 moved, as ONE ``SceneNodeUpdateMessage`` per group (viser's property setters
 would send one message per property).
@@ -30,36 +30,57 @@ ROOT = "/lab"
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
 
 
+# wxyz_from_R: every candidate of Shepperd's method from ONE product of the
+# flattened matrix r = (r00, r01, r02, r10, r11, r12, r20, r21, r22):
+# columns 0-3: 4 w^2, 4 x^2, 4 y^2, 4 z^2 (less the constant 1);
+# columns 4-9: r21 - r12, r02 - r20, r10 - r01 (4 w x, 4 w y, 4 w z) and
+#              r21 + r12, r02 + r20, r10 + r01 (4 y z, 4 x z, 4 x y).
+_Q_LIN = np.zeros((9, 10))
+_Q_LIN[[0, 4, 8], 0] = 1.0
+_Q_LIN[[0, 4, 8], 1] = (1.0, -1.0, -1.0)
+_Q_LIN[[0, 4, 8], 2] = (-1.0, 1.0, -1.0)
+_Q_LIN[[0, 4, 8], 3] = (-1.0, -1.0, 1.0)
+for _col, (_p, _m) in enumerate(((7, 5), (2, 6), (3, 1)), start=4):
+    _Q_LIN[_p, _col], _Q_LIN[_m, _col] = 1.0, -1.0
+    _Q_LIN[_p, _col + 3], _Q_LIN[_m, _col + 3] = 1.0, 1.0
+_Q_ONE = np.array([1.0] * 4 + [0.0] * 6)
+# For the largest candidate k, 4 q_k q = these columns of the product (w, x, y, z):
+_Q_PICK = np.array([[0, 4, 5, 6],    # k = w: (4w^2, 4wx, 4wy, 4wz)
+                    [4, 1, 9, 8],    # k = x: (4wx, 4x^2, 4xy, 4xz)
+                    [5, 9, 2, 7],    # k = y: (4wy, 4xy, 4y^2, 4yz)
+                    [6, 8, 7, 3]])   # k = z: (4wz, 4xz, 4yz, 4z^2)
+
+
 def wxyz_from_R(R: np.ndarray) -> np.ndarray:
     """Unit quaternions (w, x, y, z), w >= 0, of rotation matrices R (N, 3, 3) -> (N, 4).
 
-    Vectorised branch-free form: the magnitudes from the diagonal, the signs
-    from the skew part, which is robust near 180 degrees as well.
+    Shepperd's method, vectorised: of 4w^2, 4x^2, 4y^2, 4z^2 (from the
+    diagonal) the largest is the pivot q_k, and the other components follow
+    from the off-diagonal sums and differences divided by 4 q_k, so no
+    division is ever by a small number (exact at 180 degrees as well). All
+    candidates come from one matrix product (``_Q_LIN``).
 
     >>> R = np.array([[[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]])  # Rot(z, 90 deg)
     >>> np.round(wxyz_from_R(R), 6).tolist()
     [[0.707107, 0.0, 0.0, 0.707107]]
     """
-    R = np.asarray(R, dtype=float).reshape(-1, 3, 3)
-    r00, r11, r22 = R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]
-    q = 0.5 * np.sqrt(np.maximum(0.0, np.stack([
-        1.0 + r00 + r11 + r22,
-        1.0 + r00 - r11 - r22,
-        1.0 - r00 + r11 - r22,
-        1.0 - r00 - r11 + r22,
-    ], axis=1)))
-    q[:, 1] = np.copysign(q[:, 1], R[:, 2, 1] - R[:, 1, 2])
-    q[:, 2] = np.copysign(q[:, 2], R[:, 0, 2] - R[:, 2, 0])
-    q[:, 3] = np.copysign(q[:, 3], R[:, 1, 0] - R[:, 0, 1])
-    n = np.linalg.norm(q, axis=1, keepdims=True)
-    return q / np.where(n > 0, n, 1.0)
+    r = np.asarray(R, dtype=float).reshape(-1, 9)
+    c = np.dot(r, _Q_LIN) + _Q_ONE            # (N, 10)
+    k = np.argmax(c[:, :4], axis=1)           # pivot per matrix
+    rows = np.arange(len(r))[:, None]
+    q = c[rows, _Q_PICK[k]]                   # 4 q_k (w, x, y, z)
+    q /= (np.sign(q[:, :1]) + (q[:, :1] == 0.0)) * 2.0 * np.sqrt(np.maximum(
+        c[rows[:, 0], k], 1e-300))[:, None]   # / (2 sqrt(4 q_k^2)), sign making w >= 0
+    return q
 
 
 def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Split ellipsoid blocks M = R diag(s) (N, 3, 3) into R (N, 3, 3) and s (N, 3).
 
     A collapsed semi-axis (s = 0, a singular Jacobian) keeps a valid R: that
-    column is rebuilt as the cross product of the other two.
+    column is rebuilt as the cross product of the other two. Left-handed axes
+    (an SVD's U may have det -1) get their first column negated: the
+    ellipsoid is the same, and only a proper rotation has a quaternion.
     """
     s = np.linalg.norm(M, axis=1)  # column norms (N, 3)
     R = M / np.where(s > 1e-12, s, 1.0)[:, None, :]
@@ -76,6 +97,9 @@ def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             Rb = R[bad]
             Rb[:, :, k] = c
             R[bad] = Rb
+    left = np.linalg.det(R) < 0.0
+    if np.any(left):
+        R[left, :, 0] *= -1.0
     return R, np.maximum(s, 1e-4)
 
 
@@ -192,9 +216,18 @@ class SceneLayout:
         self._last = np.tile(np.eye(4), (len(self.nodes), 1, 1))
         self.entries = self._entries()
         self.starts = np.asarray([props[0][1] for _, props in self.entries], dtype=np.intp)
+        self._plan()
 
-    def stack(self, poses: Mapping[str, np.ndarray]) -> np.ndarray:
-        """World poses (N, 4, 4) in node order; a node missing from ``poses`` keeps its last."""
+    def stack(self, poses: Mapping[str, np.ndarray] | np.ndarray) -> np.ndarray:
+        """World poses (N, 4, 4) in node order.
+
+        ``poses``: by name (a node missing keeps its last pose) or already an
+        (N, 4, 4) array in node order (``Session.scene_pose_array``).
+        """
+        if isinstance(poses, np.ndarray):
+            if poses.shape != self._last.shape:
+                raise ValueError(f"expected poses {self._last.shape}, got {poses.shape}")
+            return poses
         out = self._last
         for i, name in enumerate(self.names):
             T = poses.get(name)
@@ -202,30 +235,70 @@ class SceneLayout:
                 out[i] = T
         return out
 
-    def pack(self, poses: Mapping[str, np.ndarray]) -> Frame:
-        """This frame's arrays for every group (and label), as one flat float32 `Frame`."""
-        T = self.stack(poses)
-        R_all = T[:, :3, :3]
-        Q_all = wxyz_from_R(R_all)  # one conversion for every node
-        P_all = T[:, :3, 3]
-        parts: list[np.ndarray] = []
+    def _plan(self) -> None:
+        """Index arrays that turn (N, 4, 4) poses into a `Frame`'s data in one gather.
+
+        Instances of the fixed-scale groups, in group order: node, cap offset
+        along the node's z [m]; the data vector is then
+        (positions (M, 3), quaternions (M, 4), labels (L, 3)) flattened and
+        gathered into the `entries` order. Groups with per-frame scales
+        (ellipsoids) are packed on their own (`_pack_dynamic`).
+        """
+        nodes: list[int] = []
+        caps: list[float] = []
+        first: dict[str, int] = {}  # a fixed-scale group's first instance
         for g in self.groups:
-            idx = self._idx[g.name]
-            p = P_all[idx]
-            caps = self._caps[g.name]
-            if caps.any():
-                p = p + R_all[idx, :, 2] * caps[:, None]
-            if g.dynamic_scale:
-                R, s = _axes_and_scale(R_all[idx].copy())
-                scales = np.asarray(g.scales, dtype=float)
-                ell = np.asarray([r == "ellipsoid" for r in g.role])
-                scales[ell] = s[ell]
-                parts += [p.ravel(), wxyz_from_R(R).ravel(), scales.ravel()]
-            else:
-                parts += [p.ravel(), Q_all[idx].ravel()]
-        for i, _ in self.labels:
-            parts.append(P_all[i] + 0.02)
-        return Frame(self, np.concatenate(parts).astype(np.float32))
+            if not g.dynamic_scale:
+                first[g.name] = len(nodes)
+                nodes += list(self._idx[g.name])
+                caps += list(self._caps[g.name])
+        m = len(nodes)
+        self._inst = np.asarray(nodes, dtype=np.intp)
+        self._inst_cap = np.asarray(caps, dtype=float)[:, None]
+        self._label_nodes = np.asarray([i for i, _ in self.labels], dtype=np.intp)
+        gather = np.zeros(sum(b - a for _, props in self.entries for _, a, b, _ in props),
+                          dtype=np.intp)
+        n_groups = len(self.groups)
+        self._dynamic = []
+        for k, (_, props) in enumerate(self.entries):
+            g = self.groups[k] if k < n_groups else None
+            if g is not None and g.dynamic_scale:
+                self._dynamic.append((g, props))
+                continue
+            for prop, a, b, _ in props:
+                if g is None:  # label k - n_groups: after the instances' arrays
+                    gather[a:b] = 7 * m + 3 * (k - n_groups) + np.arange(3)
+                elif prop == "batched_positions":
+                    gather[a:b] = 3 * first[g.name] + np.arange(b - a)
+                else:  # batched_wxyzs
+                    gather[a:b] = 3 * m + 4 * first[g.name] + np.arange(b - a)
+        self._gather = gather
+
+    def pack(self, poses: Mapping[str, np.ndarray] | np.ndarray) -> Frame:
+        """This frame's arrays for every group (and label), as one flat float32 `Frame`.
+
+        ``poses``: (N, 4, 4) in node order, or a mapping by name (see `stack`).
+        """
+        T = self.stack(poses)
+        inst = T[self._inst]
+        pos = inst[:, :3, 3] + self._inst_cap * inst[:, :3, 2]   # capsule caps along z
+        flat = np.concatenate((pos.ravel(), wxyz_from_R(inst[:, :3, :3]).ravel(),
+                               (T[self._label_nodes, :3, 3] + 0.02).ravel()))
+        data = flat[self._gather].astype(np.float32)
+        for g, props in self._dynamic:
+            self._pack_dynamic(g, props, T, data)
+        return Frame(self, data)
+
+    def _pack_dynamic(self, g: Group, props: list, T: np.ndarray, data: np.ndarray) -> None:
+        """Positions, rotations and per-axis scales of a group with ellipsoids, into data."""
+        idx = self._idx[g.name]
+        p = T[idx, :3, 3] + T[idx, :3, 2] * self._caps[g.name][:, None]
+        R, s = _axes_and_scale(T[idx, :3, :3].copy())
+        scales = np.asarray(g.scales, dtype=float)
+        ell = np.asarray([r == "ellipsoid" for r in g.role])
+        scales[ell] = s[ell]
+        for (_, a, b, _), arr in zip(props, (p, wxyz_from_R(R), scales), strict=True):
+            data[a:b] = arr.ravel()
 
     def _entries(self) -> list[tuple[str, list[tuple[str, int, int, tuple[int, ...]]]]]:
         """(node name, [(prop, start, stop, shape)]) in the order `pack` concatenates."""

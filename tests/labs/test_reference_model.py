@@ -11,6 +11,8 @@ import math
 import numpy as np
 import pytest
 
+from app.arm.dh import world_frames
+from app.robots import load
 from app.session import Session
 
 STEP_DEG = 10.0
@@ -117,9 +119,25 @@ def test_step_action_and_ghost_follow_q_ref():
     s.run(0.1)
     assert s.state()["q_d"] != q_d_before
     assert any(e["kind"] == "info" and "step" in e["message"] for e in s.events())
+    # the ghost is the nominal arm at q_ref, K_1's origin where forward kinematics puts it
     poses = s.scene_poses()
-    ghost_tip = poses["ghost/joint2"][:3, 3]
-    assert np.all(np.isfinite(ghost_tip))
+    robot = load("planar-2r")
+    F = world_frames(robot, s.state()["q_ref"])
+    np.testing.assert_allclose(poses["ghost/joint2"][:3, 3], F[1][:3, 3], atol=1e-12)
+    np.testing.assert_allclose(poses["ghost/joint2"][:3, :3], F[1][:3, :3], atol=1e-12)
+
+
+def test_a_payload_is_drawn_at_the_flange():
+    s = Session.open("reference-model", robot="articulated-6r")
+    _, nodes = s.scene_nodes()
+    assert "payload" not in [n.name for n in nodes]
+    s.set(payload=5.0)
+    s.run(0.2)
+    _, nodes = s.scene_nodes()
+    assert nodes[-1].name == "payload"
+    tip = s.scene_pose_array()[-1]
+    K6 = world_frames(load("articulated-6r"), s.state()["q"])[-1]
+    np.testing.assert_allclose(tip[:3, 3], K6[:3, 3], atol=1e-9)
 
 
 def test_slower_controller_sampling_degrades_the_tracking():

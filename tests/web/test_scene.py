@@ -25,6 +25,15 @@ def test_quaternions_match_scipy_on_random_and_half_turn_rotations():
         assert np.allclose(Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), mats, atol=1e-9)
 
 
+def test_quaternions_of_exact_half_turns_keep_the_axis_signs():
+    # R = 2 n n^T - I: w = 0 and the skew part vanishes exactly, so the signs of
+    # (x, y, z) must come from the symmetric part (q = (0, n) up to sign)
+    for n in ([1, -1, 0], [0, 1, -1], [-1, 0, 1], [1, 2, -3], [0, 0, 1], [-2, 1, 1]):
+        n = np.asarray(n, dtype=float) / np.linalg.norm(n)
+        q = wxyz_from_R((2.0 * np.outer(n, n) - np.eye(3))[None])[0]
+        assert min(np.abs(q - (0, *n)).max(), np.abs(q + (0, *n)).max()) < 1e-12, (n, q)
+
+
 def test_capsule_becomes_a_cylinder_and_two_caps_at_its_ends():
     T = np.eye(4)
     T[:3, :3] = Rotation.from_euler("xyz", [0.3, -0.7, 1.1]).as_matrix()
@@ -55,6 +64,32 @@ def test_ellipsoid_block_splits_into_rotation_and_semi_axes_even_when_one_collap
         assert np.allclose(R_out[0].T @ R_out[0], np.eye(3), atol=1e-12)
         assert np.isclose(np.linalg.det(R_out[0]), 1.0)
         assert np.allclose(s_out[0], np.maximum(s, 1e-4))
+
+
+def test_left_handed_ellipsoid_axes_become_a_rotation_drawing_the_same_ellipsoid():
+    U = Rotation.from_euler("zyx", [0.4, 0.2, -0.9]).as_matrix() @ np.diag([-1.0, 1.0, 1.0])
+    s = np.array([0.3, 0.2, 0.1])
+    R, s_out = _axes_and_scale((U * s)[None].copy())
+    assert np.isclose(np.linalg.det(R[0]), 1.0)
+    shape = R[0] @ np.diag(s_out[0] ** 2) @ R[0].T  # the quadric x^T (R S^2 R^T)^-1 x = 1
+    np.testing.assert_allclose(shape, U @ np.diag(s ** 2) @ U.T, atol=1e-12)
+    q = wxyz_from_R(R)
+    np.testing.assert_allclose(Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), R, atol=1e-12)
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_packing_the_pose_array_equals_packing_the_poses_by_name(lab):
+    s = Session.open(lab)
+    try:
+        s.run(0.2)
+        version, nodes = s.scene_nodes()
+        lay = SceneLayout(version, nodes)
+        by_name = lay.pack(s.scene_poses()).data.copy()
+        np.testing.assert_array_equal(lay.pack(s.scene_pose_array()).data, by_name)
+        with pytest.raises(ValueError, match="expected poses"):
+            lay.pack(np.zeros((len(nodes) + 1, 4, 4)))
+    finally:
+        s.close()
 
 
 @pytest.mark.parametrize("lab", lab_ids())
