@@ -148,6 +148,11 @@ class Session:
         """Recorded signals since the last reset: {"t": [...], name: [value per sample]}."""
         return self._runtime.history(names, since=since, max_points=max_points)
 
+    def history_arrays(self, names: Sequence[str] | None = None, *, since: float | None = None,
+                       max_points: int | None = None) -> dict[str, np.ndarray]:
+        """`history` as float arrays {"t": (M,), name: (M, *shape)} (NaN kept): for plots."""
+        return self._runtime.history_arrays(names, since=since, max_points=max_points)
+
     def events(self, since: int = 0) -> list[dict[str, Any]]:
         """Events with seq > since: {"seq", "t", "kind", "message"}."""
         if isinstance(since, bool) or not isinstance(since, (int, np.integer)):

@@ -117,20 +117,8 @@ class Recorder:
                 raise ParamError(name, f"unknown signal; recorded signals: {self.names}")
         return [n for n in out if n != "t"]
 
-    def history(
-        self,
-        names: Sequence[str] | None = None,
-        *,
-        since: float | None = None,
-        max_points: int | None = None,
-    ) -> dict[str, list]:
-        """Recorded samples as JSON-able lists: {"t": [...], name: [value per sample]}.
-
-        names:      signals to return (all if None); an unknown name raises `ParamError`.
-        since:      only samples with t > since [s].
-        max_points: at most this many samples, evenly thinned, newest always kept.
-        """
-        wanted = self.names if names is None else self.check_names(names)
+    def _rows(self, since: float | None, max_points: int | None) -> np.ndarray:
+        """Buffer rows, oldest first, with t > since, thinned to at most max_points."""
         rows = self._order()
         if since is not None:
             if not isinstance(since, (int, float)) or isinstance(since, bool) \
@@ -144,7 +132,39 @@ class Recorder:
             if len(rows) > max_points:
                 stride = -(-len(rows) // max_points)
                 rows = rows[::-1][::stride][::-1]
-        out: dict[str, list] = {"t": self._t[rows].tolist()}
+        return rows
+
+    def arrays(
+        self,
+        names: Sequence[str] | None = None,
+        *,
+        since: float | None = None,
+        max_points: int | None = None,
+    ) -> dict[str, np.ndarray]:
+        """Recorded samples as arrays (copies): {"t": (M,), name: (M, *shape)}.
+
+        The same selection as `history` (NaN stays NaN): what a live plot reads.
+        """
+        wanted = self.names if names is None else self.check_names(names)
+        rows = self._rows(since, max_points)
+        out = {"t": self._t[rows]}
         for name in wanted:
-            out[name] = finite_list(self._bufs[self._index[name]][rows])
+            out[name] = self._bufs[self._index[name]][rows]
         return out
+
+    def history(
+        self,
+        names: Sequence[str] | None = None,
+        *,
+        since: float | None = None,
+        max_points: int | None = None,
+    ) -> dict[str, list]:
+        """Recorded samples as JSON-able lists: {"t": [...], name: [value per sample]}.
+
+        names:      signals to return (all if None); an unknown name raises `ParamError`.
+        since:      only samples with t > since [s].
+        max_points: at most this many samples, evenly thinned, newest always kept.
+        """
+        arrays = self.arrays(names, since=since, max_points=max_points)
+        return {name: a.tolist() if name == "t" else finite_list(a)
+                for name, a in arrays.items()}

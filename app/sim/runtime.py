@@ -224,6 +224,10 @@ class LabRuntime(ABC):
                 max_points: int | None = None) -> dict[str, list]:
         return self.recorder.history(names, since=since, max_points=max_points)
 
+    def history_arrays(self, names: Sequence[str] | None = None, *, since: float | None = None,
+                       max_points: int | None = None) -> dict[str, np.ndarray]:
+        return self.recorder.arrays(names, since=since, max_points=max_points)
+
     def close(self) -> None:
         """Drop references to the model (a closed session frees its memory)."""
         self.actions = {}

@@ -235,8 +235,9 @@ class HostedSession:
             params = self.s.params
             paused = bool(self.s.paused)
             t = float(state.get("t", 0.0))
-            history = (self.s.history(self._plot_names, since=max(0.0, t - self._plot_window),
-                                      max_points=self._plot_points)
+            history = (self.s.history_arrays(self._plot_names,
+                                             since=max(0.0, t - self._plot_window),
+                                             max_points=self._plot_points)
                        if self._plot_names else None)
         if self.rt_wall > 0.5:
             self.rtf = self.rt_sim / self.rt_wall

@@ -37,6 +37,22 @@ def test_history_is_the_newest_capacity_samples_in_time_order(samples):
     assert h["w"] == [s[3] for s in kept]
 
 
+@pytest.mark.parametrize("samples", [0, 5, 357])
+def test_arrays_are_the_history_as_arrays_with_nan_kept(samples):
+    rec, everything = filled(100, samples)
+    if samples:
+        rec.append(9.0, (np.array([np.nan, 1.0, np.inf]), np.eye(4), np.nan))
+    a = rec.arrays(["q", "w"], since=0.1, max_points=30)
+    h = rec.history(["q", "w"], since=0.1, max_points=30)
+    assert set(a) == set(h) == {"t", "q", "w"}
+    assert a["t"].tolist() == h["t"] and a["q"].shape == (len(h["t"]), 3)
+    for name in ("q", "w"):
+        as_json = np.where(np.isfinite(a[name]), a[name], None).tolist()
+        assert as_json == h[name]
+    a["q"][:] = 0.0  # copies: the buffer is not the caller's
+    assert rec.arrays(["q"])["q"].any() == bool(samples)
+
+
 def test_since_returns_only_later_samples():
     rec, everything = filled(100, 250)
     h = rec.history(["w"], since=0.9)
