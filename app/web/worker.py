@@ -160,11 +160,20 @@ class Worker:
         self._wake.set()
 
     def _run_loop(self) -> None:
+        """Advance every playing session by the wall time since the last tick; stream.
+
+        Pose frames keep their own clock (``stream_hz``), checked between two
+        sessions' physics as well: a tick that runs long on a loaded machine
+        (a few dozen sessions, the worker sharing its core) delays no frame,
+        so tabs see a steady stream and the sessions still keep real time
+        (each advances by the wall time it was owed).
+        """
         s = self.settings
         tick = 1.0 / s.realtime_hz
-        frame_dt, plot_dt = 1.0 / s.stream_hz, 1.0 / s.plot_hz
+        self._frame_dt, plot_dt = 1.0 / s.stream_hz, 1.0 / s.plot_hz
+        self._slack = 0.3 * min(tick, self._frame_dt)  # a tick woken a little early streams
         last = time.perf_counter()
-        next_frame = next_plot = next_reap = last
+        self._next_frame = next_plot = next_reap = last
         while not self._stop.is_set():
             now = time.perf_counter()
             wall = now - last
@@ -172,42 +181,56 @@ class Worker:
             sessions = list(self.sessions.values())
             c0 = time.thread_time()
             self._push_dirty(sessions)  # a moved slider first: latency before throughput
-            c1 = time.thread_time()
+            frame_cpu = time.thread_time() - c0
             for h in sessions:
+                c1 = time.thread_time()
                 h.advance(min(wall, MAX_TICK_S), wall)
+                c2 = time.thread_time()
+                self.cpu["advance"] += c2 - c1
                 if self._wake.is_set():  # a change arrived meanwhile: show it now
                     self._push_dirty(sessions)
-            c2 = time.thread_time()
-            now = time.perf_counter()
-            if now >= next_frame - 0.3 * tick:  # a tick woken a little early still streams
-                next_frame = max(next_frame + frame_dt, now - 0.3 * tick)
-                self.frame_ticks += 1
-                for h in sessions:
-                    self._frame(h)
-                self._flush_posts()
-            else:
-                self._push_dirty(sessions)
+                self._frames_if_due(sessions)
+                frame_cpu += time.thread_time() - c2
             c3 = time.thread_time()
-            if now >= next_plot - 0.3 * tick:
-                next_plot = max(next_plot + plot_dt, now - 0.3 * tick)
+            if not self._frames_if_due(sessions):
+                self._push_dirty(sessions)
+            c4 = time.thread_time()
+            self.cpu["frame"] += frame_cpu + (c4 - c3)
+            now = time.perf_counter()
+            if now >= next_plot - self._slack:
+                next_plot = max(next_plot + plot_dt, now - self._slack)
                 for h in sessions:
                     try:
                         h.push_refresh()
                     except Exception:
                         traceback.print_exc()
                 self._flush_posts()
-            c4 = time.thread_time()
-            self.cpu["advance"] += c2 - c1
-            self.cpu["frame"] += (c1 - c0) + (c3 - c2)
-            self.cpu["refresh"] += c4 - c3
+            self.cpu["refresh"] += time.thread_time() - c4
             if now >= next_reap:
                 next_reap = now + 5.0
                 self._reap()
                 self._flush_posts()
             self.tick_busy_s += time.perf_counter() - last
             self.ticks += 1
-            self._wake.wait(max(0.0, last + tick - time.perf_counter()))
+            due = min(last + tick, self._next_frame)
+            self._wake.wait(max(0.0, due - time.perf_counter()))
             self._wake.clear()
+
+    def _frames_if_due(self, sessions: list[HostedSession]) -> bool:
+        """Push a pose frame of every session if the stream clock says so."""
+        now = time.perf_counter()
+        if now < self._next_frame - self._slack:
+            return False
+        # on schedule; after a stall of more than a frame, the schedule restarts from now
+        # (no burst of catch-up frames, and no frame sooner than one period away)
+        self._next_frame += self._frame_dt
+        if self._next_frame < now:
+            self._next_frame = now + self._frame_dt
+        self.frame_ticks += 1
+        for h in sessions:
+            self._frame(h)
+        self._flush_posts()
+        return True
 
     def post(self, fn) -> None:
         """Queue ``fn`` for viser's event loop thread (sent with the next `_flush_posts`)."""

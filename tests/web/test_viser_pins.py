@@ -89,6 +89,25 @@ def test_one_scene_message_moves_a_batched_group_and_one_gui_message_sets_plot_d
     assert t.size > 0 and np.all(np.diff(t) > 0)
 
 
+@pytest.mark.parametrize("binary", [True, False])
+def test_the_fast_wire_dict_is_what_viser_itself_would_send(binary):
+    from viser import _messages
+
+    from app.web.fastpath import _GUI_FIELDS, _SCENE_FIELDS, wire_dict
+
+    rng = np.random.default_rng(0)
+    scene = _messages.SceneNodeUpdateMessage("/lab/v1/solid_sphere", {
+        "batched_positions": rng.random((14, 3)).astype(np.float32),
+        "batched_wxyzs": rng.random((14, 4)).astype(np.float32)})
+    scene.owner = "client-3"
+    label = _messages.SceneNodeUpdateMessage("/lab/v1/label_2", {"position": np.ones(3)})
+    plot = _messages.GuiUpdateMessage("uuid-1", {"data": (np.arange(5.0), rng.random(5))})
+    for msg, fields in ((scene, _SCENE_FIELDS), (label, _SCENE_FIELDS), (plot, _GUI_FIELDS)):
+        ours, theirs = ([] if binary else None), ([] if binary else None)
+        assert wire_dict(msg, fields, ours) == type(msg).as_serializable_dict(msg, theirs)
+        assert ours == theirs  # the same binary buffers, in the same order
+
+
 def test_the_real_time_loop_advances_a_live_session_with_wall_time(worker):
     sid = worker.op_open("euler-angles", live=True)["id"]
     t0, w0 = worker.op_info(sid)["state"]["t"], time.perf_counter()
