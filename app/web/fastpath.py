@@ -22,14 +22,18 @@ the same dict, field for field (pinned against viser's own output).
 
 from __future__ import annotations
 
+import asyncio
+import time
 from functools import partial
 from typing import Any
 
+import msgspec
 import numpy as np
 from viser import _messages
+from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
 
-__all__ = ["update_gui", "update_scene_node", "wire_dict"]
+__all__ = ["DirectStream", "Outbox", "update_gui", "update_scene_node", "wire_dict", "zstd_stored"]
 
 
 def _wire(value: Any, buffers: list | None) -> Any:
@@ -73,3 +77,131 @@ def update_gui(handle: Any, updates: dict[str, Any]) -> None:
     msg = _messages.GuiUpdateMessage(impl.uuid, updates)
     msg.as_serializable_dict = partial(wire_dict, msg, _GUI_FIELDS)
     impl.gui_api._websock_interface.queue_message(msg)
+
+
+# ---------------------------------------------------------------- the direct stream
+# Through viser's buffer every pose message pays its bookkeeping (redundancy keys,
+# locks, a window loop that awaits a timer per window, a task per window, then a
+# serialise-compress-send): ~0.3 ms of the event loop per tab and frame, as much as
+# the physics of the session. A frame's pose updates are all of one kind
+# (SceneNodeUpdateMessage, arrays of one float32 vector), so `DirectStream` writes
+# them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
+# msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers; `_append_aligned_buffers`
+# is viser's own),
+# straight onto the tab's connection. Everything else (creating and removing nodes,
+# the panel, plots, notifications) still goes through viser, in order: after
+# queueing such messages a view calls `DirectStream.hold`, and the direct path waits
+# until viser's producer has taken them.
+
+_SCENE_UPDATE = _messages.SceneNodeUpdateMessage.__name__
+_ZSTD_MAGIC = (0xFD2FB528).to_bytes(4, "little")
+_ZSTD_BLOCK = 128 * 1024  # Block_Maximum_Size
+
+
+def zstd_stored(data: bytes) -> bytes:
+    """``data`` as a zstd frame of raw (stored) blocks (RFC 8878 §3.1.1).
+
+    viser's client zstd-decodes every message. A pose frame's msgpack part is
+    about a kilobyte of names and buffer placeholders: compressing it would
+    save little, and the compressor releases the GIL, which on a worker
+    sharing its GIL with the physics thread costs a hand-over per call. A
+    stored frame is a 9-byte header and 3 bytes per block: single segment,
+    4-byte content size (descriptor 0xA0), no checksum.
+
+    >>> import zstandard
+    >>> zstandard.ZstdDecompressor().decompress(zstd_stored(b"pose" * 3))
+    b'poseposepose'
+    """
+    out = [_ZSTD_MAGIC, b"\xa0", len(data).to_bytes(4, "little")]
+    n = len(data)
+    start = 0
+    while True:
+        block = data[start:start + _ZSTD_BLOCK]
+        start += len(block)
+        last = start >= n
+        out += [(int(last) | (len(block) << 3)).to_bytes(3, "little"), block]  # type 0: raw
+        if last:
+            return b"".join(out)
+
+
+class Outbox:
+    """Encoded frames waiting to be written, sent by ONE task per batch (viser's loop)."""
+
+    def __init__(self) -> None:
+        self._items: list[tuple[Any, bytes]] = []
+
+    def put(self, conn: Any, data: bytes) -> None:
+        self._items.append((conn, data))
+
+    def flush(self) -> None:
+        """Start sending what was put (call on the connections' event loop thread)."""
+        if not self._items:
+            return
+        items, self._items = self._items, []
+
+        async def send() -> None:
+            for conn, data in items:
+                try:
+                    await conn.send(data)
+                except Exception:  # a tab that just closed: viser tears it down
+                    pass
+
+        asyncio.get_running_loop().create_task(send())
+
+
+class DirectStream:
+    """Pose updates for one tab, written straight to its websocket (see above).
+
+    server: the ViserServer; client: the tab's ClientHandle; outbox: the worker's.
+    """
+
+    MAX_QUEUED = 64 * 1024  # [bytes] on the tab's transport: more, and a frame is skipped
+
+    def __init__(self, server: Any, client: Any, outbox: Outbox) -> None:
+        self._conn = server._websock_server._live_connections.get(client.client_id)
+        self._buffer = client._websock_connection.get_message_buffer()
+        self._client_id = client.client_id
+        self._owner = client.scene._owner_id
+        self._outbox = outbox
+        self._gate = -1
+        self.sent = 0
+        self.hold()
+
+    def hold(self) -> None:
+        """Messages were just queued through viser: no direct frame overtakes them."""
+        self._gate = self._buffer.message_counter - 1
+
+    def backed_up(self) -> bool:
+        """The tab is not keeping up: bytes pile up on its transport (skip this frame)."""
+        transport = getattr(self._conn, "transport", None)
+        return transport is not None and transport.get_write_buffer_size() >= self.MAX_QUEUED
+
+    def ready(self) -> bool:
+        """True if a frame written now arrives after viser's queued messages and the
+        tab keeps up (its transport is not backed up)."""
+        conn = self._conn
+        if conn is None or self._buffer.done or getattr(conn, "transport", None) is None:
+            return False
+        if self._buffer.generator_cursors.get(self._client_id, -1) < self._gate:
+            return False
+        return not self.backed_up()
+
+    def send(self, updates: list[tuple[str, dict[str, np.ndarray]]]) -> None:
+        """One websocket message updating several nodes: [(name, {prop: array})]."""
+        buffers: list[memoryview] = []
+        messages = []
+        for name, props in updates:
+            wire = {}
+            for prop, arr in props.items():
+                wire[prop] = {"__binary_index": len(buffers), "dtype": arr.dtype.str}
+                buffers.append(memoryview(np.ascontiguousarray(arr)).cast("B"))
+            messages.append({"name": name, "updates": wire, "owner": self._owner,
+                             "type": _SCENE_UPDATE})
+        inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
+                                        "binaryBufferLengths": [b.nbytes for b in buffers]})
+        compressed = zstd_stored(inner)
+        parts: list[bytes | memoryview] = [len(inner).to_bytes(8, "little"),
+                                           len(compressed).to_bytes(8, "little"), compressed]
+        _append_aligned_buffers(parts, buffers, 16 + len(compressed))
+        self._outbox.put(self._conn, b"".join(parts))
+        self.sent += 1

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -320,10 +321,17 @@ class SceneLayout:
             out.append((f"{self.prefix}/label_{i}", [take("position", (3,))]))
         return out
 
-    def extent(self, poses: Mapping[str, np.ndarray]) -> tuple[np.ndarray, float]:
-        """Centre (3,) and radius [m] of the scene's node origins, for framing the camera."""
+    def extent(self, poses: Mapping[str, np.ndarray] | np.ndarray) -> tuple[np.ndarray, float]:
+        """Centre (3,) and radius [m] of the scene's node origins, for framing the camera.
+
+        Non-finite poses (a diverged simulation) are left out; with none left the
+        camera frames a 1 m sphere about the origin.
+        """
         T = self.stack(poses)
-        pts = T[:, :3, 3] if len(T) else np.zeros((1, 3))
+        pts = T[:, :3, 3]
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        if not len(pts):
+            return np.zeros(3), 1.0
         centre = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
         radius = float(np.max(np.linalg.norm(pts - centre, axis=1))) + 0.25
         return centre, max(radius, 0.4)
@@ -393,31 +401,42 @@ class SceneView:
             self.handles.append(h)
         self.sent = Frame(self.layout, frame.data.copy())
 
-    def update(self, frame: Frame, labels: bool = True) -> int:
-        """Send each group whose arrays moved, one message per group; returns messages sent.
+    def update(self, frame: Frame, labels: bool = True, stream: Any = None) -> int:
+        """Send each group whose arrays moved; returns the node updates sent (0: none).
 
         ``labels=False`` leaves the frame labels where they are this time (they
         follow at a lower rate: one message per label is most of a frame).
+        ``stream``: a `DirectStream` that, when ready, carries all of the frame's
+        node updates as one websocket message; otherwise (or without one) each
+        group goes as one viser message. A frame the stream skips (the tab is
+        backed up) is not marked sent: the next one carries what moved.
         """
         moved = frame.moved(self.sent)
         if not moved:
             return 0
+        direct = stream is not None and stream.ready()
+        if stream is not None and not direct and stream.backed_up():
+            return 0
         sent_data = self.sent.data.copy() if self.sent is not None else frame.data.copy()
         entries = self.layout.entries
         n_groups = len(self.layout.groups)
-        count = 0
+        updates = []
         for k in moved:
             if not labels and k >= n_groups:
                 continue
             name, props = entries[k]
-            # one message with all the node's arrays, each its own copy (the wire owns it)
-            update_scene_node(self.scene, name, {
-                p: frame.data[a:b].reshape(shape).copy() for p, a, b, shape in props})
+            # all the node's arrays, each its own copy (the wire owns it)
+            updates.append((name, {p: frame.data[a:b].reshape(shape).copy()
+                                   for p, a, b, shape in props}))
             for _, a, b, _ in props:
                 sent_data[a:b] = frame.data[a:b]
-            count += 1
+        if direct:
+            stream.send(updates)
+        else:
+            for name, arrays in updates:
+                update_scene_node(self.scene, name, arrays)
         self.sent = Frame(self.layout, sent_data)
-        return count
+        return len(updates)
 
     def remove(self) -> None:
         for h in self.handles:

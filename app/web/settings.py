@@ -33,6 +33,9 @@ class Settings:
     plot_hz:         plot / live-number refreshes per second.
     plot_window_s:   seconds of signal history a live plot shows.
     plot_points:     most points per curve sent to a plot.
+    direct_stream:   write a tab's pose frames straight onto its websocket, one message
+                     a frame (`app.web.fastpath.DirectStream`); off: every group
+                     update goes through viser's message buffer.
     rpc_timeout_s:   how long the front waits for a worker's answer.
     worker_start_s:  how long a worker may take to start.
     """
@@ -47,6 +50,7 @@ class Settings:
     plot_hz: float = 4.0
     plot_window_s: float = 10.0
     plot_points: int = 200
+    direct_stream: bool = True
     rpc_timeout_s: float = 30.0
     worker_start_s: float = 60.0
 
@@ -82,5 +86,8 @@ def get_settings() -> Settings:
         raw = os.environ.get(_ENV[f.name])
         if raw is not None:
             kind = type(f.default)
-            changes[f.name] = kind(raw)
+            if kind is bool:
+                changes[f.name] = raw.strip().lower() not in ("0", "false", "no", "off", "")
+            else:
+                changes[f.name] = kind(raw)
     return Settings(**changes)

@@ -33,8 +33,9 @@ class LabView:
     def __init__(self, client, spec: LabSpec, sid: str, host: PanelHost,
                  params: Mapping[str, Any], layout: SceneLayout,
                  packed: Frame,
-                 extent: tuple[np.ndarray, float]) -> None:
+                 extent: tuple[np.ndarray, float], stream: Any = None) -> None:
         self.client = client
+        self.stream = stream  # a DirectStream for the pose frames, or None
         self.spec = spec
         self.sid = sid
         self.closed = False
@@ -66,6 +67,8 @@ class LabView:
                     blank = (np.array([0.0, 1.0]),) + tuple(
                         np.full(2, np.nan) for _ in p.series)
                     self.plots.append(gui.add_uplot(blank, **uplot_config(p)))
+        if stream is not None:
+            stream.hold()  # no direct frame before the nodes it moves exist
 
     def frame_camera(self, extent: tuple[np.ndarray, float]) -> None:
         """Look at the robot from the front-right, far enough to see its reach."""
@@ -86,17 +89,26 @@ class LabView:
             self.scene.remove()
             self.scene = SceneView(self.client.scene, layout)
             self.scene.create(packed)
+        if self.stream is not None:
+            self.stream.hold()
 
     def frame(self, packed: Frame, flush: bool = False) -> int:
-        """Send the groups that moved (in one atomic window); messages queued."""
+        """Send what moved: one direct websocket message with every group and label,
+        or (no direct stream, or viser still has messages to deliver first) one viser
+        message per group in one atomic window, labels at a third of the rate.
+        Returns the node updates sent."""
         if self.closed:
             return 0
         self.frames += 1
-        labels = flush or self.frames % LABEL_EVERY == 0
-        with self.client.atomic():
-            n = self.scene.update(packed, labels=labels)
-        if n and flush:
-            self.client.flush()
+        stream = self.stream
+        if stream is not None and stream.ready():
+            n = self.scene.update(packed, labels=True, stream=stream)
+        else:
+            labels = flush or self.frames % LABEL_EVERY == 0
+            with self.client.atomic():
+                n = self.scene.update(packed, labels=labels, stream=stream)
+            if n and flush:
+                self.client.flush()
         self.messages += n
         return n
 

@@ -35,6 +35,7 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+from app.web.fastpath import DirectStream, Outbox
 from app.web.host import HostedSession, jsonable
 from app.web.rpc import recv_frame, send_frame
 from app.web.settings import Settings
@@ -104,6 +105,7 @@ class Worker:
         self.port = self.server.get_port()
         self._viser_loop = self.server.get_event_loop()
         self._posts: list = []
+        self.outbox = Outbox()  # direct pose frames, written by one task per flush
         self._posts_lock = threading.Lock()
         self.server.on_client_connect(self.on_connect)
         self.server.on_client_disconnect(self.on_disconnect)
@@ -135,7 +137,9 @@ class Worker:
             with h.lock:
                 params = h.s.params
             layout, packed, extent = h.snapshot()
-            view = LabView(client, h.spec, sid, h, params, layout, packed, extent)
+            stream = (DirectStream(self.server, client, self.outbox)
+                      if self.settings.direct_stream else None)
+            view = LabView(client, h.spec, sid, h, params, layout, packed, extent, stream)
         except Exception:
             traceback.print_exc()
             return
@@ -250,6 +254,7 @@ class Worker:
                     fn()
                 except Exception:
                     traceback.print_exc()
+            self.outbox.flush()
 
         try:
             self._viser_loop.call_soon_threadsafe(run)

@@ -77,6 +77,18 @@ def test_left_handed_ellipsoid_axes_become_a_rotation_drawing_the_same_ellipsoid
     np.testing.assert_allclose(Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), R, atol=1e-12)
 
 
+def test_the_camera_frames_the_finite_part_of_a_diverged_scene():
+    lay = SceneLayout(1, [SceneNode("a", "sphere", (0.1,)), SceneNode("b", "sphere", (0.1,))])
+    T = np.tile(np.eye(4), (2, 1, 1))
+    T[0, :3, 3] = (1.0, 2.0, 3.0)
+    T[1, :3, 3] = np.nan
+    centre, radius = lay.extent(T)
+    assert centre.tolist() == [1.0, 2.0, 3.0] and np.isfinite(radius)
+    T[0, :3, 3] = np.inf
+    centre, radius = lay.extent(T)
+    assert centre.tolist() == [0.0, 0.0, 0.0] and radius == 1.0
+
+
 @pytest.mark.parametrize("lab", lab_ids())
 def test_packing_the_pose_array_equals_packing_the_poses_by_name(lab):
     s = Session.open(lab)
