@@ -89,6 +89,50 @@ def test_one_scene_message_moves_a_batched_group_and_one_gui_message_sets_plot_d
     assert t.size > 0 and np.all(np.diff(t) > 0)
 
 
+def test_direct_pose_frames_follow_the_nodes_they_move_and_carry_viser_s_owner(worker):
+    from app.web.probe import decode_frame
+
+    sid = worker.op_open("reference-model", live=True)["id"]
+    frames: list[list[dict]] = []
+
+    async def run() -> None:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        end = time.monotonic() + 2.5
+        while time.monotonic() < end:
+            try:
+                frames.append(decode_frame(await asyncio.wait_for(probe.ws.recv(), 0.5)))
+            except TimeoutError:
+                pass
+        await probe.close()
+
+    asyncio.run(run())
+    created: dict[str, str] = {}  # node name -> owner, as viser created it
+    direct = 0
+    for frame in frames:
+        updates = [m for m in frame if m["type"] == "SceneNodeUpdateMessage"]
+        for m in frame:
+            if m["type"] in ("BatchedMeshesMessage", "BatchedAxesMessage", "LabelMessage"):
+                created[m["name"]] = m["owner"]
+        for m in updates:  # never a pose for a node the tab has not been sent
+            assert created.get(m["name"]) == m["owner"], m["name"]
+        if len(updates) == len(frame) and len(updates) >= 5:
+            direct += 1  # every group (and label) of the frame in one websocket message
+            assert all(isinstance(a, np.ndarray) and a.dtype == np.float32
+                       for m in updates for a in m["updates"].values())
+    assert direct >= 30, f"{direct} direct frames in 2.5 s (30 Hz stream)"
+
+
+def test_without_the_direct_stream_poses_go_through_viser_s_buffer():
+    w = Worker(Settings(direct_stream=False))
+    w.start()
+    try:
+        sid = w.op_open("reference-model", live=True)["id"]
+        probe = _connect(w, f"/s/{sid}", seconds=1.5)
+        assert probe.pose_updates >= 20  # one message per moved group, 30 Hz
+    finally:
+        w.shutdown()
+
+
 @pytest.mark.parametrize("binary", [True, False])
 def test_the_fast_wire_dict_is_what_viser_itself_would_send(binary):
     from viser import _messages
