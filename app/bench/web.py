@@ -8,7 +8,8 @@ the 3D stream. At each load it prints, over a measuring window:
 
 - the real-time factor of the sessions (simulated / wall seconds, from the
   API), the lowest and the median;
-- the pose frames per second each tab received (30 Hz is the stream rate);
+- the pose frames per second each tab received (30 Hz is the stream rate; plot
+  and panel messages are not counted);
 - the CPU the front (relay) and the workers used, and the bench's own CPU
   (the simulated tabs run on the same cores, so the figures are cautious).
 
@@ -44,6 +45,7 @@ __all__ = ["main"]
 
 LAB = "reference-model"
 STREAM_HZ = 30.0
+_POSE = b"batched_wxyzs"
 
 
 def _free_port() -> int:
@@ -101,10 +103,17 @@ class Tab:
         return self
 
     async def _read(self) -> None:
+        from app.web.probe import decode_frame
+
         ws = self.probe.ws
         with contextlib.suppress(Exception):
-            async for _ in ws:  # count only: decoding 30 Hz x N frames would load the cores
-                self.frames += 1
+            async for raw in ws:
+                # count pose frames (not plot or panel messages). A direct frame's msgpack
+                # part is stored, so a byte search finds it; anything else is decoded.
+                if _POSE in raw[:8192] or any(
+                        m["type"] == "SceneNodeUpdateMessage" and "batched_wxyzs" in m["updates"]
+                        for m in decode_frame(raw)):
+                    self.frames += 1
 
     async def close(self) -> None:
         if self.task is not None:
@@ -187,17 +196,26 @@ async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[floa
 
 
 async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int) -> float:
-    """RSS growth per idle session (API-opened, held, no tab) [MB], then closes them."""
-    before = sum(_rss_mb(p) for p in worker_pids)
-    sids = []
-    for _ in range(n):
-        r = await http.post("/api/sessions", json={"lab": LAB})
-        sids.append(r.json()["id"])
-    await asyncio.sleep(1.0)
-    after = sum(_rss_mb(p) for p in worker_pids)
+    """RSS growth per idle session (API-opened, held, no tab) [MB], then closes them.
+
+    The first sessions of a worker pay its one-time costs (imports, the shared
+    catalogue robot, viser's first client), so ``n`` sessions are opened first
+    and only the growth from ``n`` more is counted.
+    """
+    sids: list[str] = []
+
+    async def open_some() -> float:
+        for _ in range(n):
+            r = await http.post("/api/sessions", json={"lab": LAB})
+            sids.append(r.json()["id"])
+        await asyncio.sleep(1.0)
+        return sum(_rss_mb(p) for p in worker_pids)
+
+    warm = await open_some()
+    more = await open_some()
     for sid in sids:
         await http.delete(f"/api/sessions/{sid}")
-    return (after - before) / n
+    return (more - warm) / n
 
 
 async def _bench(base: str, front_pid: int, steps: list[int], window: float, latency_at: int,
@@ -208,8 +226,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         pids = {"front": [front_pid], "workers": worker_pids}
         print(f"server: {len(worker_pids)} workers on {os.cpu_count()} cores; lab {LAB} "
               "(articulated-6r, h = 1 ms), stream 30 Hz")
-        base_rss = sum(_rss_mb(p) for p in worker_pids)
-        idle_mb = await _memory(http, worker_pids, 10)
+        idle_mb = await _memory(http, worker_pids, 2 * len(worker_pids))
+        rss_at: dict[int, float] = {}
         tabs: list[Tab] = []
         print(f"\n{'sessions':>8} {'rtf min':>8} {'rtf med':>8} {'fps min':>8} {'fps med':>8} "
               f"{'front %':>8} {'workers %':>9} {'bench %':>8}  real time   worker CPU % by "
@@ -230,11 +248,14 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
                   f"{m['frame_hz']:.1f} Hz", flush=True)
+            rss_at[n] = sum(_rss_mb(p) for p in worker_pids)
             if n == latency_at:
-                active_mb = (sum(_rss_mb(p) for p in worker_pids) - base_rss) / n
                 latency = await _latency(base, http, trials)
         for t in tabs:
             await t.close()
+        if len(rss_at) >= 2:  # growth between the first two steps: past every warm-up
+            (n0, r0), (n1, r1) = sorted(rss_at.items())[:2]
+            active_mb = (r1 - r0) / (n1 - n0)
     print(f"\nholds in real time: {held} sessions (every rtf >= 0.95, median tab >= 27 fps)")
     if latency:
         import numpy as np
@@ -246,8 +267,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
               f"median {np.median(lat):.1f} ms, p95 {np.percentile(lat, 95):.1f} ms, "
               f"max {np.max(lat):.1f} ms" + (f"; {misses} moves showed no new pose within 10 s"
                                                if misses else ""))
-    print(f"memory per idle session: {idle_mb:.1f} MB; per active session (tab + stream): "
-          f"{active_mb:.1f} MB (worker RSS growth)")
+    print(f"memory per idle session: {idle_mb:.1f} MB; per active session (playing, tab + "
+          f"stream): {active_mb:.1f} MB (worker RSS growth past the warm-up)")
 
 
 def main(argv: list[str] | None = None) -> int:
