@@ -175,6 +175,25 @@ class Plant(MjPlantBase):
         """(n+1, 4, 4) world poses of the DH frames K_0..K_n at the current q."""
         return self._site_poses(self._site_ids)
 
+    def frames_at(self, q: np.ndarray) -> np.ndarray:
+        """(n+1, 4, 4) world poses of K_0..K_n at joint values q (n,), the state untouched.
+
+        Forward kinematics of this arm's geometry (mj_kinematics on a second MjData),
+        e.g. for a ghost arm at q_ref: a few microseconds.
+        """
+        kin = getattr(self, "_kin", None)
+        if kin is None or kin[0] is not self.model:
+            kin = self._kin = (self.model, mujoco.MjData(self.model))
+        model, data = kin
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        ids = self._site_ids
+        out = np.zeros((ids.size, 4, 4))
+        out[:, :3, :3] = data.site_xmat[ids].reshape(-1, 3, 3)
+        out[:, :3, 3] = data.site_xpos[ids]
+        out[:, 3, 3] = 1.0
+        return out
+
     def tcp(self) -> np.ndarray:
         """(4, 4) world pose of the tool frame K_n at the current q."""
         return self._site_poses(self._tcp_ids)[0]

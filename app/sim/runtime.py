@@ -398,6 +398,13 @@ class SimRuntime(LabRuntime):
         self.loop.reset()
 
 
+def same_geometry(a: Robot, b: Robot) -> bool:
+    """True if two robots have the same DH chain and base mounting (masses may differ)."""
+    return (a.n == b.n and np.array_equal(a.T_w_0, b.T_w_0) and all(
+        (x.kind, x.theta, x.d, x.a, x.alpha) == (y.kind, y.theta, y.d, y.a, y.alpha)
+        for x, y in zip(a.links, b.links, strict=True)))
+
+
 class ArmSimRuntime(SimRuntime):
     """A `SimRuntime` of a rigid arm (`app.sim.plant.Plant`) with the standard scene.
 
@@ -417,6 +424,10 @@ class ArmSimRuntime(SimRuntime):
         self.arm = ArmScene(plant.robot)
         self.ghost = None if self.ghost_signal is None else ArmScene(
             self.nominal, prefix="ghost/", opacity=0.3, frames=False, color=GHOST_COLOR)
+        # The controller's arm usually differs from the plant in masses only: then the
+        # plant's own kinematics poses the ghost (MuJoCo), else app.arm.dh does.
+        self._ghost_same_geometry = self.ghost is not None and same_geometry(
+            self.nominal, plant.robot)
         self.scene_version += 1
 
     def set_payload(self, mass: float) -> None:
@@ -445,7 +456,9 @@ class ArmSimRuntime(SimRuntime):
         parts = [self.arm.pose_array(self.plant.frames())]
         if self.ghost is not None:
             q_ghost = self.controller.signals()[self.ghost_signal]
-            parts.append(self.ghost.pose_array(world_frames(self.nominal, q_ghost)))
+            F = (self.plant.frames_at(q_ghost) if self._ghost_same_geometry
+                 else world_frames(self.nominal, q_ghost))
+            parts.append(self.ghost.pose_array(F))
         if self.plant.payload_mass > 0.0:
             parts.append(self.plant.payload_pose()[None])
         return np.concatenate(parts) if len(parts) > 1 else parts[0]
