@@ -144,7 +144,8 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
     wall_sim = time.perf_counter() - w0  # the second poll ends later than the window
     c1 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
     st1 = (await http.get("/api/stats")).json()
-    split = {"advance": 0.0, "frame": 0.0, "refresh": 0.0, "viser": 0.0, "frame_hz": 0.0}
+    split = {"advance": 0.0, "frame": 0.0, "refresh": 0.0, "viser": 0.0, "frame_hz": 0.0,
+             "direct": 0.0, "skipped": 0.0}
     for a, b in zip(st0, st1, strict=True):
         if "loop_cpu" not in a or "loop_cpu" not in b or a["pid"] != b["pid"]:
             continue
@@ -154,6 +155,8 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
         other_a = sum(v for k, v in a["threads"].items() if k != "realtime")
         split["viser"] += (other_b - other_a) / wall_sim
         split["frame_hz"] += (b["frame_ticks"] - a["frame_ticks"]) / wall_sim / len(st1)
+        for k, key in (("direct", "direct_frames"), ("skipped", "skipped_frames")):
+            split[k] += (b.get(key, 0) - a.get(key, 0)) / wall_sim / max(1, len(tabs))
     rtf = [(s1[t.sid] - s0[t.sid]) / wall_sim for t in tabs]
     fps = [(t.frames - f0[t.sid]) / wall for t in tabs]
     return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),
@@ -247,7 +250,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
                   f"{100 * m['workers_cpu']:9.0f} {100 * m['bench_cpu']:8.0f}  "
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
-                  f"{m['frame_hz']:.1f} Hz", flush=True)
+                  f"{m['frame_hz']:.1f} Hz; per tab {m['direct']:.1f} direct, "
+                  f"{m['skipped']:.1f} skipped frames/s", flush=True)
             rss_at[n] = sum(_rss_mb(p) for p in worker_pids)
             if n == latency_at:
                 latency = await _latency(base, http, trials)

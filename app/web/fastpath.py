@@ -164,7 +164,8 @@ class DirectStream:
         self._owner = client.scene._owner_id
         self._outbox = outbox
         self._gate = -1
-        self.sent = 0
+        self.sent = 0  # frames written
+        self.skipped = 0  # frames left out while the tab was backed up
         self.hold()
 
     def hold(self) -> None:

@@ -416,6 +416,7 @@ class SceneView:
             return 0
         direct = stream is not None and stream.ready()
         if stream is not None and not direct and stream.backed_up():
+            stream.skipped += 1
             return 0
         sent_data = self.sent.data.copy() if self.sent is not None else frame.data.copy()
         entries = self.layout.entries

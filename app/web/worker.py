@@ -399,7 +399,11 @@ class Worker:
             sessions[sid] = {"lab": h.lab, "clients": len(h.views), "playing": h.playing,
                              "idle_s": now - h.last_used, "rtf": h.rtf,
                              "sim_s": h.sim_total, "wall_s": h.wall_total}
+        streams = [v.stream for h in list(self.sessions.values()) for v in list(h.views)
+                   if v.stream is not None]
         return {"pid": os.getpid(), "rss": _rss_bytes(), "frames_sent": self.frames_sent,
+                "direct_frames": sum(s.sent for s in streams),
+                "skipped_frames": sum(s.skipped for s in streams),
                 "ticks": self.ticks, "frame_ticks": self.frame_ticks,
                 "tick_busy_s": self.tick_busy_s, "loop_cpu": dict(self.cpu),
                 "threads": thread_cpu(), "sessions": sessions}
