@@ -71,7 +71,15 @@ class Recorder:
         self.capacity = int(capacity)
         self.period = float(period)
         self._t = np.zeros(self.capacity)
-        self._bufs = [np.zeros((self.capacity, *shape)) for _, shape in signals]
+        # One row per sample holds every signal, flattened side by side; each signal's
+        # buffer is a (capacity, *shape) view of its columns. When every signal is a
+        # vector (k,), a sample is written by ONE concatenate into its row.
+        sizes = [int(np.prod(shape, dtype=int)) for _, shape in signals]
+        self._table = np.zeros((self.capacity, sum(sizes)))
+        starts = np.cumsum([0] + sizes)
+        self._bufs = [self._table[:, a:b].reshape(self.capacity, *shape)
+                      for (_, shape), a, b in zip(signals, starts[:-1], starts[1:], strict=True)]
+        self._flat = bool(signals) and all(len(shape) == 1 for _, shape in signals)
         self._index = {name: j for j, name in enumerate(self.names)}
         self._next = 0
         self._count = 0
@@ -88,12 +96,21 @@ class Recorder:
         """Record one sample: time t [s] and one value per signal, in `names` order."""
         i = self._next
         self._t[i] = t
-        for buf, value in zip(self._bufs, values, strict=True):
-            buf[i] = value
+        if self._flat and len(values) == len(self._bufs):
+            try:
+                np.concatenate(values, out=self._table[i])
+            except ValueError:  # a value of the wrong shape: the per-signal path says which
+                self._append_each(i, values)
+        else:
+            self._append_each(i, values)
         i += 1
         self._next = 0 if i == self.capacity else i
         if self._count < self.capacity:
             self._count += 1
+
+    def _append_each(self, i: int, values: Sequence[Any]) -> None:
+        for buf, value in zip(self._bufs, values, strict=True):
+            buf[i] = value
 
     def _order(self) -> np.ndarray:
         """Buffer rows from the oldest to the newest sample."""

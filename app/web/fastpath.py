@@ -164,6 +164,7 @@ class DirectStream:
         self._owner = client.scene._owner_id
         self._outbox = outbox
         self._gate = -1
+        self._cache: dict[tuple, tuple] = {}  # encoded message dicts by (layout, entries)
         self.sent = 0  # frames written
         self.skipped = 0  # frames left out while the tab was backed up
         self.hold()
@@ -187,19 +188,37 @@ class DirectStream:
             return False
         return not self.backed_up()
 
-    def send(self, updates: list[tuple[str, dict[str, np.ndarray]]]) -> None:
-        """One websocket message updating several nodes: [(name, {prop: array})]."""
-        buffers: list[memoryview] = []
-        messages = []
-        for name, props in updates:
-            wire = {}
-            for prop, arr in props.items():
-                wire[prop] = {"__binary_index": len(buffers), "dtype": arr.dtype.str}
-                buffers.append(memoryview(np.ascontiguousarray(arr)).cast("B"))
-            messages.append({"name": name, "updates": wire, "owner": self._owner,
-                             "type": _SCENE_UPDATE})
+    def send(self, frame: Any, picks: list[int]) -> None:
+        """One websocket message updating the entries ``picks`` of ``frame`` (a
+        `app.web.scene.Frame`): every prop array is a slice of the frame's float32 data.
+
+        The message dicts depend only on which entries go (and the owner), so they are
+        msgpack-encoded once per choice and embedded as ``msgspec.Raw``.
+        """
+        key = (id(frame.layout), tuple(picks))
+        hit = self._cache.get(key)
+        if hit is None or hit[0] is not frame.layout:
+            entries = frame.layout.entries
+            dtype = frame.data.dtype.str
+            messages, spans = [], []
+            for k in picks:
+                name, props = entries[k]
+                wire = {}
+                for prop, a, b, _ in props:
+                    wire[prop] = {"__binary_index": len(spans), "dtype": dtype}
+                    spans.append((a, b))
+                messages.append({"name": name, "updates": wire, "owner": self._owner,
+                                 "type": _SCENE_UPDATE})
+            lengths = [(b - a) * frame.data.itemsize for a, b in spans]
+            hit = (frame.layout, msgspec.Raw(msgspec.msgpack.encode(messages)), lengths, spans)
+            if len(self._cache) >= 64:
+                self._cache.clear()
+            self._cache[key] = hit
+        _, messages, lengths, spans = hit
+        data = frame.data
+        buffers = [memoryview(data[a:b]).cast("B") for a, b in spans]
         inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
-                                        "binaryBufferLengths": [b.nbytes for b in buffers]})
+                                        "binaryBufferLengths": lengths})
         compressed = zstd_stored(inner)
         parts: list[bytes | memoryview] = [len(inner).to_bytes(8, "little"),
                                            len(compressed).to_bytes(8, "little"), compressed]

@@ -421,23 +421,20 @@ class SceneView:
         sent_data = self.sent.data.copy() if self.sent is not None else frame.data.copy()
         entries = self.layout.entries
         n_groups = len(self.layout.groups)
-        updates = []
-        for k in moved:
-            if not labels and k >= n_groups:
-                continue
-            name, props = entries[k]
-            # all the node's arrays, each its own copy (the wire owns it)
-            updates.append((name, {p: frame.data[a:b].reshape(shape).copy()
-                                   for p, a, b, shape in props}))
-            for _, a, b, _ in props:
+        picks = [k for k in moved if labels or k < n_groups]
+        for k in picks:
+            for _, a, b, _ in entries[k][1]:
                 sent_data[a:b] = frame.data[a:b]
         if direct:
-            stream.send(updates)
+            stream.send(frame, picks)
         else:
-            for name, arrays in updates:
-                update_scene_node(self.scene, name, arrays)
+            for k in picks:
+                name, props = entries[k]
+                # all the node's arrays in one message, each its own copy (the wire owns it)
+                update_scene_node(self.scene, name, {p: frame.data[a:b].reshape(shape).copy()
+                                                     for p, a, b, shape in props})
         self.sent = Frame(self.layout, sent_data)
-        return len(updates)
+        return len(picks)
 
     def remove(self) -> None:
         for h in self.handles:
