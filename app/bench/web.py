@@ -40,12 +40,15 @@ import sys
 import time
 
 import httpx
+import zstandard
 
 __all__ = ["main"]
 
 LAB = "reference-model"
 STREAM_HZ = 30.0
 _POSE = b"batched_wxyzs"
+_STORED = (0xFD2FB528).to_bytes(4, "little") + b"\xa0"  # a stored zstd frame (fastpath)
+_ZSTD = zstandard.ZstdDecompressor()
 
 
 def _free_port() -> int:
@@ -80,6 +83,22 @@ def _own_cpu_s() -> float:
     return r.ru_utime + r.ru_stime
 
 
+def _is_pose_frame(raw: bytes) -> bool:
+    """True if a viser frame carries batched poses (plot and panel messages do not).
+
+    Looks only at the frame's msgpack part (the arrays follow it raw): a direct
+    frame stores it uncompressed, anything else is zstd-decompressed first; a
+    byte search then finds the property name. A few microseconds, so the
+    simulated tabs load the cores as little as a tab can.
+    """
+    size = int.from_bytes(raw[0:8], "little")
+    csize = int.from_bytes(raw[8:16], "little")
+    part = raw[16:16 + csize]
+    if not part.startswith(_STORED):
+        part = _ZSTD.decompress(part, max_output_size=size)
+    return _POSE in part
+
+
 class Tab:
     """One simulated student: a session page and a websocket reader counting frames."""
 
@@ -103,16 +122,10 @@ class Tab:
         return self
 
     async def _read(self) -> None:
-        from app.web.probe import decode_frame
-
         ws = self.probe.ws
         with contextlib.suppress(Exception):
             async for raw in ws:
-                # count pose frames (not plot or panel messages). A direct frame's msgpack
-                # part is stored, so a byte search finds it; anything else is decoded.
-                if _POSE in raw[:8192] or any(
-                        m["type"] == "SceneNodeUpdateMessage" and "batched_wxyzs" in m["updates"]
-                        for m in decode_frame(raw)):
+                if _is_pose_frame(raw):
                     self.frames += 1
 
     async def close(self) -> None:
