@@ -43,22 +43,6 @@ from app.web.settings import Settings
 __all__ = ["Worker", "main", "session_id_from_path"]
 
 MAX_TICK_S = 0.1  # an overloaded tick advances at most this: the sim slows, it does not jump
-# The physics thread runs this much nicer than the rest: on a busy box the threads that
-# answer a slider and send frames (viser's loop, the front's relay) get a core first,
-# and physics, which only needs its share per second, fills the gaps.
-PHYSICS_NICE = 5
-
-
-def _lower_priority(step: int) -> None:
-    """Make the calling thread ``step`` nicer (Linux: a thread is a task); best effort."""
-    try:
-        tid = threading.get_native_id()
-        now = os.getpriority(os.PRIO_PROCESS, tid)
-        os.setpriority(os.PRIO_PROCESS, tid, min(19, now + step))
-    except (AttributeError, OSError):
-        pass
-
-
 def session_id_from_path(path: str) -> str:
     """The session id in a relayed websocket path.
 
@@ -187,7 +171,6 @@ class Worker:
         (each advances by the wall time it was owed).
         """
         s = self.settings
-        _lower_priority(PHYSICS_NICE)
         tick = 1.0 / s.realtime_hz
         self._frame_dt, plot_dt = 1.0 / s.stream_hz, 1.0 / s.plot_hz
         self._slack = 0.3 * min(tick, self._frame_dt)  # a tick woken a little early streams
