@@ -83,6 +83,7 @@ class HostedSession:
         self.error: str | None = None
         self.last_used = time.monotonic()
         self.dirty = True
+        self.moved = True  # simulated time advanced since the last pose frame
         self._wake = wake
         # Runs a callable on viser's event loop thread: viser's message buffers set an
         # asyncio.Event from the pushing thread (unsafe), so the stream pushes from there.
@@ -146,6 +147,7 @@ class HostedSession:
             self.s.advance_realtime(owed)
             self.rt_sim += owed
             self.sim_total += owed
+            self.moved = True
         except Exception as exc:  # a broken controller stops this session, nothing else
             self.fail(exc)
         finally:
@@ -187,13 +189,20 @@ class HostedSession:
             return layout, layout.pack(poses), layout.extent(poses)
 
     def push_frame(self) -> int:
-        """Pack the current poses once and send what moved to every tab."""
+        """Pack the current poses once and send what moved to every tab.
+
+        Nothing is computed if simulated time has not advanced and nothing changed
+        since the last frame (a held session; on a loaded worker, a frame that
+        comes round before the session's next real-time step).
+        """
         views = list(self.views)
         if not views:
             self.dirty = False
             return 0
+        if not (self.dirty or self.moved):  # nothing happened since the last frame
+            return 0
         flush = self.dirty
-        self.dirty = False
+        self.dirty = self.moved = False
         with self.lock:
             layout = self.layout(check=flush)
             poses = self.s.scene_pose_array()

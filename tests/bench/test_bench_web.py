@@ -1,4 +1,4 @@
-"""`armlab bench web`: its frame classifier against full decoding, and one tiny run (no timing asserted)."""
+"""`armlab bench web`: its frame classifier against full decoding; one tiny run (no timing)."""
 
 from __future__ import annotations
 
