@@ -11,14 +11,17 @@ the 3D stream. At each load it prints, over a measuring window:
 - the pose frames per second each tab received (30 Hz is the stream rate; plot
   and panel messages are not counted);
 - the CPU the front (relay) and the workers used, and the bench's own CPU
-  (the simulated tabs run on the same cores, so the figures are cautious).
+  (the simulated tabs run on the same cores, so the figures are cautious);
+  the workers' CPU by part, their stream rate, and per tab the direct frames
+  written and the frames skipped because the tab was backed up.
 
 "Holds N in real time" means every session's real-time factor >= 0.95 and
 the median tab receives >= 90 % of the 30 Hz stream. Then, at
 ``--latency-at`` sessions, the slider-to-scene latency: a simulated tab
 moves a joint slider of a ``dh-kinematics`` page (an instant pose change)
 and times the first websocket frame carrying the new pose; and the memory
-of an idle session (opened by the API, no tab, held) and of an active one.
+of an idle session (opened by the API, no tab, held) and of an active one
+(playing, with its tab), both counted past each worker's one-time warm-up.
 
     armlab bench web [--steps 20,30,40,50,60,70] [--window 8] [--latency-at 40]
                      [--trials 40] [--workers N]

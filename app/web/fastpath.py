@@ -18,6 +18,10 @@ Both messages also serialise themselves (`wire_dict`): viser's generic
 message, most of a frame's cost on the event loop); these carry only
 strings, numbers and contiguous arrays, so the wire dict is built directly:
 the same dict, field for field (pinned against viser's own output).
+
+The pose frames themselves bypass viser's message buffer: `DirectStream`
+writes a tab's whole frame as one websocket message in viser's wire format
+(see the section below), and `Outbox` sends a batch of them with one task.
 """
 
 from __future__ import annotations

@@ -9,9 +9,10 @@ Threads: the RPC reader hands each request to a small pool (a long ``run``
 does not hold up the others); viser runs its own event loop thread and calls
 `Worker.on_connect` when a tab's websocket arrives; the real-time thread
 ticks at ``realtime_hz``: every playing session advances by the wall time
-since the last tick (at most ``MAX_TICK_S``), poses go out at ``stream_hz``
-(immediately after a change), plots and numbers at ``plot_hz``, and idle
-sessions are closed.
+since the last tick (at most ``MAX_TICK_S``); pose frames keep their own
+``stream_hz`` clock, checked between sessions (and go at once after a
+change), each tab's as one direct websocket message (`app.web.fastpath`);
+plots and numbers go at ``plot_hz``, and idle sessions are closed.
 
 A tab's websocket arrives through the front's relay at ``/s/<session id>``;
 viser 1.1.1 keeps the raw connection (with its request path) in
