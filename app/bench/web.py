@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import contextlib
 import os
 import resource
 import socket
@@ -98,19 +97,80 @@ def _is_pose_frame(raw: bytes) -> bool:
     csize = int.from_bytes(raw[8:16], "little")
     part = raw[16:16 + csize]
     if not part.startswith(_STORED):
-        part = _ZSTD.decompress(part, max_output_size=size)
+        try:
+            part = _ZSTD.decompress(part, max_output_size=size)
+        except zstandard.ZstdError:
+            return False
     return _POSE in part
 
 
+class _FrameCounter(asyncio.Protocol):
+    """Reads a websocket's server frames straight off its transport and counts pose frames.
+
+    What a browser tab costs the server is its websocket; what it costs the
+    bench should be as little as possible (a real tab runs on the student's
+    machine). After the handshake (done by the websockets library) this
+    protocol takes over the transport: it walks the frame headers (RFC 6455
+    §5.2; server frames are unmasked), classifies each binary message by its
+    msgpack part (`_is_pose_frame`), answers pings with masked pongs and a
+    close with a close, without building message objects.
+    """
+
+    def __init__(self, transport: asyncio.Transport) -> None:
+        self.transport = transport
+        self.buf = bytearray()
+        self.frames = 0
+        self.closed = False
+
+    def data_received(self, data: bytes) -> None:
+        buf = self.buf
+        buf += data
+        start = 0
+        n = len(buf)
+        while n - start >= 2:
+            b0, b1 = buf[start], buf[start + 1]
+            size, head = b1 & 0x7F, 2
+            if size == 126:
+                if n - start < 4:
+                    break
+                size, head = int.from_bytes(buf[start + 2:start + 4], "big"), 4
+            elif size == 127:
+                if n - start < 10:
+                    break
+                size, head = int.from_bytes(buf[start + 2:start + 10], "big"), 10
+            end = start + head + size
+            if end > n:
+                break
+            opcode = b0 & 0x0F
+            if opcode == 2 and size >= 16:  # a viser frame: sizes, then the msgpack part
+                p0 = start + head
+                csize = int.from_bytes(buf[p0 + 8:p0 + 16], "little")
+                if _is_pose_frame(bytes(buf[p0:p0 + 16 + min(csize, size - 16)])):
+                    self.frames += 1
+            elif opcode in (9, 8):  # ping -> pong, close -> close (masked with a zero key)
+                payload = bytes(buf[start + head:end])[:125]
+                self.transport.write(bytes([0x80 | (opcode + 1 if opcode == 9 else 8),
+                                            0x80 | len(payload)]) + b"\0\0\0\0" + payload)
+                if opcode == 8:
+                    self.closed = True
+            start = end
+        del buf[:start]
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.closed = True
+
+
 class Tab:
-    """One simulated student: a session page and a websocket reader counting frames."""
+    """One simulated student: a session page and a websocket reader counting pose frames."""
 
     def __init__(self, base: str, lab: str) -> None:
         self.base, self.lab = base, lab
         self.sid = ""
-        self.frames = 0
-        self.probe = None
-        self.task: asyncio.Task | None = None
+        self.counter: _FrameCounter | None = None
+
+    @property
+    def frames(self) -> int:
+        return self.counter.frames if self.counter is not None else 0
 
     async def open(self, http: httpx.AsyncClient) -> Tab:
         from app.web.probe import ViserProbe
@@ -120,23 +180,16 @@ class Tab:
             raise RuntimeError(f"/labs/{self.lab}/ answered {r.status_code}: {r.text[:200]}")
         path = r.headers["location"]
         self.sid = path.rstrip("/").rsplit("/", 1)[-1]
-        self.probe = await ViserProbe().open("ws" + self.base[4:] + path.rstrip("/"))
-        self.task = asyncio.create_task(self._read())
+        probe = await ViserProbe().open("ws" + self.base[4:] + path.rstrip("/"),
+                                        keepalive=False)
+        transport = probe.ws.transport
+        self.counter = _FrameCounter(transport)
+        transport.set_protocol(self.counter)  # the library's reader is bypassed from here
         return self
 
-    async def _read(self) -> None:
-        ws = self.probe.ws
-        with contextlib.suppress(Exception):
-            async for raw in ws:
-                if _is_pose_frame(raw):
-                    self.frames += 1
-
     async def close(self) -> None:
-        if self.task is not None:
-            self.task.cancel()
-        if self.probe is not None:
-            with contextlib.suppress(Exception):
-                await self.probe.close()
+        if self.counter is not None and not self.counter.closed:
+            self.counter.transport.close()
 
 
 async def _sim_times(http: httpx.AsyncClient, tabs: list[Tab]) -> dict[str, float]:

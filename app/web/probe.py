@@ -73,9 +73,12 @@ class ViserProbe:
         self.gui: dict[str, dict[str, Any]] = {}  # label -> GuiAdd message
         self.last_pose_at = 0.0
 
-    async def open(self, url: str, timeout: float = 20.0) -> ViserProbe:
+    async def open(self, url: str, timeout: float = 20.0, keepalive: bool = True) -> ViserProbe:
+        """Connect and say hello (one camera message). ``keepalive=False``: no pings of
+        our own (for a caller that takes over the transport after the handshake)."""
         self.ws = await connect(url, subprotocols=[f"viser-v{viser.__version__}"],
-                                max_size=None, compression=None, open_timeout=timeout)
+                                max_size=None, compression=None, open_timeout=timeout,
+                                **({} if keepalive else {"ping_interval": None}))
         await self.ws.send(_camera_message())
         return self
 

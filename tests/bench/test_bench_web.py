@@ -7,15 +7,15 @@ import time
 
 import pytest
 
-from app.bench.web import _is_pose_frame
+from app.bench.web import _FrameCounter, _is_pose_frame
 from app.cli import main as armlab
 from app.web.probe import ViserProbe, decode_frame
 from app.web.settings import Settings
 from app.web.worker import Worker
 
 
-@pytest.mark.parametrize("direct", [True, False])
-def test_pose_frames_are_told_apart_from_plot_and_panel_frames_as_decoding_does(direct):
+def _captured(direct: bool) -> list[bytes]:
+    """The websocket messages a reference-model tab receives in 1.5 s."""
     w = Worker(Settings(direct_stream=direct))
     w.start()
     try:
@@ -35,6 +35,47 @@ def test_pose_frames_are_told_apart_from_plot_and_panel_frames_as_decoding_does(
         asyncio.run(run())
     finally:
         w.shutdown()
+    return raws
+
+
+def _server_frame(opcode: int, payload: bytes) -> bytes:
+    """An unmasked server websocket frame (RFC 6455 §5.2), the reference encoder."""
+    n = len(payload)
+    if n < 126:
+        head = bytes([0x80 | opcode, n])
+    elif n < 1 << 16:
+        head = bytes([0x80 | opcode, 126]) + n.to_bytes(2, "big")
+    else:
+        head = bytes([0x80 | opcode, 127]) + n.to_bytes(8, "big")
+    return head + payload
+
+
+class _Transport:
+    def __init__(self) -> None:
+        self.written: list[bytes] = []
+
+    def write(self, data: bytes) -> None:
+        self.written.append(data)
+
+
+def test_the_lean_tab_reader_counts_what_decoding_counts_in_any_chunking():
+    raws = _captured(direct=True)
+    truth = sum(any("batched_wxyzs" in (m.get("updates") or m.get("props") or {})
+                    for m in decode_frame(raw)) for raw in raws)
+    stream = b"".join(_server_frame(2, raw) for raw in raws)
+    stream += _server_frame(9, b"hi")  # a ping the reader must answer
+    for chunk in (len(stream), 4096, 7, 1):
+        t = _Transport()
+        reader = _FrameCounter(t)
+        for k in range(0, len(stream), chunk):
+            reader.data_received(stream[k:k + chunk])
+        assert reader.frames == truth and not reader.buf
+        assert t.written == [bytes([0x8A, 0x82]) + b"\0\0\0\0" + b"hi"]  # masked pong
+
+
+@pytest.mark.parametrize("direct", [True, False])
+def test_pose_frames_are_told_apart_from_plot_and_panel_frames_as_decoding_does(direct):
+    raws = _captured(direct)
     # a frame "carries poses" if a message in it sets batched orientations (updates, or
     # the props of a node being created)
     truth = [any("batched_wxyzs" in (m.get("updates") or m.get("props") or {})
