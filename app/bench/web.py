@@ -80,6 +80,26 @@ def _rss_mb(pid: int) -> float:
     return 0.0
 
 
+def box_speed() -> float:
+    """This machine's speed now: us of wall time per 1 ms physics step of one headless
+    reference-model session (articulated-6r), best of 3 short runs. A quiet 2-core
+    development box gives about 14; a busy or throttled one more (the figures of a
+    run are only comparable at a similar speed)."""
+    from app.session import Session
+
+    s = Session.open(LAB, robot="articulated-6r")
+    try:
+        s.run(0.2)
+        best = float("inf")
+        for _ in range(3):
+            t0 = time.perf_counter()
+            s.run(0.5)
+            best = min(best, (time.perf_counter() - t0) / 500 * 1e6)
+        return best
+    finally:
+        s.close()
+
+
 def _own_cpu_s() -> float:
     r = resource.getrusage(resource.RUSAGE_SELF)
     return r.ru_utime + r.ru_stime
@@ -371,7 +391,10 @@ def main(argv: list[str] | None = None) -> int:
                 print("armlab bench web: the server did not start", file=sys.stderr)
                 return 1
             time.sleep(0.3)
+        before = box_speed()
         asyncio.run(_bench(base, server.pid, steps, a.window, a.latency_at, a.trials))
+        print(f"box speed: {before:.1f} us per physics step before the run, "
+              f"{box_speed():.1f} after (a quiet 2-core box: about 14)")
     finally:
         server.terminate()
         try:

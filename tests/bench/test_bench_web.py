@@ -89,4 +89,4 @@ def test_a_tiny_web_bench_runs_and_reports(capsys):
                    "--latency-at", "2"]) == 0
     out = capsys.readouterr().out
     assert "holds in real time:" in out and "slider-to-scene latency at 2 sessions" in out
-    assert "memory per idle session" in out
+    assert "memory per idle session" in out and "box speed:" in out
