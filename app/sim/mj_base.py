@@ -107,12 +107,13 @@ class MjPlantBase:
         mujoco.mj_step(self.model, self.data, nsteps)
 
     # -- poses ------------------------------------------------------------------
-    def _site_poses(self, ids: np.ndarray) -> np.ndarray:
-        """(k, 4, 4) world poses of the sites ``ids`` (k,) at the current q."""
-        mujoco.mj_kinematics(self.model, self.data)
+    def _site_poses(self, ids: np.ndarray, data: mujoco.MjData | None = None) -> np.ndarray:
+        """(k, 4, 4) world poses of the sites ``ids`` (k,) at the q of ``data`` (own data)."""
+        data = self.data if data is None else data
+        mujoco.mj_kinematics(self.model, data)
         out = np.zeros((ids.size, 4, 4))
-        out[:, :3, :3] = self.data.site_xmat[ids].reshape(-1, 3, 3)
-        out[:, :3, 3] = self.data.site_xpos[ids]
+        out[:, :3, :3] = data.site_xmat[ids].reshape(-1, 3, 3)
+        out[:, :3, 3] = data.site_xpos[ids]
         out[:, 3, 3] = 1.0
         return out
 

@@ -184,15 +184,8 @@ class Plant(MjPlantBase):
         kin = getattr(self, "_kin", None)
         if kin is None or kin[0] is not self.model:
             kin = self._kin = (self.model, mujoco.MjData(self.model))
-        model, data = kin
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        ids = self._site_ids
-        out = np.zeros((ids.size, 4, 4))
-        out[:, :3, :3] = data.site_xmat[ids].reshape(-1, 3, 3)
-        out[:, :3, 3] = data.site_xpos[ids]
-        out[:, 3, 3] = 1.0
-        return out
+        kin[1].qpos[:] = q
+        return self._site_poses(self._site_ids, kin[1])
 
     def tcp(self) -> np.ndarray:
         """(4, 4) world pose of the tool frame K_n at the current q."""
