@@ -77,8 +77,8 @@ class DiscreteController(Controller):
 
     Setting ``dt`` re-derives them (`_derive`), so a sampling-period slider
     changes the discretisation, not only the loop's hold time (seed 001 §7.5).
-    Subclasses set ``self._dt`` in ``__init__``, call ``_derive()`` and then set
-    ``self._ready = True``.
+    A subclass's ``__init__`` sets ``self.dt`` first (checked, nothing derived
+    yet) and ends with `_start_at_rest`.
     """
 
     _dt: float = 1e-3
@@ -91,12 +91,18 @@ class DiscreteController(Controller):
 
     @dt.setter
     def dt(self, value: float) -> None:
-        value = float(value)
-        if not value > 0:
+        if not float(value) > 0:
             raise ValueError(f"dt must be > 0, got {value}")
-        self._dt = value
+        self._dt = float(value)
         if self._ready:
             self._derive()
+
+    def _start_at_rest(self) -> None:
+        """End of ``__init__``: derive the coefficients, then reset at t = 0, q = qd = 0."""
+        self._derive()
+        self._ready = True
+        zero = np.zeros(self.n)
+        self.reset(Measurement(0.0, zero, zero))
 
     @abstractmethod
     def _derive(self) -> None:

@@ -160,11 +160,9 @@ class MRAC(DiscreteController):
     ) -> None:
         if rule not in _RULES:
             raise ValueError(f"rule must be one of {_RULES}, got {rule!r}")
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
         self.model = model
         self.n = model.n
-        self._dt = float(dt)
+        self.dt = dt  # checked (DiscreteController); derived at the end
         self.rule = rule
         self.T = self._vec("T", T, positive=True)
         self.d = self._vec("d", d, positive=True)
@@ -179,10 +177,7 @@ class MRAC(DiscreteController):
         self._bounds = (K_P_min, K_P_max, K_V_min, K_V_max)
         self.adapt = bool(adapt)
         self.gravity = bool(gravity)
-        self._derive()
-        self._ready = True
-        zero = np.zeros(self.n)
-        self.reset(Measurement(0.0, zero, zero))
+        self._start_at_rest()
 
     # -- tuning ---------------------------------------------------------------
     def _vec(self, name: str, v, positive: bool = False, nonneg: bool = True) -> np.ndarray:

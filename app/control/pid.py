@@ -103,10 +103,8 @@ class PID(DiscreteController):
             raise ValueError(f"anti_windup must be one of {_AW_SCHEMES}, got {anti_windup!r}")
         if derivative not in ("difference", "measured"):
             raise ValueError(f"derivative must be 'difference' or 'measured', got {derivative!r}")
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
         self.n = int(n)
-        self._dt = float(dt)
+        self.dt = dt  # checked (DiscreteController); derived at the end
         self.anti_windup = anti_windup
         self.derivative = derivative
         self._Tf_given = Tf is not None
@@ -115,9 +113,7 @@ class PID(DiscreteController):
                     Tt=1.0 if Tt is None else Tt, u_min=u_min, u_max=u_max, ff_J=ff_J, ff_B=ff_B)
         for name, v in vals.items():
             setattr(self, name, self._vec(name, v))
-        self._derive()
-        self._ready = True
-        self.reset(Measurement(0.0, np.zeros(self.n), np.zeros(self.n)))
+        self._start_at_rest()
 
     @classmethod
     def parallel(cls, n: int, *, Kp, Ki=0.0, Kd=0.0, **options) -> PID:

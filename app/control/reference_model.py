@@ -183,19 +183,14 @@ class ReferenceModelController(DiscreteController):
                  pt1_qd: str = "difference", dt: float = 1e-3) -> None:
         if pt1_qd not in ("difference", "setpoint"):
             raise ValueError(f"pt1_qd must be 'difference' or 'setpoint', got {pt1_qd!r}")
-        if not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
         self.model = model
         self.n = model.n
-        self._dt = float(dt)
+        self.dt = dt  # checked (DiscreteController); derived at the end
         self.pt1_qd = pt1_qd
         self.kind = self._kind(kind)
         self.T = self._vec("T", T)
         self.d = self._vec("d", d)
-        self._derive()
-        self._ready = True
-        zero = np.zeros(self.n)
-        self.reset(Measurement(0.0, zero, zero))
+        self._start_at_rest()
 
     # -- tuning ---------------------------------------------------------------
     @staticmethod
