@@ -174,11 +174,7 @@ class MRACRuntime(ArmSimRuntime):
 
     def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
         if "robot" in changed:
-            parts = self._assemble(params)
-            self.params = dict(params)
-            self._install(parts)
-            self.log.emit(0.0, "info", f"robot {params['robot']}: rebuilt, t = 0")
-            return dict(self.params)
+            return self.rebuild(params)
         scenario = scenario_of(params, self.nominal) if changed & {
             "motion", "amplitude", "period"} else None
         truth = None

@@ -170,11 +170,7 @@ class ReferenceModelRuntime(ArmSimRuntime):
 
     def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
         if "robot" in changed:
-            parts = self._assemble(params)
-            self.params = dict(params)
-            self._install(parts)
-            self.log.emit(0.0, "info", f"robot {params['robot']}: rebuilt, t = 0")
-            return dict(self.params)
+            return self.rebuild(params)
         controller = controller_of(params, self.model) if "h" in changed else None
         scenario = scenario_of(params, self.q0) if changed & {
             "trajectory", "amplitude", "joint", "period"} else None

@@ -412,11 +412,32 @@ class ArmSimRuntime(SimRuntime):
     payload sphere at the flange while the payload mass is > 0, and, if
     ``ghost_signal`` names a controller signal (q_ref, q_R), a translucent ghost
     arm posed by forward kinematics of ``self.nominal`` (the controller's robot)
-    at that signal (app.arm.dh.world_frames: T_w_0 T_0_i).
+    at that signal: the plant's own MuJoCo kinematics when both arms have the
+    same geometry, else app.arm.dh.world_frames (T_w_0 T_0_i).
+
+    A lab builds every part for its parameters in `_assemble` (nothing changes
+    yet, so a bad value changes nothing) and puts them in place in `_install`;
+    `rebuild` does both for a new robot.
     """
 
     ghost_signal: str | None = None
     nominal: Robot
+
+    @abstractmethod
+    def _assemble(self, params: Mapping[str, Any]) -> tuple:
+        """Every part (robot, model, plant, controller, scenario, ...) for ``params``."""
+
+    @abstractmethod
+    def _install(self, parts: tuple) -> None:
+        """Put the parts of `_assemble` in place and `start` at t = 0."""
+
+    def rebuild(self, params: Mapping[str, Any]) -> dict[str, Any]:
+        """A new robot: every part built first, then installed; t = 0 (an info event)."""
+        parts = self._assemble(params)
+        self.params = dict(params)
+        self._install(parts)
+        self.log.emit(0.0, "info", f"robot {params['robot']}: rebuilt, t = 0")
+        return dict(self.params)
 
     def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
               q0: np.ndarray, **loop_options: Any) -> None:
