@@ -113,6 +113,7 @@ class Worker:
         self.ticks = 0
         self.frame_ticks = 0
         self.cpu = {"advance": 0.0, "frame": 0.0, "refresh": 0.0}  # loop thread CPU [s]
+        self._frame_cpu = 0.0  # CPU [s] of pose frames so far (they time themselves)
         self._loop = threading.Thread(target=self._run_loop, name="realtime", daemon=True)
 
     # ------------------------------------------------------------- tabs
@@ -182,23 +183,21 @@ class Worker:
             wall = now - last
             last = now
             sessions = list(self.sessions.values())
-            c0 = time.thread_time()
+            # CPU by part: frames time themselves (they run now and then); the rest of
+            # the pass is physics, so the per-session loop reads no clock of its own
+            c0, f0 = time.thread_time(), self._frame_cpu
             self._push_dirty(sessions)  # a moved slider first: latency before throughput
-            frame_cpu = time.thread_time() - c0
             for h in sessions:
-                c1 = time.thread_time()
                 h.advance(min(wall, MAX_TICK_S), wall)
-                c2 = time.thread_time()
-                self.cpu["advance"] += c2 - c1
                 if self._wake.is_set():  # a change arrived meanwhile: show it now
                     self._push_dirty(sessions)
                 self._frames_if_due(sessions)
-                frame_cpu += time.thread_time() - c2
-            c3 = time.thread_time()
             if not self._frames_if_due(sessions):
                 self._push_dirty(sessions)
             c4 = time.thread_time()
-            self.cpu["frame"] += frame_cpu + (c4 - c3)
+            frames = self._frame_cpu - f0
+            self.cpu["frame"] += frames
+            self.cpu["advance"] += (c4 - c0) - frames
             now = time.perf_counter()
             if now >= next_plot - self._slack:
                 next_plot = max(next_plot + plot_dt, now - self._slack)
@@ -229,10 +228,12 @@ class Worker:
         self._next_frame += self._frame_dt
         if self._next_frame < now:
             self._next_frame = now + self._frame_dt
+        c = time.thread_time()
         self.frame_ticks += 1
         for h in sessions:
             self._frame(h)
         self._flush_posts()
+        self._frame_cpu += time.thread_time() - c
         return True
 
     def post(self, fn) -> None:
@@ -262,9 +263,12 @@ class Worker:
 
     def _push_dirty(self, sessions: list[HostedSession]) -> None:
         self._wake.clear()
-        for h in sessions:
-            if h.dirty:
+        dirty = [h for h in sessions if h.dirty]
+        if dirty:
+            c = time.thread_time()
+            for h in dirty:
                 self._frame(h)
+            self._frame_cpu += time.thread_time() - c
         self._flush_posts()
 
     def _frame(self, h: HostedSession) -> None:
