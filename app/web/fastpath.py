@@ -41,7 +41,8 @@ __all__ = ["DirectStream", "Outbox", "update_gui", "update_scene_node", "wire_di
 
 
 def _wire(value: Any, buffers: list | None) -> Any:
-    """A value as viser's wire format has it: an array as a binary placeholder (or inline)."""
+    """A value as viser's wire format has it: an array as a reference {"__binary_index",
+    "dtype"} into the frame's raw buffers (or inline)."""
     if isinstance(value, np.ndarray):
         data = value.data if value.flags.c_contiguous else value.copy().data
         if buffers is None:
@@ -106,7 +107,7 @@ def zstd_stored(data: bytes) -> bytes:
     """``data`` as a zstd frame of raw (stored) blocks (RFC 8878 §3.1.1).
 
     viser's client zstd-decodes every message. A pose frame's msgpack part is
-    about a kilobyte of names and buffer placeholders: compressing it would
+    about a kilobyte of names and buffer references: compressing it would
     save little, and the compressor releases the GIL, which on a worker
     sharing its GIL with the physics thread costs a hand-over per call. A
     stored frame is a 9-byte header and 3 bytes per block: single segment,

@@ -406,17 +406,12 @@ class SceneView:
 
         ``labels=False`` leaves the frame labels where they are this time (they
         follow at a lower rate: one message per label is most of a frame).
-        ``stream``: a `DirectStream` that, when ready, carries all of the frame's
-        node updates as one websocket message; otherwise (or without one) each
-        group goes as one viser message. A frame the stream skips (the tab is
-        backed up) is not marked sent: the next one carries what moved.
+        ``stream``: a ready `DirectStream` that carries all of the frame's node
+        updates as one websocket message; without one each group goes as one
+        viser message.
         """
         moved = frame.moved(self.sent)
         if not moved:
-            return 0
-        direct = stream is not None and stream.ready()
-        if stream is not None and not direct and stream.backed_up():
-            stream.skipped += 1
             return 0
         sent_data = self.sent.data.copy() if self.sent is not None else frame.data.copy()
         entries = self.layout.entries
@@ -425,7 +420,7 @@ class SceneView:
         for k in picks:
             for _, a, b, _ in entries[k][1]:
                 sent_data[a:b] = frame.data[a:b]
-        if direct:
+        if stream is not None:
             stream.send(frame, picks)
         else:
             for k in picks:

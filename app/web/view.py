@@ -96,17 +96,21 @@ class LabView:
         """Send what moved: one direct websocket message with every group and label,
         or (no direct stream, or viser still has messages to deliver first) one viser
         message per group in one atomic window, labels at a third of the rate.
-        Returns the node updates sent."""
+        Returns the node updates sent. While the tab is backed up nothing goes (and
+        nothing is marked sent: the next frame carries what moved)."""
         if self.closed:
             return 0
         self.frames += 1
         stream = self.stream
+        if stream is not None and stream.backed_up():
+            stream.skipped += 1
+            return 0
         if stream is not None and stream.ready():
             n = self.scene.update(packed, labels=True, stream=stream)
         else:
             labels = flush or self.frames % LABEL_EVERY == 0
             with self.client.atomic():
-                n = self.scene.update(packed, labels=labels, stream=stream)
+                n = self.scene.update(packed, labels=labels)
             if n and flush:
                 self.client.flush()
         self.messages += n
