@@ -44,8 +44,11 @@ from __future__ import annotations
 import numpy as np
 
 from app.arm.robot import Robot
+from app.control.kernels import stacked_apply
 
 __all__ = ["InputMap"]
+
+_NO_SIGMA = np.zeros(0)  # no Coulomb column block in W
 
 
 class InputMap:
@@ -109,8 +112,8 @@ class InputMap:
         if self.has_coulomb:
             if sigma is None:
                 sigma = np.sign(np.dot(self.T_G_inv, qd))  # sign(Omega), Omega = T_G^-1 qd
-            return np.dot(W, np.concatenate((tau, qdd, qd, sigma)))
-        return np.dot(W, np.concatenate((tau, qdd, qd)))
+            return stacked_apply(W, tau, qdd, qd, sigma)
+        return stacked_apply(W, tau, qdd, qd, _NO_SIGMA)
 
     def motor_friction(self, qd: np.ndarray) -> np.ndarray:
         """(n,) K_M^-1 M_R(Omega) [V], Omega = T_G^-1 qd (seed 000 eq. 4.7, 4.8, 4.15b).

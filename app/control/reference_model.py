@@ -60,7 +60,8 @@ cost, so (5.11) and the q_ref update are evaluated together as ONE matrix-vector
 product over the stacked vector z = (q_d - q, qd, q_d, q, q_ref, qd_ref) (PT2) or
 (q_d - q, qd, q_d, q, qd_d, q_ref) (PT1), see ``_derive``; the equations are written next to
 each block. The same product gives the motor speeds Omega = T_G^-1 qd whose sign the
-inverse model's Coulomb term needs.
+inverse model's Coulomb term needs. The product (and that sign) is one compiled call,
+`app.control.kernels.linear_sample`.
 """
 
 from __future__ import annotations
@@ -70,6 +71,7 @@ import math
 import numpy as np
 
 from app.control.base import DiscreteController, Measurement, Setpoint
+from app.control.kernels import linear_sample
 from app.control.model import RobotModel
 
 __all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh"]
@@ -280,7 +282,7 @@ class ReferenceModelController(DiscreteController):
         self._derive()
         if self.kind != old_kind and self.kind == "PT2":
             # the ghost arm keeps its place and the PT1 velocity it last showed
-            self._x = np.concatenate((self._qR, self._qdR_out))
+            self._x = np.concatenate((self._qR, self.signals()["qd_ref"]))
         elif self.kind != old_kind:
             self._qR = self._x[:self.n]  # PT1 goes on from the PT2's q_ref
 
@@ -291,39 +293,39 @@ class ReferenceModelController(DiscreteController):
                                   np.asarray(meas.qd, dtype=float)))
         self._qR = self._x[:self.n]
         self._q_d_prev = np.array(meas.q, dtype=float)
-        zero = np.zeros(self.n)
-        self._r0, self._u, self._e = zero, zero, zero
-        self._qR_out, self._qdR_out = self._x[:self.n].copy(), self._x[self.n:].copy()
+        self._u = np.zeros(self.n)
+        # what the signals show: (q_ref, qd_ref) at the sample and its product y, laid out
+        # as PT2's (r0 = e = 0 at rest); `signals` slices it when asked, not every sample
+        self._shown = ("PT2", self._x.copy(), np.zeros(4 * self.n))
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
         """(n,) U_s = M*~ r0 + b*~ (eq. 5.14); advances q_ref by one sample."""
         q, qd, q_d = meas.q, meas.qd, ref.q_d
         n = self.n
+        ns = n if self._coulomb else 0
         if self.kind == "PT2":
-            # y = (r0, e, q_ref+, qd_ref+[, Omega]) = F (q_d - q, qd, q_d, q, q_ref, qd_ref)
+            # y = (r0, e, q_ref+, qd_ref+[, sign Omega]) = F (q_d - q, qd, q_d, q, q_ref, qd_ref)
             x = self._x
-            z = np.concatenate((q_d - q, qd, q_d, q, x))
-            y = np.dot(self._F, z)
-            self._qR_out, self._qdR_out = x[:n], x[n:]
+            y = linear_sample(self._F, q, qd, q_d, x, ns)
+            self._shown = ("PT2", x, y)
             self._x = y[2 * n:4 * n]
         else:
             qd_d = (q_d - self._q_d_prev) / self._dt if self.pt1_qd == "difference" else ref.qd_d
-            # y = (r0, e, q_ref+, qd_ref[, Omega]) = F (q_d - q, qd, q_d, q, qd_d, q_ref)
-            z = np.concatenate((q_d - q, qd, q_d, q, qd_d, self._qR))
-            y = np.dot(self._F, z)
-            self._qR_out, self._qdR_out = self._qR, y[3 * n:4 * n]
+            # y = (r0, e, q_ref+, qd_ref[, sign Omega]) = F (q_d - q, qd, q_d, q, qd_d, q_ref)
+            y = linear_sample(self._F, q, qd, q_d, np.concatenate((qd_d, self._qR)), ns)
+            self._shown = ("PT1", self._qR, y)
             self._qR = y[2 * n:3 * n]
-        # q_d[k] (the copy inside z) for the next sample: both kinds, so a later PT1
-        # sees no old step
-        self._q_d_prev = z[2 * n:3 * n]
-        r0 = y[:n]
-        if self._coulomb:
-            u = self.model.inverse(q, qd, r0, np.sign(y[4 * n:]))  # sigma = sign(Omega)
-        else:
-            u = self.model.inverse(q, qd, r0)
-        self._r0, self._u, self._e = r0, u, y[n:2 * n]
+        # q_d[k] for the next sample (a copy: the scenario reuses its arrays), both kinds,
+        # so a later PT1 sees no old step
+        self._q_d_prev = q_d.copy()
+        # r0 and sigma = sign(Omega) of the motors' Coulomb friction, from the same product
+        u = self.model.inverse(q, qd, y[:n], y[4 * n:] if ns else None)
+        self._u = u
         return u
 
     def signals(self) -> dict[str, np.ndarray | float]:
-        return {"q_ref": self._qR_out, "qd_ref": self._qdR_out, "e": self._e,
-                "r0": self._r0, "U_s": self._u, "u": self._u}
+        kind, x, y = self._shown
+        n = self.n
+        q_ref, qd_ref = (x[:n], x[n:]) if kind == "PT2" else (x, y[3 * n:4 * n])
+        return {"q_ref": q_ref, "qd_ref": qd_ref, "e": y[n:2 * n],
+                "r0": y[:n], "U_s": self._u, "u": self._u}
