@@ -83,7 +83,7 @@ def _rss_mb(pid: int) -> float:
 def box_speed() -> float:
     """This machine's speed now: us of wall time per 1 ms physics step of one headless
     reference-model session (articulated-6r), best of 3 short runs. A quiet 2-core
-    development box gives about 14; a busy or throttled one more (the figures of a
+    development box gives about 12; a busy or throttled one more (the figures of a
     run are only comparable at a similar speed)."""
     from app.session import Session
 
@@ -207,9 +207,13 @@ class Tab:
         transport.set_protocol(self.counter)  # the library's reader is bypassed from here
         return self
 
-    async def close(self) -> None:
+    async def close(self, http: httpx.AsyncClient) -> None:
+        """Close the tab and end its session (a closed tab's session plays on until it
+        is reaped, and would load the box for whatever is measured next)."""
         if self.counter is not None and not self.counter.closed:
             self.counter.transport.close()
+        if self.sid:
+            await http.delete(f"/api/sessions/{self.sid}")
 
 
 async def _sim_times(http: httpx.AsyncClient, tabs: list[Tab]) -> dict[str, float]:
@@ -345,7 +349,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
             if n == latency_at:
                 latency = await _latency(base, http, trials)
         for t in tabs:
-            await t.close()
+            await t.close(http)
         if len(rss_at) >= 2:  # growth between the first two steps: past every warm-up
             (n0, r0), (n1, r1) = sorted(rss_at.items())[:2]
             active_mb = (r1 - r0) / (n1 - n0)
@@ -394,7 +398,7 @@ def main(argv: list[str] | None = None) -> int:
         before = box_speed()
         asyncio.run(_bench(base, server.pid, steps, a.window, a.latency_at, a.trials))
         print(f"box speed: {before:.1f} us per physics step before the run, "
-              f"{box_speed():.1f} after (a quiet 2-core box: about 14)")
+              f"{box_speed():.1f} after (a quiet 2-core box: about 12)")
     finally:
         server.terminate()
         try:

@@ -204,6 +204,8 @@ class HostedSession:
         flush = self.dirty
         self.dirty = self.moved = False
         with self.lock:
+            if self.closed:  # closed (REST) while this pass ran: `close` waits for the lock
+                return 0
             layout = self.layout(check=flush)
             poses = self.s.scene_pose_array()
             if len(poses) != len(layout.nodes):  # the geometry changed since the last check
@@ -239,6 +241,8 @@ class HostedSession:
         if not views:
             return
         with self.lock:
+            if self.closed:
+                return
             self.layout(check=True)  # a rebuild marks the session dirty: next frame swaps nodes
             state = self.s.state()
             params = self.s.params

@@ -216,3 +216,22 @@ def test_idle_sessions_without_a_tab_are_reaped_and_used_ones_kept():
         assert idle not in w.sessions and used in w.sessions
     finally:
         w.shutdown()
+
+
+def test_a_session_closed_while_its_tab_streams_pushes_nothing_and_raises_nothing(worker):
+    # DELETE /api/sessions/{id} runs on the RPC thread while the real-time loop is in a
+    # pass over its sessions: the pass must skip the closed one, not fail on it
+    sid = worker.op_open("reference-model", live=False)["id"]
+    h = worker.sessions[sid]
+
+    async def run() -> tuple[int, object]:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        await probe.drain(1.0)
+        assert h.views, "the tab is attached"
+        h.close()
+        h.dirty = True  # as if a slider had moved just before
+        out = h.push_frame(), h.push_refresh()
+        await probe.close()
+        return out
+
+    assert asyncio.run(run()) == (0, None)
