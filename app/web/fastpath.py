@@ -21,12 +21,11 @@ the same dict, field for field (pinned against viser's own output).
 
 The pose frames themselves bypass viser's message buffer: `DirectStream`
 writes a tab's whole frame as one websocket message in viser's wire format
-(see the section below), and `Outbox` sends a batch of them with one task.
+(see the section below), and `Outbox` writes a batch of them (`write_binary`).
 """
 
 from __future__ import annotations
 
-import asyncio
 import time
 from functools import partial
 from typing import Any
@@ -36,8 +35,12 @@ import numpy as np
 from viser import _messages
 from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
+from websockets.protocol import State
 
-__all__ = ["DirectStream", "Outbox", "update_gui", "update_scene_node", "wire_dict", "zstd_stored"]
+__all__ = ["DirectStream", "Outbox", "update_gui", "update_scene_node", "wire_dict", "write_binary",
+           "zstd_stored"]
+
+_OPEN = State.OPEN
 
 
 def _wire(value: Any, buffers: list | None) -> Any:
@@ -129,8 +132,26 @@ def zstd_stored(data: bytes) -> bytes:
             return b"".join(out)
 
 
+def write_binary(conn: Any, data: bytes) -> bool:
+    """Write ``data`` as one binary websocket message onto ``conn`` now; False if not open.
+
+    ``conn`` is viser's websockets (>= 13) asyncio ServerConnection. This is what its
+    ``send`` does for one unfragmented message (the sans-I/O protocol frames it,
+    ``send_data`` hands the bytes to the transport), without the coroutine, the send
+    context and the flow-control wait: the stream skips frames while a tab's transport
+    is backed up (`DirectStream.backed_up`) instead of awaiting it. A connection that is
+    closing, or in the middle of a fragmented message (viser sends none), gets nothing.
+    Call on the connection's event loop thread.
+    """
+    if conn.protocol.state is not _OPEN or conn.send_in_progress is not None:
+        return False
+    conn.protocol.send_binary(data)
+    conn.send_data()
+    return True
+
+
 class Outbox:
-    """Encoded frames waiting to be written, sent by ONE task per batch (viser's loop)."""
+    """Encoded frames waiting to be written (on viser's loop, by `flush`)."""
 
     def __init__(self) -> None:
         self._items: list[tuple[Any, bytes]] = []
@@ -139,19 +160,13 @@ class Outbox:
         self._items.append((conn, data))
 
     def flush(self) -> None:
-        """Start sending what was put (call on the connections' event loop thread)."""
-        if not self._items:
-            return
+        """Write what was put (call on the connections' event loop thread)."""
         items, self._items = self._items, []
-
-        async def send() -> None:
-            for conn, data in items:
-                try:
-                    await conn.send(data)
-                except Exception:  # a tab that just closed: viser tears it down
-                    pass
-
-        asyncio.get_running_loop().create_task(send())
+        for conn, data in items:
+            try:
+                write_binary(conn, data)
+            except Exception:  # a tab that just closed: viser tears it down
+                pass
 
 
 class DirectStream:

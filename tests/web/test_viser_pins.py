@@ -6,7 +6,9 @@ If a viser upgrade moves any of these, these tests say which one:
   session id through the relay) is in ``WebsockServer._live_connections``
   while the connect callbacks run;
 - ``SceneApi._queue_scene_message`` and ``GuiUpdateMessage`` carry several
-  properties in one message (`app.web.fastpath`).
+  properties in one message (`app.web.fastpath`);
+- that connection is a websockets asyncio ServerConnection whose sans-I/O
+  ``protocol`` frames a message and ``send_data`` writes it (`write_binary`).
 """
 
 from __future__ import annotations
@@ -235,3 +237,38 @@ def test_a_session_closed_while_its_tab_streams_pushes_nothing_and_raises_nothin
         return out
 
     assert asyncio.run(run()) == (0, None)
+
+
+def test_write_binary_puts_one_message_on_an_open_tab_and_nothing_on_a_closed_one(worker):
+    from app.web.fastpath import write_binary
+
+    sid = worker.op_open("euler-angles", live=False)["id"]
+    loop = worker._viser_loop
+    payload = bytes(range(256)) * 40  # 10 kB, larger than one small frame header covers
+
+    def on_loop(fn):
+        return asyncio.run_coroutine_threadsafe(_call(fn), loop).result(5.0)
+
+    async def run() -> tuple[bool, bool, bytes | None]:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        await probe.drain(1.0)
+        h = worker.sessions[sid]
+        conn = worker.server._websock_server._live_connections[h.views[0].client.client_id]
+        ok = on_loop(lambda: write_binary(conn, payload))
+        got = None
+        end = time.monotonic() + 3.0
+        while got is None and time.monotonic() < end:  # viser's own messages may come first
+            msg = await asyncio.wait_for(probe.ws.recv(), 3.0)
+            got = msg if msg == payload else None
+        await probe.close()
+        await asyncio.sleep(0.3)
+        closed = on_loop(lambda: write_binary(conn, payload))
+        return ok, closed, got
+
+    ok, closed, got = asyncio.run(run())
+    assert ok is True and got == payload
+    assert closed is False
+
+
+async def _call(fn):
+    return fn()
