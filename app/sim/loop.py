@@ -57,6 +57,8 @@ class PlantLike(Protocol):
 
     def check(self) -> str | None: ...
 
+    # optional: hot() -> (t(), q(), qd(), step(u, nsteps)) bound accessors (MjPlantBase.hot)
+
 
 RecordHook = Callable[[float, Measurement, Setpoint, np.ndarray], None]
 
@@ -164,8 +166,12 @@ class Loop:
         samples = int(total + 1e-9)
         self._carry = max(total - samples, 0.0)
         plant = self.plant
-        # bound methods, looked up once per run (the loop body runs at 1 kHz)
-        update, setpoint, step = self.controller.update, self.scenario.setpoint, plant.step
+        # bound methods, looked up once per run (the loop body runs at 1 kHz); a MuJoCo
+        # plant hands out accessors without a lookup per call (`MjPlantBase.hot`)
+        hot = getattr(plant, "hot", None)
+        now, get_q, get_qd, step = hot() if hot is not None else (
+            lambda: plant.t, lambda: plant.q, lambda: plant.qd, plant.step)
+        update, setpoint = self.controller.update, self.scenario.setpoint
         k, on_record = self.steps_per_sample, self.on_record
         record_every, check_every = self.record_every, self.check_every
         plain = self.q_quantum == 0.0 and self.q_noise == 0.0 and self.qd_noise == 0.0
@@ -174,8 +180,8 @@ class Loop:
         u = self.u
         with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported, not warned
             for _ in range(samples):
-                t = plant.t
-                meas = Measurement(t, plant.q, plant.qd) if plain else self.measure()
+                t = now()
+                meas = Measurement(t, get_q(), get_qd()) if plain else self.measure()
                 ref = setpoint(t)
                 u = update(meas, ref)
                 if to_record == 0:

@@ -9,7 +9,8 @@ plant they drive. State accessors return COPIES (safe to keep).
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import partial
 
 import mujoco
 import numpy as np
@@ -105,6 +106,22 @@ class MjPlantBase:
         """
         self._ctrl[:] = u
         mujoco.mj_step(self.model, self.data, nsteps)
+
+    def hot(self) -> tuple[Callable[[], float], Callable[[], np.ndarray],
+                           Callable[[], np.ndarray], Callable[[np.ndarray, int], None]]:
+        """The loop's per-sample accessors, bound to the current model and data:
+        ``t()``, ``q()``, ``qd()`` (copies) and ``step(u, nsteps)``, as `t`, `q`, `qd`
+        and `step` but without a property or attribute lookup per call (at 1 kHz
+        those were ~0.5 us of a 12 us sample). Valid until `_bind` (a rebuild):
+        fetch them again for every run.
+        """
+        model, data, ctrl, mj_step = self.model, self.data, self._ctrl, mujoco.mj_step
+
+        def step(u: np.ndarray, nsteps: int) -> None:
+            ctrl[:] = u
+            mj_step(model, data, nsteps)
+
+        return partial(getattr, data, "time"), self._qpos.copy, self._qvel.copy, step
 
     # -- poses ------------------------------------------------------------------
     def _site_poses(self, ids: np.ndarray, data: mujoco.MjData | None = None) -> np.ndarray:

@@ -308,3 +308,24 @@ def test_state_accessors_are_copies():
 
 def test_docstring_examples():
     assert doctest.testmod(app.sim.plant).failed == 0
+
+
+def test_hot_accessors_step_exactly_as_the_plant_and_follow_a_rebuild():
+    robot = load("articulated-6r")
+    a, b = Plant(robot), Plant(robot)
+    u = np.array([2.0, -1.0, 3.0, 0.5, -0.5, 1.0])
+    now, q, qd, step = b.hot()
+    for _ in range(5):
+        a.step(u, 3)
+        step(u, 3)
+    assert now() == a.t == b.t
+    np.testing.assert_array_equal(q(), a.q)
+    np.testing.assert_array_equal(qd(), a.qd)
+    snapshot = q()
+    step(u, 1)
+    assert not np.array_equal(snapshot, q()), "q() is a copy, not a view"
+    b.rebuild(robot.with_payload(2.0))  # a new MjModel/MjData: fetch the accessors again
+    now, q, qd, step = b.hot()
+    t0 = now()
+    step(u, 2)
+    assert now() == pytest.approx(t0 + 2 * b.dt) and b.t == now()
