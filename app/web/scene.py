@@ -23,6 +23,7 @@ import numpy as np
 import trimesh
 
 from app.sim.spec import SceneNode
+from app.web import posepack
 from app.web.fastpath import update_scene_node
 
 __all__ = ["Frame", "Group", "SceneLayout", "SceneView", "wxyz_from_R"]
@@ -31,48 +32,17 @@ ROOT = "/lab"
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
 
 
-# wxyz_from_R: every candidate of Shepperd's method from ONE product of the
-# flattened matrix r = (r00, r01, r02, r10, r11, r12, r20, r21, r22):
-# columns 0-3: 4 w^2, 4 x^2, 4 y^2, 4 z^2 (less the constant 1);
-# columns 4-9: r21 - r12, r02 - r20, r10 - r01 (4 w x, 4 w y, 4 w z) and
-#              r21 + r12, r02 + r20, r10 + r01 (4 y z, 4 x z, 4 x y).
-_Q_LIN = np.zeros((9, 10))
-_Q_LIN[[0, 4, 8], 0] = 1.0
-_Q_LIN[[0, 4, 8], 1] = (1.0, -1.0, -1.0)
-_Q_LIN[[0, 4, 8], 2] = (-1.0, 1.0, -1.0)
-_Q_LIN[[0, 4, 8], 3] = (-1.0, -1.0, 1.0)
-for _col, (_p, _m) in enumerate(((7, 5), (2, 6), (3, 1)), start=4):
-    _Q_LIN[_p, _col], _Q_LIN[_m, _col] = 1.0, -1.0
-    _Q_LIN[_p, _col + 3], _Q_LIN[_m, _col + 3] = 1.0, 1.0
-_Q_ONE = np.array([1.0] * 4 + [0.0] * 6)
-# For the largest candidate k, 4 q_k q = these columns of the product (w, x, y, z):
-_Q_PICK = np.array([[0, 4, 5, 6],    # k = w: (4w^2, 4wx, 4wy, 4wz)
-                    [4, 1, 9, 8],    # k = x: (4wx, 4x^2, 4xy, 4xz)
-                    [5, 9, 2, 7],    # k = y: (4wy, 4xy, 4y^2, 4yz)
-                    [6, 8, 7, 3]])   # k = z: (4wz, 4xz, 4yz, 4z^2)
-
-
 def wxyz_from_R(R: np.ndarray) -> np.ndarray:
     """Unit quaternions (w, x, y, z), w >= 0, of rotation matrices R (N, 3, 3) -> (N, 4).
 
-    Shepperd's method, vectorised: of 4w^2, 4x^2, 4y^2, 4z^2 (from the
-    diagonal) the largest is the pivot q_k, and the other components follow
-    from the off-diagonal sums and differences divided by 4 q_k, so no
-    division is ever by a small number (exact at 180 degrees as well). All
-    candidates come from one matrix product (``_Q_LIN``).
+    Shepperd's method (`app.web.posepack.wxyz`): the largest of 4w^2, 4x^2, 4y^2,
+    4z^2 is the pivot, so no division is by a small number (exact at 180 degrees).
 
     >>> R = np.array([[[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]])  # Rot(z, 90 deg)
     >>> np.round(wxyz_from_R(R), 6).tolist()
     [[0.707107, 0.0, 0.0, 0.707107]]
     """
-    r = np.asarray(R, dtype=float).reshape(-1, 9)
-    c = np.dot(r, _Q_LIN) + _Q_ONE            # (N, 10)
-    k = np.argmax(c[:, :4], axis=1)           # pivot per matrix
-    rows = np.arange(len(r))[:, None]
-    q = c[rows, _Q_PICK[k]]                   # 4 q_k (w, x, y, z)
-    q /= (np.sign(q[:, :1]) + (q[:, :1] == 0.0)) * 2.0 * np.sqrt(np.maximum(
-        c[rows[:, 0], k], 1e-300))[:, None]   # / (2 sqrt(4 q_k^2)), sign making w >= 0
-    return q
+    return posepack.wxyz(np.asarray(R, dtype=float).reshape(-1, 3, 3))
 
 
 def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -255,7 +225,7 @@ class SceneLayout:
                 caps += list(self._caps[g.name])
         m = len(nodes)
         self._inst = np.asarray(nodes, dtype=np.intp)
-        self._inst_cap = np.asarray(caps, dtype=float)[:, None]
+        self._inst_cap = np.asarray(caps, dtype=float)
         self._label_nodes = np.asarray([i for i, _ in self.labels], dtype=np.intp)
         gather = np.zeros(sum(b - a for _, props in self.entries for _, a, b, _ in props),
                           dtype=np.intp)
@@ -280,12 +250,10 @@ class SceneLayout:
 
         ``poses``: (N, 4, 4) in node order, or a mapping by name (see `stack`).
         """
-        T = self.stack(poses)
-        inst = T[self._inst]
-        pos = inst[:, :3, 3] + self._inst_cap * inst[:, :3, 2]   # capsule caps along z
-        flat = np.concatenate((pos.ravel(), wxyz_from_R(inst[:, :3, :3]).ravel(),
-                               (T[self._label_nodes, :3, 3] + 0.02).ravel()))
-        data = flat[self._gather].astype(np.float32)
+        T = np.ascontiguousarray(self.stack(poses), dtype=float)
+        # positions (capsule caps along z), quaternions, labels lifted 2 cm: one call
+        data = posepack.pack(T, self._inst, self._inst_cap, self._label_nodes, 0.02,
+                             self._gather)
         for g, props in self._dynamic:
             self._pack_dynamic(g, props, T, data)
         return Frame(self, data)

@@ -1,0 +1,46 @@
+"""The compiled pose packing against numpy and scipy (quaternions: tests/web/test_scene.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from app.web import posepack
+
+
+def _poses(n: int, seed: int) -> np.ndarray:
+    T = np.tile(np.eye(4), (n, 1, 1))
+    T[:, :3, :3] = Rotation.random(n, random_state=seed).as_matrix()
+    T[:, :3, 3] = np.random.default_rng(seed).normal(size=(n, 3))
+    return T
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_pack_is_positions_quaternions_and_lifted_labels_gathered(seed):
+    rng = np.random.default_rng(seed)
+    T = _poses(9, seed)
+    inst = rng.integers(0, 9, size=12)
+    cap = rng.uniform(-0.5, 0.5, size=12)
+    labels = np.array([0, 4, 8])
+    m = inst.size
+    gather = rng.permutation(7 * m + 3 * labels.size)[:50]
+    out = posepack.pack(T, inst, cap, labels, 0.02, gather)
+    pos = T[inst, :3, 3] + cap[:, None] * T[inst, :3, 2]
+    quat = Rotation.from_matrix(T[inst, :3, :3]).as_quat()[:, [3, 0, 1, 2]]
+    quat *= np.where(quat[:, :1] < 0.0, -1.0, 1.0)  # w >= 0, as the packer gives it
+    flat = np.concatenate((pos.ravel(), quat.ravel(), (T[labels, :3, 3] + 0.02).ravel()))
+    assert out.dtype == np.float32 and out.shape == gather.shape
+    np.testing.assert_allclose(out, flat[gather].astype(np.float32), rtol=0, atol=2e-7)
+
+
+def test_pack_refuses_indices_outside_its_arrays():
+    T = _poses(3, 0)
+    ok = dict(inst=np.array([0, 2]), cap=np.zeros(2), labels=np.array([1]),
+              gather=np.arange(17))
+    posepack.pack(T, ok["inst"], ok["cap"], ok["labels"], 0.0, ok["gather"])
+    for bad in (dict(inst=np.array([0, 3])), dict(cap=np.zeros(3)),
+                dict(labels=np.array([-1])), dict(gather=np.array([17]))):
+        args = {**ok, **bad}
+        with pytest.raises(ValueError, match="pack:"):
+            posepack.pack(T, args["inst"], args["cap"], args["labels"], 0.0, args["gather"])
