@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from app.sim.plant_guard import DivergenceGuard
+from app.sim.posekernels import site_frames
 
 __all__ = ["MjPlantBase"]
 
@@ -128,11 +129,7 @@ class MjPlantBase:
         """(k, 4, 4) world poses of the sites ``ids`` (k,) at the q of ``data`` (own data)."""
         data = self.data if data is None else data
         mujoco.mj_kinematics(self.model, data)
-        out = np.zeros((ids.size, 4, 4))
-        out[:, :3, :3] = data.site_xmat[ids].reshape(-1, 3, 3)
-        out[:, :3, 3] = data.site_xpos[ids]
-        out[:, 3, 3] = 1.0
-        return out
+        return site_frames(data.site_xpos, data.site_xmat, ids)
 
     def _body_pose(self, body_id: int) -> np.ndarray:
         """(4, 4) world pose of the body ``body_id`` at the current q."""

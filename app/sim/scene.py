@@ -31,6 +31,7 @@ import numpy as np
 
 from app.arm.dh import link_transform
 from app.arm.robot import Robot
+from app.sim.posekernels import attach
 from app.sim.spec import SceneNode
 
 __all__ = ["ArmScene", "ellipsoid_pose", "pose_from"]
@@ -164,7 +165,7 @@ class ArmScene:
     def pose_array(self, F: np.ndarray) -> np.ndarray:
         """(N, 4, 4) world pose of every node, in `nodes` order, from the world DH
         frames F (n+1, 4, 4): one batched product F[src] C (see `_attachments`)."""
-        return np.matmul(np.asarray(F, dtype=float)[self._src], self._C)
+        return attach(np.ascontiguousarray(F, dtype=float), self._src, self._C)
 
     def poses(self, F: np.ndarray) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every node by name, from the world DH frames F (n+1, 4, 4)."""
