@@ -13,7 +13,10 @@ the 3D stream. At each load it prints, over a measuring window:
 - the CPU the front (relay) and the workers used, and the bench's own CPU
   (the simulated tabs run on the same cores, so the figures are cautious);
   the workers' CPU by part, their stream rate, and per tab the direct frames
-  written and the frames skipped because the tab was backed up.
+  written and the frames skipped because the tab was backed up;
+- the steal time of the window (the hypervisor running someone else on this
+  machine's virtual CPUs; on a shared host a window with steal can miss real
+  time for reasons outside armlab).
 
 "Holds N in real time" means every session's real-time factor >= 0.95 and
 the median tab receives >= 90 % of the 30 Hz stream. Then, at
@@ -98,6 +101,19 @@ def box_speed() -> float:
         return best
     finally:
         s.close()
+
+
+def _cpu_ticks() -> tuple[int, int]:
+    """(steal, total) jiffies of all CPUs from /proc/stat; (0, 0) where there is none.
+
+    Steal is time the hypervisor gave this machine's virtual CPUs to someone else: on
+    a shared host it, not armlab, is often why a window misses real time."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [int(v) for v in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return 0, 0
+    return (fields[7] if len(fields) > 7 else 0), sum(fields[:8])
 
 
 def _own_cpu_s() -> float:
@@ -227,6 +243,7 @@ async def _sim_times(http: httpx.AsyncClient, tabs: list[Tab]) -> dict[str, floa
 async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, list[int]],
                    window: float) -> dict[str, float]:
     f0 = {t.sid: t.frames for t in tabs}
+    steal0 = _cpu_ticks()
     st0 = (await http.get("/api/stats")).json()
     s0 = await _sim_times(http, tabs)
     c0 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
@@ -250,6 +267,9 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
         split["frame_hz"] += (b["frame_ticks"] - a["frame_ticks"]) / wall_sim / len(st1)
         for k, key in (("direct", "direct_frames"), ("skipped", "skipped_frames")):
             split[k] += (b.get(key, 0) - a.get(key, 0)) / wall_sim / max(1, len(tabs))
+    steal1 = _cpu_ticks()
+    ticks = steal1[1] - steal0[1]
+    split["steal"] = (steal1[0] - steal0[0]) / ticks if ticks > 0 else 0.0
     rtf = [(s1[t.sid] - s0[t.sid]) / wall_sim for t in tabs]
     fps = [(t.frames - f0[t.sid]) / wall for t in tabs]
     return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),
@@ -326,7 +346,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         rss_at: dict[int, float] = {}
         tabs: list[Tab] = []
         print(f"\n{'sessions':>8} {'rtf min':>8} {'rtf med':>8} {'fps min':>8} {'fps med':>8} "
-              f"{'front %':>8} {'workers %':>9} {'bench %':>8}  real time   worker CPU % by "
+              f"{'front %':>8} {'workers %':>9} {'bench %':>8} {'steal %':>8}  real time   "
+              "worker CPU % by "
               "part: physics / pose frames / plots+numbers / viser+RPC threads, stream Hz")
         held = 0
         latency: list[float] = []
@@ -340,7 +361,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
             held = n if ok else held
             print(f"{n:8d} {m['rtf_min']:8.3f} {m['rtf_med']:8.3f} {m['fps_min']:8.1f} "
                   f"{m['fps_med']:8.1f} {100 * m['front_cpu']:8.0f} "
-                  f"{100 * m['workers_cpu']:9.0f} {100 * m['bench_cpu']:8.0f}  "
+                  f"{100 * m['workers_cpu']:9.0f} {100 * m['bench_cpu']:8.0f} "
+                  f"{100 * m['steal']:8.1f}  "
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
                   f"{m['frame_hz']:.1f} Hz; per tab {m['direct']:.1f} direct, "
