@@ -22,10 +22,14 @@ the same dict, field for field (pinned against viser's own output).
 The pose frames themselves bypass viser's message buffer: `DirectStream`
 writes a tab's whole frame as one websocket message in viser's wire format
 (see the section below), and `Outbox` writes a batch of them (`write_binary`).
+
+`thread_safe_message_events` makes viser's per-tab message event safe to set from the
+threads that build pages and queue updates (`LoopEvent`).
 """
 
 from __future__ import annotations
 
+import asyncio
 import time
 from functools import partial
 from typing import Any
@@ -37,8 +41,8 @@ from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
-__all__ = ["DirectStream", "Outbox", "update_gui", "update_scene_node", "wire_dict", "write_binary",
-           "zstd_stored"]
+__all__ = ["DirectStream", "LoopEvent", "Outbox", "thread_safe_message_events", "update_gui",
+           "update_scene_node", "wire_dict", "write_binary", "zstd_stored"]
 
 _OPEN = State.OPEN
 
@@ -130,6 +134,55 @@ def zstd_stored(data: bytes) -> bytes:
         out += [(int(last) | (len(block) << 3)).to_bytes(3, "little"), block]  # type 0: raw
         if last:
             return b"".join(out)
+
+
+class LoopEvent(asyncio.Event):
+    """An asyncio.Event whose ``set`` from another thread is handed to its event loop.
+
+    viser's message buffer sets its ``message_event`` directly from whichever thread
+    queues a message (the tab-connect thread pool builds a whole lab page that way)
+    and again through ``call_soon_threadsafe``. asyncio events are not thread-safe:
+    a direct ``set`` iterates the waiters while the loop thread adds or removes one,
+    and under load it raised "deque mutated during iteration" in a connecting tab's
+    page build (the tab then got no stream). Here a foreign thread only schedules
+    the set; on the loop thread it is the plain set.
+    """
+
+    def __init__(self, loop: asyncio.AbstractEventLoop) -> None:
+        super().__init__()
+        self._owner_loop = loop
+
+    def set(self) -> None:
+        try:
+            here = asyncio.get_running_loop()
+        except RuntimeError:
+            here = None
+        if here is self._owner_loop:
+            super().set()
+            return
+        try:
+            self._owner_loop.call_soon_threadsafe(super().set)
+        except RuntimeError:  # the loop is closed: nobody is waiting any more
+            pass
+
+
+def thread_safe_message_events() -> None:
+    """Give every viser message buffer made from now on a `LoopEvent` (idempotent).
+
+    Installed before the ViserServer is created, so the buffer of every tab (and the
+    broadcast buffer) has it before its producer first waits on it."""
+    from viser.infra._async_message_buffer import AsyncMessageBuffer
+
+    if getattr(AsyncMessageBuffer, "_armlab_loop_event", False):
+        return
+    init = AsyncMessageBuffer.__init__
+
+    def init_with_loop_event(self, *args: Any, **kwargs: Any) -> None:
+        init(self, *args, **kwargs)
+        self.message_event = LoopEvent(self.event_loop)
+
+    AsyncMessageBuffer.__init__ = init_with_loop_event
+    AsyncMessageBuffer._armlab_loop_event = True
 
 
 def write_binary(conn: Any, data: bytes) -> bool:

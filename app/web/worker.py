@@ -36,7 +36,7 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from app.web.fastpath import DirectStream, Outbox
+from app.web.fastpath import DirectStream, Outbox, thread_safe_message_events
 from app.web.host import HostedSession, jsonable
 from app.web.rpc import recv_frame, send_frame
 from app.web.settings import Settings
@@ -99,12 +99,13 @@ class Worker:
         self.sessions: dict[str, HostedSession] = {}
         self._wake = threading.Event()
         self._stop = threading.Event()
+        thread_safe_message_events()  # before the server makes its first message buffer
         with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own URL banner
             self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         self.port = self.server.get_port()
         self._viser_loop = self.server.get_event_loop()
         self._posts: list = []
-        self.outbox = Outbox()  # direct pose frames, written by one task per flush
+        self.outbox = Outbox()  # direct pose frames, written on the loop per flush
         self._posts_lock = threading.Lock()
         self.server.on_client_connect(self.on_connect)
         self.server.on_client_disconnect(self.on_disconnect)

@@ -272,3 +272,37 @@ def test_write_binary_puts_one_message_on_an_open_tab_and_nothing_on_a_closed_on
 
 async def _call(fn):
     return fn()
+
+
+def test_message_buffers_hand_a_foreign_thread_s_wake_up_to_their_loop(worker):
+    # viser sets a tab buffer's message event from whichever thread queues a message;
+    # a plain asyncio.Event iterates its waiters there while the loop changes them
+    from app.web.fastpath import LoopEvent
+
+    sid = worker.op_open("euler-angles", live=False)["id"]
+    loop = worker._viser_loop
+    woken: list[float] = []
+
+    async def run() -> None:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        await probe.drain(1.0)
+        h = worker.sessions[sid]
+        buf = h.views[0].client._websock_connection.get_message_buffer()
+        assert isinstance(buf.message_event, LoopEvent)
+
+        async def waiter() -> None:
+            event = LoopEvent(loop)
+            done = threading.Event()
+            for _ in range(200):  # wait/clear on the loop while a thread sets
+                done.clear()
+                threading.Thread(target=lambda: (event.set(), done.set())).start()
+                await asyncio.wait_for(event.wait(), 2.0)
+                event.clear()
+                await asyncio.get_running_loop().run_in_executor(None, done.wait)
+            woken.append(time.monotonic())
+
+        await asyncio.wrap_future(asyncio.run_coroutine_threadsafe(waiter(), loop))
+        await probe.close()
+
+    asyncio.run(run())
+    assert len(woken) == 1
