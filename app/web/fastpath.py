@@ -37,12 +37,12 @@ from typing import Any
 import msgspec
 import numpy as np
 from viser import _messages
-from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
-__all__ = ["DirectStream", "LoopEvent", "Outbox", "thread_safe_message_events", "update_gui",
-           "update_scene_node", "wire_dict", "write_binary", "zstd_stored"]
+__all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "plan_message",
+           "thread_safe_message_events", "update_gui", "update_scene_node", "wire_dict",
+           "write_binary", "zstd_stored"]
 
 _OPEN = State.OPEN
 
@@ -98,8 +98,8 @@ def update_gui(handle: Any, updates: dict[str, Any]) -> None:
 # the physics of the session. A frame's pose updates are all of one kind
 # (SceneNodeUpdateMessage, arrays of one float32 vector), so `DirectStream` writes
 # them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
-# msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers; `_append_aligned_buffers`
-# is viser's own),
+# msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers, as viser's own
+# `_append_aligned_buffers` lays them out),
 # straight onto the tab's connection. Everything else (creating and removing nodes,
 # the panel, plots, notifications) still goes through viser, in order: after
 # queueing such messages a view calls `DirectStream.hold`, and the direct path waits
@@ -108,6 +108,7 @@ def update_gui(handle: Any, updates: dict[str, Any]) -> None:
 _SCENE_UPDATE = _messages.SceneNodeUpdateMessage.__name__
 _ZSTD_MAGIC = (0xFD2FB528).to_bytes(4, "little")
 _ZSTD_BLOCK = 128 * 1024  # Block_Maximum_Size
+_PADDING = tuple(b"\0" * i for i in range(8))
 
 
 def zstd_stored(data: bytes) -> bytes:
@@ -222,6 +223,46 @@ class Outbox:
                 pass
 
 
+def plan_message(frame: Any, picks: list[int], owner: Any) -> tuple:
+    """(layout, message dicts as msgspec.Raw, buffer lengths [bytes], gather index) of a
+    direct frame updating the entries ``picks`` of ``frame`` (an `app.web.scene.Frame`)
+    for a scene of ``owner``: everything of the message that depends only on which
+    entries go, so it is planned once per choice.
+
+    Every prop array is a slice of the frame's data. viser's wire format puts each raw
+    buffer at an 8-byte aligned offset (`_append_aligned_buffers`); the gather index
+    lays them out so, with padding elements (their values are never read: the lengths
+    say where each buffer ends).
+    """
+    entries = frame.layout.entries
+    dtype, size = frame.data.dtype.str, frame.data.itemsize
+    messages, lengths, take = [], [], []
+    for k in picks:
+        name, props = entries[k]
+        wire = {}
+        for prop, a, b, _ in props:
+            wire[prop] = {"__binary_index": len(lengths), "dtype": dtype}
+            take.extend([a] * ((-len(take) * size) % 8 // size))  # to the next 8 bytes
+            take.extend(range(a, b))
+            lengths.append((b - a) * size)
+        messages.append({"name": name, "updates": wire, "owner": owner,
+                         "type": _SCENE_UPDATE})
+    return (frame.layout, msgspec.Raw(msgspec.msgpack.encode(messages)), lengths,
+            np.asarray(take, dtype=np.intp))
+
+
+def frame_message(frame: Any, plan: tuple) -> bytes:
+    """The websocket message of a direct frame: 8-byte sizes, the stored-zstd msgpack
+    part, then the raw buffers (8-byte aligned) as ONE gather of ``frame.data``."""
+    _, messages, lengths, take = plan
+    inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
+                                    "binaryBufferLengths": lengths})
+    compressed = zstd_stored(inner)
+    lead = (8 - (16 + len(compressed)) % 8) % 8  # the first buffer starts 8-aligned
+    return b"".join((len(inner).to_bytes(8, "little"), len(compressed).to_bytes(8, "little"),
+                     compressed, _PADDING[lead], frame.data[take]))
+
+
 class DirectStream:
     """Pose updates for one tab, written straight to its websocket (see above).
 
@@ -269,32 +310,11 @@ class DirectStream:
         msgpack-encoded once per choice and embedded as ``msgspec.Raw``.
         """
         key = (id(frame.layout), tuple(picks))
-        hit = self._cache.get(key)
-        if hit is None or hit[0] is not frame.layout:
-            entries = frame.layout.entries
-            dtype = frame.data.dtype.str
-            messages, spans = [], []
-            for k in picks:
-                name, props = entries[k]
-                wire = {}
-                for prop, a, b, _ in props:
-                    wire[prop] = {"__binary_index": len(spans), "dtype": dtype}
-                    spans.append((a, b))
-                messages.append({"name": name, "updates": wire, "owner": self._owner,
-                                 "type": _SCENE_UPDATE})
-            lengths = [(b - a) * frame.data.itemsize for a, b in spans]
-            hit = (frame.layout, msgspec.Raw(msgspec.msgpack.encode(messages)), lengths, spans)
+        plan = self._cache.get(key)
+        if plan is None or plan[0] is not frame.layout:
+            plan = plan_message(frame, picks, self._owner)
             if len(self._cache) >= 64:
                 self._cache.clear()
-            self._cache[key] = hit
-        _, messages, lengths, spans = hit
-        data = frame.data
-        buffers = [memoryview(data[a:b]).cast("B") for a, b in spans]
-        inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
-                                        "binaryBufferLengths": lengths})
-        compressed = zstd_stored(inner)
-        parts: list[bytes | memoryview] = [len(inner).to_bytes(8, "little"),
-                                           len(compressed).to_bytes(8, "little"), compressed]
-        _append_aligned_buffers(parts, buffers, 16 + len(compressed))
-        self._outbox.put(self._conn, b"".join(parts))
+            self._cache[key] = plan
+        self._outbox.put(self._conn, frame_message(frame, plan))
         self.sent += 1

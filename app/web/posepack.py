@@ -19,6 +19,12 @@ position lifted 2 cm, gathered into the layout's entry order
 ``pack(T, inst, cap, labels, lift, gather) -> (K,) float32``
     flat = (positions T[inst, :3, 3] + cap T[inst, :3, 2] (M, 3), wxyz(T[inst, :3, :3])
     (M, 4), label positions T[labels, :3, 3] + lift (L, 3)), raveled, then flat[gather].
+``moved(data, last, starts, tol) -> (k,) int``
+    The entries (entry e spans data[starts[e]:starts[e + 1]], the last one to the end)
+    in which some |data - last| > tol: what a tab has to be sent.
+``merge(sent, data, starts, picks) -> (K,) float32``
+    A copy of ``sent`` with the entries ``picks`` taken from ``data``: what the tab has
+    after they are sent.
 
 Rotation about z by 90 degrees, and a half turn about (1, 1, 0)/sqrt(2):
 
@@ -32,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["pack", "wxyz"]
+__all__ = ["merge", "moved", "pack", "wxyz"]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -99,4 +105,44 @@ def pack(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray, l
     out = np.empty(gather.shape[0], dtype=np.float32)
     for g in range(gather.shape[0]):
         out[g] = flat[gather[g]]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def moved(data: np.ndarray, last: np.ndarray, starts: np.ndarray, tol: float) -> np.ndarray:
+    """(k,) indices of the entries of ``data`` that differ from ``last`` by more than tol."""
+    n, k = data.shape[0], starts.shape[0]
+    if last.shape[0] != n:
+        raise ValueError("moved: data and last must have the same length")
+    out = np.empty(k, dtype=np.int64)
+    m = 0
+    for e in range(k):
+        a = starts[e]
+        b = starts[e + 1] if e + 1 < k else n
+        if not 0 <= a <= b <= n:
+            raise ValueError("moved: entry starts must rise within the data")
+        for i in range(a, b):
+            if abs(data[i] - last[i]) > tol:
+                out[m] = e
+                m += 1
+                break
+    return out[:m]
+
+
+@njit(cache=True, nogil=True)
+def merge(sent: np.ndarray, data: np.ndarray, starts: np.ndarray,
+          picks: np.ndarray) -> np.ndarray:
+    """(K,) ``sent`` with the entries ``picks`` replaced by those of ``data``."""
+    n, k = data.shape[0], starts.shape[0]
+    if sent.shape[0] != n:
+        raise ValueError("merge: sent and data must have the same length")
+    out = sent.copy()
+    for j in range(picks.shape[0]):
+        e = picks[j]
+        if not 0 <= e < k:
+            raise ValueError("merge: an entry index is outside the layout")
+        a = starts[e]
+        b = starts[e + 1] if e + 1 < k else n
+        for i in range(a, b):
+            out[i] = data[i]
     return out

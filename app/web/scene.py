@@ -330,8 +330,7 @@ class Frame:
         n = len(self.layout.entries)
         if last is None or last.layout is not self.layout or not n:
             return list(range(n))
-        diff = np.abs(self.data - last.data)
-        return np.flatnonzero(np.maximum.reduceat(diff, self.layout.starts) > tol).tolist()
+        return posepack.moved(self.data, last.data, self.layout.starts, tol).tolist()
 
 
 class SceneView:
@@ -381,13 +380,13 @@ class SceneView:
         moved = frame.moved(self.sent)
         if not moved:
             return 0
-        sent_data = self.sent.data.copy() if self.sent is not None else frame.data.copy()
         entries = self.layout.entries
         n_groups = len(self.layout.groups)
-        picks = [k for k in moved if labels or k < n_groups]
-        for k in picks:
-            for _, a, b, _ in entries[k][1]:
-                sent_data[a:b] = frame.data[a:b]
+        picks = moved if labels else [k for k in moved if k < n_groups]
+        # what the tab has once these go: the picked entries new, the rest as they were
+        sent_data = (posepack.merge(self.sent.data, frame.data, self.layout.starts,
+                                    np.asarray(picks, dtype=np.int64))
+                     if self.sent is not None else frame.data.copy())
         if stream is not None:
             stream.send(frame, picks)
         else:

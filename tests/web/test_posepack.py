@@ -44,3 +44,24 @@ def test_pack_refuses_indices_outside_its_arrays():
         args = {**ok, **bad}
         with pytest.raises(ValueError, match="pack:"):
             posepack.pack(T, args["inst"], args["cap"], args["labels"], 0.0, args["gather"])
+
+
+def test_moved_and_merge_are_the_per_entry_max_difference_and_copy():
+    rng = np.random.default_rng(5)
+    starts = np.array([0, 3, 3, 10, 14])  # entry 1 is empty; the last runs to the end
+    last = rng.normal(size=20).astype(np.float32)
+    data = last.copy()
+    data[4] += 1e-3   # entry 2
+    data[19] -= 1e-3  # entry 4
+    data[0] += 1e-9   # entry 0: below tol
+    ref = [k for k in range(5)
+           if np.abs(data - last)[starts[k]:(list(starts[1:]) + [20])[k]].max(initial=0) > 1e-7]
+    assert posepack.moved(data, last, starts, 1e-7).tolist() == ref == [2, 4]
+    out = posepack.merge(last, data, starts, np.array([4]))
+    want = last.copy()
+    want[14:] = data[14:]
+    np.testing.assert_array_equal(out, want)
+    with pytest.raises(ValueError, match="merge:"):
+        posepack.merge(last, data, starts, np.array([5]))
+    with pytest.raises(ValueError, match="moved:"):
+        posepack.moved(data, last[:5], starts, 1e-7)

@@ -306,3 +306,42 @@ def test_message_buffers_hand_a_foreign_thread_s_wake_up_to_their_loop(worker):
 
     asyncio.run(run())
     assert len(woken) == 1
+
+
+@pytest.mark.parametrize("lab", ["reference-model", "dh-kinematics", "flexible-joint"])
+def test_a_direct_frame_message_decodes_to_the_frame_s_arrays_in_viser_s_layout(lab):
+    # the raw buffers are one gather with padding elements; viser's own assembly
+    # (_append_aligned_buffers, zero padding) must give the same offsets and lengths
+    from viser.infra._infra import _append_aligned_buffers
+
+    from app.session import Session
+    from app.web.fastpath import frame_message, plan_message
+    from app.web.probe import decode_frame
+    from app.web.scene import SceneLayout
+
+    s = Session.open(lab)
+    try:
+        s.run(0.05)
+        version, nodes = s.scene_nodes()
+        layout = SceneLayout(version, nodes)
+        frame = layout.pack(s.scene_pose_array())
+    finally:
+        s.close()
+    for picks in (list(range(len(layout.entries))), [1], [0, len(layout.entries) - 1]):
+        plan = plan_message(frame, picks, 7)
+        raw = frame_message(frame, plan)
+        got = decode_frame(raw)
+        assert [m["name"] for m in got] == [layout.entries[k][0] for k in picks]
+        for m, k in zip(got, picks, strict=True):
+            assert m["owner"] == 7 and m["type"] == "SceneNodeUpdateMessage"
+            want = frame[layout.entries[k][0]]
+            assert set(m["updates"]) == set(want)
+            for prop, arr in m["updates"].items():
+                np.testing.assert_array_equal(np.asarray(arr).reshape(want[prop].shape),
+                                              want[prop])
+        csize = int.from_bytes(raw[8:16], "little")
+        buffers = [memoryview(frame.data[a:b]).cast("B") for k in picks
+                   for _, a, b, _ in layout.entries[k][1]]
+        parts: list = []
+        _append_aligned_buffers(parts, buffers, 16 + csize)
+        assert len(raw) == 16 + csize + sum(len(p) for p in parts)
