@@ -125,9 +125,12 @@ class Session:
         self._runtime.run(s)
         return self.state()
 
-    def advance_realtime(self, seconds: float) -> dict[str, Any]:
-        """The web's real-time tick: advance ``seconds`` (the wall time since the last tick)."""
-        return self.run(seconds)
+    def advance_realtime(self, seconds: float) -> None:
+        """The web's real-time tick: advance ``seconds`` (the wall time since the last tick).
+
+        As `run`, without building the state dict (~30 us of JSON-able copies) that a
+        tick would throw away: the page reads state at its own, lower rate."""
+        self._runtime.run(_seconds(seconds))
 
     def reset(self) -> None:
         """Back to t = 0 with the current params; clears history and the paused state."""
