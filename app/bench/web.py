@@ -12,7 +12,9 @@ the 3D stream. At each load it prints, over a measuring window:
   and panel messages are not counted);
 - the CPU the front (relay) and the workers used, and the bench's own CPU
   (the simulated tabs run on the same cores, so the figures are cautious);
-  the workers' CPU by part, their stream rate, and per tab the direct frames
+  the workers' CPU by part, the physics CPU per 1 ms step under this load (the
+  box's effective speed: on a 2-vCPU box two busy threads share a core), their
+  stream rate, and per tab the direct frames
   written and the frames skipped because the tab was backed up;
 - the steal time of the window (the hypervisor running someone else on this
   machine's virtual CPUs; on a shared host a window with steal can miss real
@@ -279,6 +281,13 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
             "bench_cpu": (_own_cpu_s() - own0) / wall, **split}
 
 
+def _us_per_step(m: dict[str, float]) -> float:
+    """Worker CPU of physics and control per simulated 1 ms step in the window [us]:
+    the box's speed under this load (alone it is the box-speed figure, ~12 us)."""
+    steps = m["n"] * m["rtf_med"] * 1000.0
+    return 1e6 * m["advance"] / steps if steps > 0 else float("nan")
+
+
 async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[float]:
     """Slider move -> first frame with the moved pose, on a dh-kinematics page [ms]."""
     from app.web.probe import ViserProbe
@@ -348,7 +357,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         print(f"\n{'sessions':>8} {'rtf min':>8} {'rtf med':>8} {'fps min':>8} {'fps med':>8} "
               f"{'front %':>8} {'workers %':>9} {'bench %':>8} {'steal %':>8}  real time   "
               "worker CPU % by "
-              "part: physics / pose frames / plots+numbers / viser+RPC threads, stream Hz")
+              "part: physics / pose frames / plots+numbers / viser+RPC threads, physics CPU per "
+              "step, stream Hz")
         held = 0
         latency: list[float] = []
         active_mb = float("nan")
@@ -365,6 +375,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
                   f"{100 * m['steal']:8.1f}  "
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
+                  f"{_us_per_step(m):.1f} us/step, "
                   f"{m['frame_hz']:.1f} Hz; per tab {m['direct']:.1f} direct, "
                   f"{m['skipped']:.1f} skipped frames/s", flush=True)
             rss_at[n] = sum(_rss_mb(p) for p in worker_pids)
