@@ -86,6 +86,26 @@ def _rss_bytes() -> int:
     return 0
 
 
+def warm_up() -> None:
+    """Compile (or load from numba's on-disk cache) the compiled kernels of the physics and
+    the pose frames now, not while the first tab waits for its page (~2 s the first time
+    after an install, ~0.1 s from the cache)."""
+    from app.session import Session
+    from app.web import posepack
+    from app.web.scene import SceneLayout
+
+    s = Session.open("reference-model")
+    try:
+        s.run(0.01)
+        version, nodes = s.scene_nodes()
+        layout = SceneLayout(version, nodes)
+        a = layout.pack(s.scene_pose_array())
+        picks = posepack.moved(a.data, a.data, layout.starts, 0.0)
+        posepack.merge(a.data, a.data, layout.starts, picks)
+    finally:
+        s.close()
+
+
 class Worker:
     """Sessions by id, the viser server they stream through, and the loop that runs them."""
 
@@ -476,6 +496,7 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # the front gave up waiting for us (or is gone): nothing to serve
         print(f"armlab worker: cannot reach the front at {args.socket}: {exc}", file=sys.stderr)
         return 1
+    warm_up()
     worker = Worker(settings)
     worker.start()
     send_frame(sock, {"hello": True, "pid": os.getpid(), "viser_port": worker.port})
