@@ -12,7 +12,10 @@ WORKDIR /app
 COPY . /app
 # The same install as the README's first command (playwright comes as a Python
 # package only: no browser is downloaded, the image does not run the browser tests).
+# The warm-up compiles the numba kernels into the image (numba's cache beside the
+# modules), so a container's workers start without compiling.
 RUN python -m pip install -e ".[test]" \
+    && python -c "from app.web.worker import warm_up; warm_up()" \
     && useradd --create-home --uid 1000 armlab
 USER armlab
 
