@@ -27,7 +27,7 @@ def parse(argv: list[str]) -> Settings:
                    help="simulation worker processes (default: one per core)")
     p.add_argument("--max-sessions", type=int, default=0,
                    help="sessions the server holds before answering 'full' "
-                        "(default: 12 per worker)")
+                        "(default: 16 per worker)")
     p.add_argument("--idle-minutes", type=float, default=d.idle_minutes,
                    help=f"close sessions unused this long (default {d.idle_minutes:g})")
     a = p.parse_args(argv)

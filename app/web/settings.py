@@ -67,9 +67,9 @@ class Settings:
 
     @property
     def session_limit(self) -> int:
-        """``max_sessions`` or, if 0, 12 per worker (24 per core: the bench's real-time figure
-        for playing sessions, plus room for held or idle ones)."""
-        return self.max_sessions if self.max_sessions > 0 else 12 * self.n_workers
+        """``max_sessions`` or, if 0, 16 per worker (32 per core: ``armlab bench web`` holds 60
+        playing sessions on a quiet 2-core box, plus room for held or idle ones)."""
+        return self.max_sessions if self.max_sessions > 0 else 16 * self.n_workers
 
     def replace(self, **changes: object) -> Settings:
         return dataclasses.replace(self, **changes)
