@@ -18,7 +18,8 @@ the 3D stream. At each load it prints, over a measuring window:
   written and the frames skipped because the tab was backed up;
 - the steal time of the window (the hypervisor running someone else on this
   machine's virtual CPUs; on a shared host a window with steal can miss real
-  time for reasons outside armlab).
+  time for reasons outside armlab) and the machine's kernel share (system, irq
+  and softirq time: sockets, the loopback network, scheduling).
 
 "Holds N in real time" means every session's real-time factor >= 0.95 and
 the median tab receives >= 90 % of the 30 Hz stream. Then, at
@@ -105,17 +106,19 @@ def box_speed() -> float:
         s.close()
 
 
-def _cpu_ticks() -> tuple[int, int]:
-    """(steal, total) jiffies of all CPUs from /proc/stat; (0, 0) where there is none.
+def _cpu_ticks() -> tuple[int, int, int]:
+    """(steal, kernel, total) jiffies of all CPUs from /proc/stat; zeros where there is none.
 
     Steal is time the hypervisor gave this machine's virtual CPUs to someone else: on
-    a shared host it, not armlab, is often why a window misses real time."""
+    a shared host it, not armlab, is often why a window misses real time. Kernel is
+    system + irq + softirq time (sockets, the loopback network, scheduling)."""
     try:
         with open("/proc/stat") as f:
-            fields = [int(v) for v in f.readline().split()[1:]]
+            v = [int(x) for x in f.readline().split()[1:]]
     except (OSError, ValueError):
-        return 0, 0
-    return (fields[7] if len(fields) > 7 else 0), sum(fields[:8])
+        return 0, 0, 0
+    v += [0] * (8 - len(v))
+    return v[7], v[2] + v[5] + v[6], sum(v[:8])
 
 
 def _own_cpu_s() -> float:
@@ -270,8 +273,9 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
         for k, key in (("direct", "direct_frames"), ("skipped", "skipped_frames")):
             split[k] += (b.get(key, 0) - a.get(key, 0)) / wall_sim / max(1, len(tabs))
     steal1 = _cpu_ticks()
-    ticks = steal1[1] - steal0[1]
+    ticks = steal1[2] - steal0[2]
     split["steal"] = (steal1[0] - steal0[0]) / ticks if ticks > 0 else 0.0
+    split["kernel"] = (steal1[1] - steal0[1]) / ticks if ticks > 0 else 0.0
     rtf = [(s1[t.sid] - s0[t.sid]) / wall_sim for t in tabs]
     fps = [(t.frames - f0[t.sid]) / wall for t in tabs]
     return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),
@@ -358,7 +362,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
               f"{'front %':>8} {'workers %':>9} {'bench %':>8} {'steal %':>8}  real time   "
               "worker CPU % by "
               "part: physics / pose frames / plots+numbers / viser+RPC threads, physics CPU per "
-              "step, stream Hz")
+              "step, the machine's kernel share, stream Hz")
         held = 0
         latency: list[float] = []
         active_mb = float("nan")
@@ -375,7 +379,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
                   f"{100 * m['steal']:8.1f}  "
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
-                  f"{_us_per_step(m):.1f} us/step, "
+                  f"{_us_per_step(m):.1f} us/step, kernel {100 * m['kernel']:.0f} %, "
                   f"{m['frame_hz']:.1f} Hz; per tab {m['direct']:.1f} direct, "
                   f"{m['skipped']:.1f} skipped frames/s", flush=True)
             rss_at[n] = sum(_rss_mb(p) for p in worker_pids)
