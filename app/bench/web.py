@@ -237,28 +237,45 @@ class Tab:
             await http.delete(f"/api/sessions/{self.sid}")
 
 
-async def _sim_times(http: httpx.AsyncClient, tabs: list[Tab]) -> dict[str, float]:
-    async def one(tab: Tab) -> tuple[str, float]:
+async def _sim_times(http: httpx.AsyncClient, tabs: list[Tab]) -> dict[str, tuple[float, float]]:
+    """Per session: (simulated time [s], the wall time it was read at [s]).
+
+    The read time is the midpoint of the session's own request: a poll of many
+    sessions takes a while on a loaded box, and one read time for all of them would
+    give the first-read sessions too little simulated time for the interval."""
+    async def one(tab: Tab) -> tuple[str, tuple[float, float]]:
+        t0 = time.perf_counter()
         r = await http.get(f"/api/sessions/{tab.sid}")
-        return tab.sid, float(r.json()["state"]["t"])
+        return tab.sid, (float(r.json()["state"]["t"]), 0.5 * (t0 + time.perf_counter()))
 
     return dict(await asyncio.gather(*(one(t) for t in tabs)))
 
 
+async def _stats(http: httpx.AsyncClient) -> tuple[list[dict], float]:
+    t0 = time.perf_counter()
+    st = (await http.get("/api/stats")).json()
+    return st, 0.5 * (t0 + time.perf_counter())
+
+
 async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, list[int]],
                    window: float) -> dict[str, float]:
-    f0 = {t.sid: t.frames for t in tabs}
+    """One window at the current load. Each figure over its own interval: frames and
+    CPU over the window itself, a session's real-time factor between its two reads,
+    the workers' CPU split between the two stats reads."""
     steal0 = _cpu_ticks()
-    st0 = (await http.get("/api/stats")).json()
+    st0, ts0 = await _stats(http)
     s0 = await _sim_times(http, tabs)
     c0 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
+    f0 = {t.sid: t.frames for t in tabs}
     own0, w0 = _own_cpu_s(), time.perf_counter()
     await asyncio.sleep(window)
-    wall = time.perf_counter() - w0
-    s1 = await _sim_times(http, tabs)
-    wall_sim = time.perf_counter() - w0  # the second poll ends later than the window
+    f1 = {t.sid: t.frames for t in tabs}
     c1 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
-    st1 = (await http.get("/api/stats")).json()
+    own1, wall = _own_cpu_s(), time.perf_counter() - w0
+    s1 = await _sim_times(http, tabs)
+    st1, ts1 = await _stats(http)
+    steal1 = _cpu_ticks()
+    wall_sim = ts1 - ts0
     split = {"advance": 0.0, "frame": 0.0, "refresh": 0.0, "viser": 0.0, "frame_hz": 0.0,
              "direct": 0.0, "skipped": 0.0}
     for a, b in zip(st0, st1, strict=True):
@@ -272,17 +289,16 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
         split["frame_hz"] += (b["frame_ticks"] - a["frame_ticks"]) / wall_sim / len(st1)
         for k, key in (("direct", "direct_frames"), ("skipped", "skipped_frames")):
             split[k] += (b.get(key, 0) - a.get(key, 0)) / wall_sim / max(1, len(tabs))
-    steal1 = _cpu_ticks()
     ticks = steal1[2] - steal0[2]
     split["steal"] = (steal1[0] - steal0[0]) / ticks if ticks > 0 else 0.0
     split["kernel"] = (steal1[1] - steal0[1]) / ticks if ticks > 0 else 0.0
-    rtf = [(s1[t.sid] - s0[t.sid]) / wall_sim for t in tabs]
-    fps = [(t.frames - f0[t.sid]) / wall for t in tabs]
+    rtf = [(s1[t.sid][0] - s0[t.sid][0]) / (s1[t.sid][1] - s0[t.sid][1]) for t in tabs]
+    fps = [(f1[t.sid] - f0[t.sid]) / wall for t in tabs]
     return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),
             "fps_min": min(fps), "fps_med": statistics.median(fps),
             "front_cpu": (c1["front"] - c0["front"]) / wall,
             "workers_cpu": (c1["workers"] - c0["workers"]) / wall,
-            "bench_cpu": (_own_cpu_s() - own0) / wall, **split}
+            "bench_cpu": (own1 - own0) / wall, **split}
 
 
 def _us_per_step(m: dict[str, float]) -> float:
