@@ -22,8 +22,9 @@ Kernels (all arrays float64, C-contiguous, results fresh arrays):
 Shapes are checked (ValueError): the loops read no element outside the arrays.
 Both are the same sums as the numpy expressions they replace, in another order of
 summation (tests/control/test_kernels.py: equal to 1e-12 relative, signs exact).
-Compiled on first use and cached beside this file (``cache=True``); they release
-the GIL (``nogil``), so a worker's other threads run while one evaluates.
+Compiled on first use and cached beside this file (``cache=True``). They keep the
+GIL (no ``nogil``): a microsecond kernel that drops it hands it to a waiting thread of
+the worker (viser's loop) and then waits up to a switch interval to get it back.
 
 >>> F = np.zeros((2, 6)); F[0, 0] = 2.0; F[1, 1] = -1.0       # n = 1
 >>> linear_sample(F, np.array([1.0]), np.array([3.0]), np.array([1.5]),
@@ -39,7 +40,7 @@ from numba import njit
 __all__ = ["linear_sample", "stacked_apply"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def linear_sample(F: np.ndarray, q: np.ndarray, qd: np.ndarray, q_d: np.ndarray,
                   s: np.ndarray, nsign: int) -> np.ndarray:
     """(m,) y = F (q_d - q, qd, q_d, q, s), its last ``nsign`` entries as signs."""
@@ -63,7 +64,7 @@ def linear_sample(F: np.ndarray, q: np.ndarray, qd: np.ndarray, q_d: np.ndarray,
     return y
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def stacked_apply(W: np.ndarray, tau: np.ndarray, qdd: np.ndarray, qd: np.ndarray,
                   sigma: np.ndarray) -> np.ndarray:
     """(r,) u = W (tau, qdd, qd, sigma), seed 000 eq. (4.16) for W = `InputMap.stacked`."""

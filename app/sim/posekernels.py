@@ -26,7 +26,7 @@ from numba import njit
 __all__ = ["attach", "site_frames"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def site_frames(xpos: np.ndarray, xmat: np.ndarray, ids: np.ndarray) -> np.ndarray:
     """(k, 4, 4) world poses of the sites ``ids`` from site_xpos (S, 3), site_xmat (S, 9)."""
     k, s = ids.shape[0], xpos.shape[0]
@@ -45,7 +45,7 @@ def site_frames(xpos: np.ndarray, xmat: np.ndarray, ids: np.ndarray) -> np.ndarr
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def attach(F: np.ndarray, src: np.ndarray, C: np.ndarray) -> np.ndarray:
     """(N, 4, 4) out[i] = F[src[i]] @ C[i]."""
     n, m = src.shape[0], F.shape[0]

@@ -41,7 +41,7 @@ from numba import njit
 __all__ = ["merge", "moved", "pack", "wxyz"]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, inline="always")
 def _wxyz_into(T: np.ndarray, k: int, out: np.ndarray, o: int) -> None:
     """out[o:o+4] = the quaternion of T[k, :3, :3] (T (N, >=3, >=3))."""
     r00, r01, r02 = T[k, 0, 0], T[k, 0, 1], T[k, 0, 2]
@@ -65,7 +65,7 @@ def _wxyz_into(T: np.ndarray, k: int, out: np.ndarray, o: int) -> None:
     out[o], out[o + 1], out[o + 2], out[o + 3] = q0 / s, q1 / s, q2 / s, q3 / s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def wxyz(R: np.ndarray) -> np.ndarray:
     """(N, 4) unit quaternions (w, x, y, z), w >= 0, of rotations R (N, 3, 3)."""
     n = R.shape[0]
@@ -75,7 +75,7 @@ def wxyz(R: np.ndarray) -> np.ndarray:
     return flat.reshape(n, 4)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def pack(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray, lift: float,
          gather: np.ndarray) -> np.ndarray:
     """(K,) float32: positions, quaternions of the instances, label positions, gathered."""
@@ -108,7 +108,7 @@ def pack(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray, l
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def moved(data: np.ndarray, last: np.ndarray, starts: np.ndarray, tol: float) -> np.ndarray:
     """(k,) indices of the entries of ``data`` that differ from ``last`` by more than tol."""
     n, k = data.shape[0], starts.shape[0]
@@ -129,7 +129,7 @@ def moved(data: np.ndarray, last: np.ndarray, starts: np.ndarray, tol: float) ->
     return out[:m]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def merge(sent: np.ndarray, data: np.ndarray, starts: np.ndarray,
           picks: np.ndarray) -> np.ndarray:
     """(K,) ``sent`` with the entries ``picks`` replaced by those of ``data``."""
