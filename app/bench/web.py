@@ -19,7 +19,9 @@ the 3D stream. At each load it prints, over a measuring window:
 - the steal time of the window (the hypervisor running someone else on this
   machine's virtual CPUs; on a shared host a window with steal can miss real
   time for reasons outside armlab) and the machine's kernel share (system, irq
-  and softirq time: sockets, the loopback network, scheduling).
+  and softirq time: sockets, the loopback network, scheduling), and the worst
+  worker's stalls: the share of the window its real-time loop lost to ticks
+  longer than the 0.1 s it catches up (the sessions fall behind by that much).
 
 "Holds N in real time" means every session's real-time factor >= 0.95 and
 the median tab receives >= 90 % of the 30 Hz stream. Then, at
@@ -287,6 +289,8 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
         other_a = sum(v for k, v in a["threads"].items() if k != "realtime")
         split["viser"] += (other_b - other_a) / wall_sim
         split["frame_hz"] += (b["frame_ticks"] - a["frame_ticks"]) / wall_sim / len(st1)
+        split["stalled"] = max(split.get("stalled", 0.0),
+                               (b.get("stalled_s", 0.0) - a.get("stalled_s", 0.0)) / wall_sim)
         for k, key in (("direct", "direct_frames"), ("skipped", "skipped_frames")):
             split[k] += (b.get(key, 0) - a.get(key, 0)) / wall_sim / max(1, len(tabs))
     ticks = steal1[2] - steal0[2]
@@ -378,7 +382,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
               f"{'front %':>8} {'workers %':>9} {'bench %':>8} {'steal %':>8}  real time   "
               "worker CPU % by "
               "part: physics / pose frames / plots+numbers / viser+RPC threads, physics CPU per "
-              "step, the machine's kernel share, stream Hz")
+              "step, the machine's kernel share, the worst worker's stalls, stream Hz")
         held = 0
         latency: list[float] = []
         active_mb = float("nan")
@@ -396,6 +400,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
                   f"{_us_per_step(m):.1f} us/step, kernel {100 * m['kernel']:.0f} %, "
+                  f"stalled {100 * m.get('stalled', 0.0):.1f} %, "
                   f"{m['frame_hz']:.1f} Hz; per tab {m['direct']:.1f} direct, "
                   f"{m['skipped']:.1f} skipped frames/s", flush=True)
             rss_at[n] = sum(_rss_mb(p) for p in worker_pids)

@@ -130,6 +130,7 @@ class Worker:
         self.server.on_client_connect(self.on_connect)
         self.server.on_client_disconnect(self.on_disconnect)
         self.frames_sent = 0
+        self.stalled_s = 0.0  # wall time lost to ticks longer than MAX_TICK_S
         self.tick_busy_s = 0.0
         self.ticks = 0
         self.frame_ticks = 0
@@ -203,6 +204,8 @@ class Worker:
             now = time.perf_counter()
             wall = now - last
             last = now
+            if wall > MAX_TICK_S:
+                self.stalled_s += wall - MAX_TICK_S  # wall time the sessions could not follow
             sessions = list(self.sessions.values())
             # CPU by part: frames time themselves (they run now and then); the rest of
             # the pass is physics, so the per-session loop reads no clock of its own
@@ -414,6 +417,7 @@ class Worker:
                 "direct_frames": sum(s.sent for s in streams),
                 "skipped_frames": sum(s.skipped for s in streams),
                 "ticks": self.ticks, "frame_ticks": self.frame_ticks,
+                "stalled_s": self.stalled_s,
                 "tick_busy_s": self.tick_busy_s, "loop_cpu": dict(self.cpu),
                 "threads": thread_cpu(), "sessions": sessions}
 
