@@ -34,6 +34,10 @@ of an idle session (opened by the API, no tab, held) and of an active one
     armlab bench web [--steps 20,30,40,50,60,70] [--window 8] [--latency-at 40]
                      [--trials 40] [--workers N]
 
+Before and after the ramp it times the box itself: one session's physics step
+alone, and how often an idle thread's 1 ms sleep oversleeps by 20 ms (a virtual
+machine whose host takes its CPUs away cannot keep anything in real time).
+
 A figure for sizing a server, not a test: nothing here passes or fails.
 """
 
@@ -106,6 +110,21 @@ def box_speed() -> float:
         return best
     finally:
         s.close()
+
+
+def box_pauses(seconds: float = 3.0) -> tuple[int, float]:
+    """(pauses over 20 ms, the longest [ms]) of a thread that sleeps 1 ms at a time on an
+    otherwise idle box: a virtual machine whose CPUs its host takes away for tens of
+    milliseconds cannot keep anything in real time, whatever runs on it."""
+    gaps = []
+    last = time.perf_counter()
+    end = last + seconds
+    while last < end:
+        time.sleep(0.001)
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+    return sum(g > 0.02 for g in gaps), 1e3 * max(gaps)
 
 
 def _cpu_ticks() -> tuple[int, int, int]:
@@ -453,10 +472,13 @@ def main(argv: list[str] | None = None) -> int:
                 print("armlab bench web: the server did not start", file=sys.stderr)
                 return 1
             time.sleep(0.3)
-        before = box_speed()
+        before, paused = box_speed(), box_pauses()
         asyncio.run(_bench(base, server.pid, steps, a.window, a.latency_at, a.trials))
+        after, paused_after = box_speed(), box_pauses()
         print(f"box speed: {before:.1f} us per physics step before the run, "
-              f"{box_speed():.1f} after (a quiet 2-core box: about 12)")
+              f"{after:.1f} after (a quiet 2-core box: about 12); an idle 1 ms sleep "
+              f"overslept 20 ms {paused[0]} / {paused_after[0]} times in 3 s, longest "
+              f"{paused[1]:.0f} / {paused_after[1]:.0f} ms (before / after; a quiet box: 0)")
     finally:
         server.terminate()
         try:
