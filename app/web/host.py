@@ -84,6 +84,7 @@ class HostedSession:
         self.last_used = time.monotonic()
         self.dirty = True
         self.moved = True  # simulated time advanced since the last pose frame
+        self._clock: float | None = None  # wall time of its last real-time step
         self._wake = wake
         # Runs a callable on viser's event loop thread: viser's message buffers set an
         # asyncio.Event from the pushing thread (unsafe), so the stream pushes from there.
@@ -123,6 +124,17 @@ class HostedSession:
         })
 
     # ------------------------------------------------------------- real time
+    def step_to(self, now: float, max_tick: float) -> None:
+        """Advance by the wall time since this session's last step (at most ``max_tick``
+        of it: an overloaded worker slows the session instead of making it jump).
+
+        Each session keeps its own wall clock: in a pass that runs long the sessions
+        stepped last get the time since their own last step, none is given time
+        twice."""
+        last, self._clock = self._clock, now
+        wall = 0.0 if last is None else max(0.0, now - last)
+        self.advance(min(wall, max_tick), wall)
+
     def advance(self, dt: float, wall: float) -> None:
         """One real-time tick: ``dt`` simulated seconds for ``wall`` elapsed wall seconds.
 
@@ -144,6 +156,8 @@ class HostedSession:
                 self._owed = 0.0
                 return
             owed, self._owed = self._owed, 0.0
+            if owed <= 0.0:  # no wall time since the last step (stepped just before)
+                return
             self.s.advance_realtime(owed)
             self.rt_sim += owed
             self.sim_total += owed

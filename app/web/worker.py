@@ -8,11 +8,11 @@ RPC requests (`app.web.rpc`) until the front goes away.
 Threads: the RPC reader hands each request to a small pool (a long ``run``
 does not hold up the others); viser runs its own event loop thread and calls
 `Worker.on_connect` when a tab's websocket arrives; the real-time thread
-ticks at ``realtime_hz``: every playing session advances by the wall time
-since the last tick (at most ``MAX_TICK_S``); pose frames keep their own
-``stream_hz`` clock, checked between sessions (and go at once after a
-change), each tab's as one direct websocket message (`app.web.fastpath`);
-plots and numbers go at ``plot_hz``, and idle sessions are closed.
+ticks at ``realtime_hz``: every playing session steps by the wall time since
+its own last step (at most ``MAX_TICK_S``) and, on passes the ``stream_hz``
+clock marks, pushes its pose frame right after (a change's frame goes at once),
+each tab's as one direct websocket message (`app.web.fastpath`); plots and
+numbers go at ``plot_hz``, and idle sessions are closed.
 
 A tab's websocket arrives through the front's relay at ``/s/<session id>``;
 viser 1.1.1 keeps the raw connection (with its request path) in
@@ -44,6 +44,7 @@ from app.web.settings import Settings
 __all__ = ["Worker", "main", "session_id_from_path"]
 
 MAX_TICK_S = 0.1  # an overloaded tick advances at most this: the sim slows, it does not jump
+FLUSH_S = 0.004  # a long pass hands its queued frames to viser's loop at least this often
 def session_id_from_path(path: str) -> str:
     """The session id in a relayed websocket path.
 
@@ -186,13 +187,17 @@ class Worker:
         self._wake.set()
 
     def _run_loop(self) -> None:
-        """Advance every playing session by the wall time since the last tick; stream.
+        """Step every playing session by the wall time since its own last step; stream.
 
-        Pose frames keep their own clock (``stream_hz``), checked between two
-        sessions' physics as well: a tick that runs long on a loaded machine
-        (a few dozen sessions, the worker sharing its core) delays no frame,
-        so tabs see a steady stream and the sessions still keep real time
-        (each advances by the wall time it was owed).
+        A pass steps each session once and, when the stream clock (``stream_hz``)
+        says a frame is due, pushes that session's pose frame right after its step:
+        every frame shows a pose that just moved, and a pass that runs long on a
+        loaded machine (a few dozen sessions, the worker sharing its core) still
+        gives each tab one fresh frame per pass. Sessions keep real time as long as
+        a pass takes less than ``MAX_TICK_S`` (each steps by its own elapsed wall
+        time); a moved slider is shown first (`_push_dirty`, also between sessions).
+        Posts to viser's loop go in batches (`_flush_posts`) every few milliseconds
+        of a pass, not per session.
         """
         s = self.settings
         tick = 1.0 / s.realtime_hz
@@ -207,17 +212,26 @@ class Worker:
             if wall > MAX_TICK_S:
                 self.stalled_s += wall - MAX_TICK_S  # wall time the sessions could not follow
             sessions = list(self.sessions.values())
-            # CPU by part: frames time themselves (they run now and then); the rest of
-            # the pass is physics, so the per-session loop reads no clock of its own
+            framing = self._frame_due(now)
+            # CPU by part: frames time themselves; the rest of the pass is physics
             c0, f0 = time.thread_time(), self._frame_cpu
             self._push_dirty(sessions)  # a moved slider first: latency before throughput
+            flushed = now
             for h in sessions:
-                h.advance(min(wall, MAX_TICK_S), wall)
+                h.step_to(time.perf_counter(), MAX_TICK_S)
                 if self._wake.is_set():  # a change arrived meanwhile: show it now
                     self._push_dirty(sessions)
-                self._frames_if_due(sessions)
-            if not self._frames_if_due(sessions):
-                self._push_dirty(sessions)
+                if framing:
+                    c = time.thread_time()
+                    self._frame(h)
+                    self._frame_cpu += time.thread_time() - c
+                    t = time.perf_counter()
+                    if t - flushed > FLUSH_S:
+                        self._flush_posts()
+                        flushed = t
+            self._flush_posts()
+            if framing:
+                self.frame_ticks += 1
             c4 = time.thread_time()
             frames = self._frame_cpu - f0
             self.cpu["frame"] += frames
@@ -242,9 +256,8 @@ class Worker:
             self._wake.wait(max(0.0, due - time.perf_counter()))
             self._wake.clear()
 
-    def _frames_if_due(self, sessions: list[HostedSession]) -> bool:
-        """Push a pose frame of every session if the stream clock says so."""
-        now = time.perf_counter()
+    def _frame_due(self, now: float) -> bool:
+        """True if this pass streams (the stream clock is due), and the clock moves on."""
         if now < self._next_frame - self._slack:
             return False
         # on schedule; after a stall of more than a frame, the schedule restarts from now
@@ -252,12 +265,6 @@ class Worker:
         self._next_frame += self._frame_dt
         if self._next_frame < now:
             self._next_frame = now + self._frame_dt
-        c = time.thread_time()
-        self.frame_ticks += 1
-        for h in sessions:
-            self._frame(h)
-        self._flush_posts()
-        self._frame_cpu += time.thread_time() - c
         return True
 
     def post(self, fn) -> None:
