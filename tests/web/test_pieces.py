@@ -89,3 +89,27 @@ def test_param_widget_label_is_symbol_and_unit():
     from app.web.panel import param_label
 
     assert param_label(Param("T", "T", "s", 0.01, 1, 0.01, 0.1)) == "T [s]"
+
+
+def test_a_hosted_session_steps_by_its_own_wall_clock_capped_and_never_twice():
+    from app.session import Session
+    from app.web.host import HostedSession
+
+    h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    try:
+        t = lambda: h.s.state()["t"]  # noqa: E731
+        h.step_to(100.0, 0.1)             # the first step starts its clock: no time yet
+        assert t() == 0.0
+        h.step_to(100.05, 0.1)            # 50 ms of wall -> 50 ms simulated
+        assert t() == pytest.approx(0.05, abs=1e-9)
+        h.step_to(100.05, 0.1)            # stepped again at once: nothing owed, no error
+        assert t() == pytest.approx(0.05, abs=1e-9) and h.error is None
+        h.step_to(100.65, 0.1)            # 0.6 s not followed (a stall): capped at 0.1 s
+        assert t() == pytest.approx(0.15, abs=1e-9)
+        h.playing = False
+        h.step_to(101.65, 0.1)            # held: its clock moves on, the sim does not
+        h.playing = True
+        h.step_to(101.67, 0.1)            # resumed: only the 20 ms since the last step
+        assert t() == pytest.approx(0.17, abs=1e-9)
+    finally:
+        h.close()
