@@ -298,7 +298,7 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
     steal1 = _cpu_ticks()
     wall_sim = ts1 - ts0
     split = {"advance": 0.0, "frame": 0.0, "refresh": 0.0, "viser": 0.0, "frame_hz": 0.0,
-             "direct": 0.0, "skipped": 0.0}
+             "direct": 0.0, "skipped": 0.0, "stalled": 0.0}
     for a, b in zip(st0, st1, strict=True):
         if "loop_cpu" not in a or "loop_cpu" not in b or a["pid"] != b["pid"]:
             continue
@@ -308,8 +308,7 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
         other_a = sum(v for k, v in a["threads"].items() if k != "realtime")
         split["viser"] += (other_b - other_a) / wall_sim
         split["frame_hz"] += (b["frame_ticks"] - a["frame_ticks"]) / wall_sim / len(st1)
-        split["stalled"] = max(split.get("stalled", 0.0),
-                               (b.get("stalled_s", 0.0) - a.get("stalled_s", 0.0)) / wall_sim)
+        split["stalled"] = max(split["stalled"], (b["stalled_s"] - a["stalled_s"]) / wall_sim)
         for k, key in (("direct", "direct_frames"), ("skipped", "skipped_frames")):
             split[k] += (b.get(key, 0) - a.get(key, 0)) / wall_sim / max(1, len(tabs))
     ticks = steal1[2] - steal0[2]
@@ -419,7 +418,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
                   f"{_us_per_step(m):.1f} us/step, kernel {100 * m['kernel']:.0f} %, "
-                  f"stalled {100 * m.get('stalled', 0.0):.1f} %, "
+                  f"stalled {100 * m['stalled']:.1f} %, "
                   f"{m['frame_hz']:.1f} Hz; per tab {m['direct']:.1f} direct, "
                   f"{m['skipped']:.1f} skipped frames/s", flush=True)
             rss_at[n] = sum(_rss_mb(p) for p in worker_pids)

@@ -41,7 +41,6 @@ import pinocchio as pin
 
 from app.arm import actuators
 from app.arm.robot import Robot
-from app.control.kernels import stacked_apply
 from app.control.output import InputMap
 from app.robots.pinocchio_model import build_model
 
@@ -72,7 +71,6 @@ class RobotModel:
             + self.input_map.friction_diag
         # (4.16) with tau = RNE + F_D qd as one product: U_s = W (tau_RNE, qdd, qd, sigma)
         self._W_inverse = self.input_map.stacked(self.fd)
-        self._coulomb = self.input_map.has_coulomb
 
     # -- the rigid arm, seed 000 eq. (4.4a) ----------------------------------
     def M(self, q: np.ndarray) -> np.ndarray:
@@ -141,6 +139,4 @@ class RobotModel:
         tau = pin.rnea(self.model, self.data, q, qd, qdd)  # M qdd + C + G (eq. 4.4a)
         if not self.has_drive:
             return tau + self.fd * qd                       # + F_D qd (eq. 4.2)
-        if sigma is not None and self._coulomb:             # the hot path: one compiled call
-            return stacked_apply(self._W_inverse, tau, qdd, qd, sigma)
         return self.input_map.apply(self._W_inverse, tau, qdd, qd, sigma)

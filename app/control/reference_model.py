@@ -256,6 +256,7 @@ class ReferenceModelController(DiscreteController):
         n = self.n
         imap = getattr(self.model, "input_map", None)
         self._coulomb = bool(getattr(imap, "has_coulomb", False))
+        self._ns = n if self._coulomb else 0  # trailing rows of y taken as signs
         if self._coulomb:
             F[4 * n:, n:2 * n] = imap.T_G_inv  # Omega = T_G^-1 qd
             self._F = F
@@ -301,8 +302,7 @@ class ReferenceModelController(DiscreteController):
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
         """(n,) U_s = M*~ r0 + b*~ (eq. 5.14); advances q_ref by one sample."""
         q, qd, q_d = meas.q, meas.qd, ref.q_d
-        n = self.n
-        ns = n if self._coulomb else 0
+        n, ns = self.n, self._ns
         if self.kind == "PT2":
             # y = (r0, e, q_ref+, qd_ref+[, sign Omega]) = F (q_d - q, qd, q_d, q, q_ref, qd_ref)
             x = self._x

@@ -293,14 +293,12 @@ class DirectStream:
         return transport is not None and transport.get_write_buffer_size() >= self.MAX_QUEUED
 
     def ready(self) -> bool:
-        """True if a frame written now arrives after viser's queued messages and the
-        tab keeps up (its transport is not backed up)."""
+        """True if a frame written now arrives after viser's queued messages (whether the
+        tab keeps up is `backed_up`, which the caller asks first)."""
         conn = self._conn
         if conn is None or self._buffer.done or getattr(conn, "transport", None) is None:
             return False
-        if self._buffer.generator_cursors.get(self._client_id, -1) < self._gate:
-            return False
-        return not self.backed_up()
+        return self._buffer.generator_cursors.get(self._client_id, -1) >= self._gate
 
     def send(self, frame: Any, picks: list[int]) -> None:
         """One websocket message updating the entries ``picks`` of ``frame`` (a

@@ -45,6 +45,8 @@ __all__ = ["Worker", "main", "session_id_from_path"]
 
 MAX_TICK_S = 0.1  # an overloaded tick advances at most this: the sim slows, it does not jump
 FLUSH_S = 0.004  # a long pass hands its queued frames to viser's loop at least this often
+
+
 def session_id_from_path(path: str) -> str:
     """The session id in a relayed websocket path.
 
