@@ -20,8 +20,13 @@ the 3D stream. At each load it prints, over a measuring window:
   machine's virtual CPUs; on a shared host a window with steal can miss real
   time for reasons outside armlab) and the machine's kernel share (system, irq
   and softirq time: sockets, the loopback network, scheduling), and the worst
-  worker's stalls: the share of the window its real-time loop lost to ticks
-  longer than the 0.1 s it catches up (the sessions fall behind by that much).
+  worker's stalls: the share of the window its real-time loop spent in ticks
+  longer than 0.1 s (a session steps at most 0.1 s per tick and repays the rest
+  later, while its worker has the CPU for it);
+- paused %: the share of the window the machine itself did not run, as a process
+  of its own that sleeps 1 ms at a time sees it (oversleeps beyond 20 ms: Linux
+  wakes a sleeper first even on a loaded box, so these are the host's pauses;
+  no frame can be sent while the machine is paused).
 
 "Holds N in real time" means every session's real-time factor >= 0.95 and
 the median tab receives >= 90 % of the 30 Hz stream. Then, at
@@ -112,10 +117,12 @@ def box_speed() -> float:
         s.close()
 
 
-def box_pauses(seconds: float = 3.0) -> tuple[int, float]:
-    """(pauses over 20 ms, the longest [ms]) of a thread that sleeps 1 ms at a time on an
-    otherwise idle box: a virtual machine whose CPUs its host takes away for tens of
-    milliseconds cannot keep anything in real time, whatever runs on it."""
+def box_pauses(seconds: float = 3.0) -> tuple[int, float, float]:
+    """(pauses over 20 ms, the longest [ms], their total [s]) of a thread that sleeps 1 ms
+    at a time: a virtual machine whose CPUs its host takes away for tens of milliseconds
+    cannot keep anything in real time, whatever runs on it. A sleeping thread is woken
+    first by Linux's scheduler even on a loaded box, so a 20 ms oversleep means the
+    machine itself did not run (`_pause_probe` runs this beside a measuring window)."""
     gaps = []
     last = time.perf_counter()
     end = last + seconds
@@ -124,7 +131,16 @@ def box_pauses(seconds: float = 3.0) -> tuple[int, float]:
         now = time.perf_counter()
         gaps.append(now - last)
         last = now
-    return sum(g > 0.02 for g in gaps), 1e3 * max(gaps)
+    long = [g for g in gaps if g > 0.02]
+    return len(long), 1e3 * max(gaps), sum(long)
+
+
+def _pause_probe(seconds: float) -> subprocess.Popen:
+    """`box_pauses` over ``seconds`` in a process of its own (out of the bench's GIL); its
+    one output line is ``count longest_ms total_s``."""
+    code = ("import sys; from app.bench.web import box_pauses; "
+            f"print(*box_pauses({seconds!r}))")
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
 
 
 def _cpu_ticks() -> tuple[int, int, int]:
@@ -289,6 +305,7 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
     c0 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
     f0 = {t.sid: t.frames for t in tabs}
     own0, w0 = _own_cpu_s(), time.perf_counter()
+    probe = _pause_probe(window)
     await asyncio.sleep(window)
     f1 = {t.sid: t.frames for t in tabs}
     c1 = {k: sum(_cpu_s(p) for p in v) for k, v in pids.items()}
@@ -314,6 +331,9 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
     ticks = steal1[2] - steal0[2]
     split["steal"] = (steal1[0] - steal0[0]) / ticks if ticks > 0 else 0.0
     split["kernel"] = (steal1[1] - steal0[1]) / ticks if ticks > 0 else 0.0
+    out, _ = await asyncio.to_thread(probe.communicate)
+    pauses, _, paused_s = out.split()
+    split["host_pauses"], split["host_paused"] = int(pauses), float(paused_s) / window
     rtf = [(s1[t.sid][0] - s0[t.sid][0]) / (s1[t.sid][1] - s0[t.sid][1]) for t in tabs]
     fps = [(f1[t.sid] - f0[t.sid]) / wall for t in tabs]
     return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),
@@ -414,7 +434,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
             print(f"{n:8d} {m['rtf_min']:8.3f} {m['rtf_med']:8.3f} {m['fps_min']:8.1f} "
                   f"{m['fps_med']:8.1f} {100 * m['front_cpu']:8.0f} "
                   f"{100 * m['workers_cpu']:9.0f} {100 * m['bench_cpu']:8.0f} "
-                  f"{100 * m['steal']:8.1f}  "
+                  f"{100 * m['steal']:8.1f} {100 * m['host_paused']:8.1f}  "
                   f"{'yes' if ok else 'NO ':<9}  {100 * m['advance']:.0f} / {100 * m['frame']:.0f}"
                   f" / {100 * m['refresh']:.0f} / {100 * m['viser']:.0f}, "
                   f"{_us_per_step(m):.1f} us/step, kernel {100 * m['kernel']:.0f} %, "

@@ -28,6 +28,7 @@ __all__ = ["HostedSession", "jsonable"]
 
 STEP_SECONDS = 0.1  # the panel's "Step" button
 MAX_CATCH_UP_S = 0.25  # most simulated time one tick makes up for skipped ticks
+MAX_DEBT_S = 0.5  # most wall time lost to stalls that a session still repays (the rest is let go)
 
 
 _NOTED: set[str] = set()
@@ -101,6 +102,7 @@ class HostedSession:
         self.sim_total = 0.0  # since opening, for the bench
         self.wall_total = 0.0
         self._owed = 0.0  # simulated time due from ticks skipped while the lock was busy
+        self._debt = 0.0  # wall time lost to stalls, still to be repaid (`step_to`)
 
     # ------------------------------------------------------------ bookkeeping
     def touch(self) -> None:
@@ -124,16 +126,29 @@ class HostedSession:
         })
 
     # ------------------------------------------------------------- real time
-    def step_to(self, now: float, max_tick: float) -> None:
+    def step_to(self, now: float, max_tick: float, repay: float = 0.0) -> None:
         """Advance by the wall time since this session's last step (at most ``max_tick``
         of it: an overloaded worker slows the session instead of making it jump).
 
         Each session keeps its own wall clock: in a pass that runs long the sessions
         stepped last get the time since their own last step, none is given time
-        twice."""
+        twice. Wall time beyond ``max_tick`` (a stall: the host paused the process, or
+        the pass ran long) becomes a debt of at most ``MAX_DEBT_S``, repaid at up to
+        ``repay`` times the tick's own time (0.25: the arm runs at most 1.25x real time
+        for a moment) on the passes the worker says it has the CPU for. So on a host
+        that pauses now and then the simulation keeps the wall clock on average, and
+        an overloaded worker (``repay`` = 0) slows its sessions instead of piling up
+        work. A held session owes nothing."""
         last, self._clock = self._clock, now
         wall = 0.0 if last is None else max(0.0, now - last)
-        self.advance(min(wall, max_tick), wall)
+        dt = min(wall, max_tick)
+        if not self.playing:
+            self._debt = 0.0
+        else:
+            self._debt = min(self._debt + (wall - dt), MAX_DEBT_S)
+        extra = min(self._debt, repay * dt)
+        self._debt -= extra
+        self.advance(dt + extra, wall)
 
     def advance(self, dt: float, wall: float) -> None:
         """One real-time tick: ``dt`` simulated seconds for ``wall`` elapsed wall seconds.

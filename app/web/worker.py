@@ -45,6 +45,8 @@ __all__ = ["Worker", "main", "session_id_from_path"]
 
 MAX_TICK_S = 0.1  # an overloaded tick advances at most this: the sim slows, it does not jump
 FLUSH_S = 0.004  # a long pass hands its queued frames to viser's loop at least this often
+REPAY = 0.25  # stall debt repaid per pass, as a fraction of the pass's own time (`step_to`)
+REPAY_BELOW = 0.5  # ... only after a pass that took less than this share of a frame period
 
 
 def session_id_from_path(path: str) -> str:
@@ -197,9 +199,11 @@ class Worker:
         loaded machine (a few dozen sessions, the worker sharing its core) still
         gives each tab one fresh frame per pass. Sessions keep real time as long as
         a pass takes less than ``MAX_TICK_S`` (each steps by its own elapsed wall
-        time); a moved slider is shown first (`_push_dirty`, also between sessions).
-        Posts to viser's loop go in batches (`_flush_posts`) every few milliseconds
-        of a pass, not per session.
+        time); wall time lost beyond that (the host paused the process) is repaid a
+        little per pass while passes are short (`REPAY`, `HostedSession.step_to`), so
+        a pause costs the sessions no simulated time; a moved slider is shown first
+        (`_push_dirty`, also between sessions). Posts to viser's loop go in batches
+        (`_flush_posts`) every few milliseconds of a pass, not per session.
         """
         s = self.settings
         tick = 1.0 / s.realtime_hz
@@ -207,6 +211,7 @@ class Worker:
         self._slack = 0.3 * min(tick, self._frame_dt)  # a tick woken a little early streams
         last = time.perf_counter()
         self._next_frame = next_plot = next_reap = last
+        busy = 0.0  # wall time of the last pass [s]
         while not self._stop.is_set():
             now = time.perf_counter()
             wall = now - last
@@ -219,8 +224,11 @@ class Worker:
             c0, f0 = time.thread_time(), self._frame_cpu
             self._push_dirty(sessions)  # a moved slider first: latency before throughput
             flushed = now
+            # repay stall debts only with headroom: an overloaded worker would only grow
+            # its passes (and lose frames) by running its sessions faster than real time
+            repay = REPAY if busy < REPAY_BELOW * self._frame_dt else 0.0
             for h in sessions:
-                h.step_to(time.perf_counter(), MAX_TICK_S)
+                h.step_to(time.perf_counter(), MAX_TICK_S, repay)
                 if self._wake.is_set():  # a change arrived meanwhile: show it now
                     self._push_dirty(sessions)
                 if framing:
@@ -252,7 +260,8 @@ class Worker:
                 next_reap = now + 5.0
                 self._reap()
                 self._flush_posts()
-            self.tick_busy_s += time.perf_counter() - last
+            busy = time.perf_counter() - last
+            self.tick_busy_s += busy
             self.ticks += 1
             due = min(last + tick, self._next_frame)
             self._wake.wait(max(0.0, due - time.perf_counter()))

@@ -113,3 +113,42 @@ def test_a_hosted_session_steps_by_its_own_wall_clock_capped_and_never_twice():
         assert t() == pytest.approx(0.17, abs=1e-9)
     finally:
         h.close()
+
+
+def test_a_stall_is_repaid_with_headroom_and_only_up_to_the_debt_cap():
+    from app.session import Session
+    from app.web.host import MAX_DEBT_S, HostedSession
+
+    h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    try:
+        t = lambda: h.s.state()["t"]  # noqa: E731
+        h.step_to(0.0, 0.1)
+        h.step_to(0.3, 0.1)                      # a 0.3 s pause: 0.1 s stepped, 0.2 s owed
+        assert t() == pytest.approx(0.1, abs=1e-9)
+        h.step_to(0.32, 0.1, repay=0.0)           # an overloaded pass repays nothing
+        assert t() == pytest.approx(0.12, abs=1e-9)
+        h.step_to(0.34, 0.1, repay=0.25)          # 20 ms + 5 ms of the debt
+        assert t() == pytest.approx(0.145, abs=1e-9)
+        now = 0.34
+        for _ in range(60):                       # 1.2 s of short passes: the rest is repaid
+            now += 0.02
+            h.step_to(now, 0.1, repay=0.25)
+        assert t() == pytest.approx(now, abs=1e-9)  # the simulation kept the wall clock
+        h.step_to(now + 0.02, 0.1, repay=0.25)    # no debt left: real time, not faster
+        assert t() == pytest.approx(now + 0.02, abs=1e-9)
+        now += 0.02
+        h.step_to(now + 5.0, 0.1)                 # a long pause: the debt stops at the cap
+        now += 5.0
+        for _ in range(200):
+            now += 0.02
+            h.step_to(now, 0.1, repay=0.25)
+        assert now - t() == pytest.approx(5.0 - 0.1 - MAX_DEBT_S, abs=1e-9)
+        h.step_to(now + 1.0, 0.1)                 # paused 1 s while held: nothing is owed
+        h.playing = False
+        h.step_to(now + 1.5, 0.1)
+        h.playing = True
+        before = t()
+        h.step_to(now + 1.52, 0.1, repay=0.25)
+        assert t() - before == pytest.approx(0.02, abs=1e-9)
+    finally:
+        h.close()
