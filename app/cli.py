@@ -16,16 +16,27 @@ BENCHES: dict[str, str] = {
 
 
 def _bench(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="armlab bench", description=(
-        "Print figures an instructor can use to size a server (no pass/fail)."))
+    parser = argparse.ArgumentParser(prog="armlab bench", add_help=False, description=(
+        "Print figures an instructor can use to size a server (no pass/fail). "
+        "`armlab bench NAME --help` lists a bench's own options."))
+    parser.add_argument("-h", "--help", action="store_true", help="show this help and exit")
     parser.add_argument("which", nargs="*", default=[], help=f"any of {list(BENCHES)}; all if none")
     args, rest = parser.parse_known_args(argv)
     unknown = [w for w in args.which if w not in BENCHES]
     if unknown:
         parser.error(f"unknown bench {unknown}; choose from {list(BENCHES)}")
+    if args.help and not args.which:
+        parser.print_help()
+        return 0
+    if args.help:  # each named bench prints its own options
+        rest = ["--help"]
     status = 0
     for name in args.which or list(BENCHES):
-        status |= import_module(BENCHES[name]).main(rest)
+        try:
+            status |= import_module(BENCHES[name]).main(rest)
+        except SystemExit as exc:  # argparse's --help (0) or a usage error (2)
+            if exc.code:
+                return int(exc.code)
     return status
 
 

@@ -20,9 +20,9 @@ the 3D stream. At each load it prints, over a measuring window:
   machine's virtual CPUs; on a shared host a window with steal can miss real
   time for reasons outside armlab) and the machine's kernel share (system, irq
   and softirq time: sockets, the loopback network, scheduling), and the worst
-  worker's stalls: the share of the window its real-time loop spent in ticks
-  longer than 0.1 s (a session steps at most 0.1 s per tick and repays the rest
-  later, while its worker has the CPU for it);
+  worker's stalls: the share of the window its real-time loop spent in pass
+  intervals beyond 0.1 s (a session steps at most 50 ms per pass and repays the
+  rest later, while its worker has the CPU for it);
 - paused %: the share of the window the machine itself did not run, as a process
   of its own that sleeps 1 ms at a time sees it (oversleeps beyond 20 ms: Linux
   wakes a sleeper first even on a loaded box, so these are the host's pauses;
@@ -421,7 +421,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
               "worker CPU % by "
               "part: physics / pose frames / plots+numbers / viser+RPC threads, physics CPU per "
               "step, the machine's kernel share, the worst worker's stalls, stream Hz")
-        held = 0
+        held: list[int] = []
+        missed: list[tuple[int, float]] = []  # (sessions, the host's paused share)
         latency: list[float] = []
         active_mb = float("nan")
         for n in sorted(set(steps) | {latency_at}):
@@ -430,7 +431,10 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
             await asyncio.sleep(3.0)  # warm up: tabs built, sessions running
             m = await _measure(http, tabs, pids, window)
             ok = m["rtf_min"] >= 0.95 and m["fps_med"] >= 0.9 * STREAM_HZ
-            held = n if ok else held
+            if ok:
+                held.append(n)
+            else:
+                missed.append((n, m["host_paused"]))
             print(f"{n:8d} {m['rtf_min']:8.3f} {m['rtf_med']:8.3f} {m['fps_min']:8.1f} "
                   f"{m['fps_med']:8.1f} {100 * m['front_cpu']:8.0f} "
                   f"{100 * m['workers_cpu']:9.0f} {100 * m['bench_cpu']:8.0f} "
@@ -449,7 +453,13 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         if len(rss_at) >= 2:  # growth between the first two steps: past every warm-up
             (n0, r0), (n1, r1) = sorted(rss_at.items())[:2]
             active_mb = (r1 - r0) / (n1 - n0)
-    print(f"\nholds in real time: {held} sessions (every rtf >= 0.95, median tab >= 27 fps)")
+    below = [n for n in held if all(k > n for k, _ in missed)]
+    print(f"\nholds in real time: {max(below, default=0)} sessions (every step up to there: "
+          "every rtf >= 0.95, median tab >= 27 fps)" + (
+              "; held also at " + ", ".join(str(n) for n in held if n not in below)
+              if len(below) < len(held) else "") + (
+              "; missed at " + ", ".join(f"{n} (host paused {100 * p:.1f} % of the window)"
+                                         for n, p in missed) if missed else ""))
     if latency:
         import numpy as np
 

@@ -9,7 +9,7 @@ Threads: the RPC reader hands each request to a small pool (a long ``run``
 does not hold up the others); viser runs its own event loop thread and calls
 `Worker.on_connect` when a tab's websocket arrives; the real-time thread
 ticks at ``realtime_hz``: every playing session steps by the wall time since
-its own last step (at most ``MAX_TICK_S``) and, on passes the ``stream_hz``
+its own last step (at most ``MAX_TICK_S``, the rest repaid later) and, on passes the ``stream_hz``
 clock marks, pushes its pose frame right after (a change's frame goes at once),
 each tab's as one direct websocket message (`app.web.fastpath`); plots and
 numbers go at ``plot_hz``, and idle sessions are closed.
@@ -43,7 +43,8 @@ from app.web.settings import Settings
 
 __all__ = ["Worker", "main", "session_id_from_path"]
 
-MAX_TICK_S = 0.1  # an overloaded tick advances at most this: the sim slows, it does not jump
+MAX_TICK_S = 0.05  # a pass steps a session at most this (1.5 frames); longer is a debt
+STALL_S = 0.1  # a pass interval longer than this counts as a stall (bench diagnostics)
 FLUSH_S = 0.004  # a long pass hands its queued frames to viser's loop at least this often
 REPAY = 0.25  # stall debt repaid per pass, as a fraction of the pass's own time (`step_to`)
 REPAY_BELOW = 0.5  # ... only after a pass that took less than this share of a frame period
@@ -135,7 +136,7 @@ class Worker:
         self.server.on_client_connect(self.on_connect)
         self.server.on_client_disconnect(self.on_disconnect)
         self.frames_sent = 0
-        self.stalled_s = 0.0  # wall time lost to ticks longer than MAX_TICK_S
+        self.stalled_s = 0.0  # wall time of pass intervals beyond STALL_S
         self.tick_busy_s = 0.0
         self.ticks = 0
         self.frame_ticks = 0
@@ -199,9 +200,11 @@ class Worker:
         loaded machine (a few dozen sessions, the worker sharing its core) still
         gives each tab one fresh frame per pass. Sessions keep real time as long as
         a pass takes less than ``MAX_TICK_S`` (each steps by its own elapsed wall
-        time); wall time lost beyond that (the host paused the process) is repaid a
-        little per pass while passes are short (`REPAY`, `HostedSession.step_to`), so
-        a pause costs the sessions no simulated time; a moved slider is shown first
+        time); wall time beyond that (the host paused the process) is a debt repaid a
+        little per pass while passes are short (`REPAY`, `HostedSession.step_to`): a
+        pause costs the sessions no simulated time, and the passes right after it stay
+        one frame long (the stream goes on at once instead of after a long catch-up
+        pass); a moved slider is shown first
         (`_push_dirty`, also between sessions). Posts to viser's loop go in batches
         (`_flush_posts`) every few milliseconds of a pass, not per session.
         """
@@ -216,8 +219,8 @@ class Worker:
             now = time.perf_counter()
             wall = now - last
             last = now
-            if wall > MAX_TICK_S:
-                self.stalled_s += wall - MAX_TICK_S  # wall time the sessions could not follow
+            if wall > STALL_S:
+                self.stalled_s += wall - STALL_S  # the loop did not run: the host, or overload
             sessions = list(self.sessions.values())
             framing = self._frame_due(now)
             # CPU by part: frames time themselves; the rest of the pass is physics

@@ -26,3 +26,12 @@ def test_armlab_cli_dispatches_to_the_dynamics_bench(capsys):
     assert armlab(["bench", "dynamics", "--robot", "planar-2r", "--repeat", "1",
                    "--number", "1"]) == 0
     assert "planar-2r (RR, n = 2)" in capsys.readouterr().out
+
+
+def test_a_bench_named_with_help_prints_its_own_options_and_runs_nothing(capsys):
+    assert armlab(["bench", "web", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "armlab bench web" in out and "--steps" in out and "server:" not in out
+    assert armlab(["bench", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "armlab bench" in out and "'web'" in out and "--steps" not in out
