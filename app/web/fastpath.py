@@ -22,6 +22,8 @@ the same dict, field for field (pinned against viser's own output).
 The pose frames themselves bypass viser's message buffer: `DirectStream`
 writes a tab's whole frame as one websocket message in viser's wire format
 (see the section below), and `Outbox` writes a batch of them (`write_binary`).
+So does a tab's plot-rate refresh (`gui_message`: the plots' data, the live
+numbers and the status line as GuiUpdateMessages in one websocket message).
 
 `thread_safe_message_events` makes viser's per-tab message event safe to set from the
 threads that build pages and queue updates (`LoopEvent`).
@@ -37,10 +39,12 @@ from typing import Any
 import msgspec
 import numpy as np
 from viser import _messages
+from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
-__all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "plan_message",
+__all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "gui_message",
+           "plan_message",
            "thread_safe_message_events", "update_gui", "update_scene_node", "wire_dict",
            "write_binary", "zstd_stored"]
 
@@ -100,12 +104,14 @@ def update_gui(handle: Any, updates: dict[str, Any]) -> None:
 # them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
 # msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers, as viser's own
 # `_append_aligned_buffers` lays them out),
-# straight onto the tab's connection. Everything else (creating and removing nodes,
-# the panel, plots, notifications) still goes through viser, in order: after
+# straight onto the tab's connection; a refresh's GUI updates likewise (`gui_message`).
+# Everything else (creating and removing nodes and widgets, widget values,
+# notifications) still goes through viser, in order: after
 # queueing such messages a view calls `DirectStream.hold`, and the direct path waits
 # until viser's producer has taken them.
 
 _SCENE_UPDATE = _messages.SceneNodeUpdateMessage.__name__
+_GUI_UPDATE = _messages.GuiUpdateMessage.__name__
 _ZSTD_MAGIC = (0xFD2FB528).to_bytes(4, "little")
 _ZSTD_BLOCK = 128 * 1024  # Block_Maximum_Size
 _PADDING = tuple(b"\0" * i for i in range(8))
@@ -263,6 +269,22 @@ def frame_message(frame: Any, plan: tuple) -> bytes:
                      compressed, _PADDING[lead], frame.data[take]))
 
 
+def gui_message(updates: list[tuple[str, dict[str, Any]]]) -> bytes:
+    """The websocket message of GuiUpdateMessages, one per (uuid, {prop: value}), in
+    viser's wire format: arrays (a plot's data) as 8-byte aligned raw buffers after the
+    stored-zstd msgpack part, laid out by viser's own ``_append_aligned_buffers``."""
+    buffers: list = []
+    messages = [{"uuid": uuid, "updates": {k: _wire(v, buffers) for k, v in props.items()},
+                 "type": _GUI_UPDATE} for uuid, props in updates]
+    inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
+                                    "binaryBufferLengths": [b.nbytes for b in buffers]})
+    compressed = zstd_stored(inner)
+    parts: list = [len(inner).to_bytes(8, "little"), len(compressed).to_bytes(8, "little"),
+                   compressed]
+    _append_aligned_buffers(parts, buffers, 16 + len(compressed))
+    return b"".join(parts)
+
+
 class DirectStream:
     """Pose updates for one tab, written straight to its websocket (see above).
 
@@ -316,3 +338,8 @@ class DirectStream:
             self._cache[key] = plan
         self._outbox.put(self._conn, frame_message(frame, plan))
         self.sent += 1
+
+    def send_gui(self, updates: list[tuple[str, dict[str, Any]]]) -> None:
+        """One websocket message of GUI updates, (element uuid, {prop: value}) each
+        (`gui_message`): a refresh's plots, numbers and status at once."""
+        self._outbox.put(self._conn, gui_message(updates))

@@ -65,6 +65,7 @@ class Panel:
         self.plot_folder = None
         self.numbers = None
         self.status = None
+        self._shown: dict[int, str] = {}  # html last sent, by id of its handle
         self._build(params, csv_url)
 
     # ----------------------------------------------------------------- build
@@ -153,14 +154,18 @@ class Panel:
             if name in params and h.value != params[name] and now - h.update_timestamp > settle_s:
                 h.value = params[name]
 
-    def set_status(self, t: float, playing: bool, paused: bool, rtf: float) -> None:
-        html = _status_html(t, playing, paused, rtf)
-        if self.status is not None and self.status.content != html:
-            self.status.content = html
-
-    def set_numbers(self, html: str) -> None:
-        if self.numbers is not None and self.numbers.content != html:
-            self.numbers.content = html
+    def content_updates(self, numbers: str, status: tuple[float, bool, bool, float]
+                        ) -> list[tuple[Any, dict[str, str]]]:
+        """(handle, {"content": html}) for the status line and the live numbers that
+        changed since they were last shown (and marks them shown): the view sends them
+        as GuiUpdateMessages, directly or through viser (the handles' own props are not
+        kept in step, as for the plots' data)."""
+        out = []
+        for handle, html in ((self.status, _status_html(*status)), (self.numbers, numbers)):
+            if handle is not None and self._shown.get(id(handle)) != html:
+                self._shown[id(handle)] = html
+                out.append((handle, {"content": html}))
+        return out
 
 
 def _status_html(t: float, playing: bool, paused: bool, rtf: float) -> str:

@@ -118,15 +118,24 @@ class LabView:
 
     def refresh(self, plot_data: Sequence[tuple[np.ndarray, ...]] | None, numbers: str,
                 params: Mapping[str, Any], status: tuple[float, bool, bool, float]) -> None:
-        """Plot data (one tuple per spec plot), live numbers, status, parameter values."""
+        """Plot data (one tuple per spec plot), live numbers, status, parameter values.
+
+        The plots, numbers and status go as ONE direct websocket message when the tab's
+        stream is ready (`DirectStream.send_gui`: viser's buffer costs about as much per
+        message as the message itself, and a refresh is seven of them), else through
+        viser in one atomic window; widget values always through viser."""
         if self.closed:
             return
+        updates = [] if plot_data is None else [
+            (handle, {"data": data}) for handle, data in zip(self.plots, plot_data, strict=False)]
+        updates += self.panel.content_updates(numbers, status)
+        stream = self.stream
+        if updates and stream is not None and not stream.backed_up() and stream.ready():
+            stream.send_gui([(handle._impl.uuid, props) for handle, props in updates])
+            updates = []
         with self.client.atomic():
-            if plot_data is not None:
-                for handle, data in zip(self.plots, plot_data, strict=False):
-                    update_gui(handle, {"data": data})
-            self.panel.set_numbers(numbers)
-            self.panel.set_status(*status)
+            for handle, props in updates:
+                update_gui(handle, props)
             self.panel.sync(params)
 
     def notify(self, title: str, body: str, color: str = "blue") -> None:

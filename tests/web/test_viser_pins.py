@@ -9,6 +9,8 @@ If a viser upgrade moves any of these, these tests say which one:
   properties in one message (`app.web.fastpath`);
 - that connection is a websockets asyncio ServerConnection whose sans-I/O
   ``protocol`` frames a message and ``send_data`` writes it (`write_binary`).
+- ``infra._infra._append_aligned_buffers`` lays out a message's raw buffers as
+  viser's producer does (`gui_message` uses it; the pose frames match it).
 """
 
 from __future__ import annotations
@@ -345,3 +347,75 @@ def test_a_direct_frame_message_decodes_to_the_frame_s_arrays_in_viser_s_layout(
         parts: list = []
         _append_aligned_buffers(parts, buffers, 16 + csize)
         assert len(raw) == 16 + csize + sum(len(p) for p in parts)
+
+
+def test_a_direct_gui_message_decodes_as_viser_s_own_serialisation_of_the_same_updates():
+    import msgspec
+    import zstandard
+    from viser import _messages
+    from viser.infra._infra import _append_aligned_buffers
+
+    from app.web.fastpath import gui_message
+    from app.web.probe import decode_frame
+
+    updates = [("plot-1", {"data": (np.linspace(0.0, 1.0, 7), np.array([1.0, np.nan, 3.0] * 2
+                                                                       + [4.0]))}),
+               ("html-2", {"content": "<b>t = 1.00 s</b>"}),
+               ("plot-3", {"data": (np.arange(3.0), np.arange(3.0) ** 2, -np.arange(3.0))})]
+    # what viser's _message_producer writes for the same messages, step by step
+    buffers: list = []
+    dicts = tuple(_messages.GuiUpdateMessage(uuid, props).as_serializable_dict(buffers)
+                  for uuid, props in updates)
+    inner = msgspec.msgpack.encode({"messages": dicts, "timestampSec": 0.0,
+                                    "binaryBufferLengths": tuple(b.nbytes for b in buffers)})
+    compressed = zstandard.ZstdCompressor(level=1).compress(inner)
+    parts: list = [len(inner).to_bytes(8, "little"), len(compressed).to_bytes(8, "little"),
+                   compressed]
+    _append_aligned_buffers(parts, buffers, 16 + len(compressed))
+    theirs = decode_frame(b"".join(parts))
+    ours = decode_frame(gui_message(updates))
+    assert [(m["type"], m["uuid"], sorted(m["updates"])) for m in ours] == \
+        [(m["type"], m["uuid"], sorted(m["updates"])) for m in theirs]
+    for a, b in zip(ours, theirs, strict=True):
+        for key, value in b["updates"].items():
+            if key == "data":
+                for x, y in zip(a["updates"][key], value, strict=True):
+                    assert np.asarray(x).dtype == np.asarray(y).dtype
+                    np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+            else:
+                assert a["updates"][key] == value
+
+
+def test_a_tab_s_plots_numbers_and_status_arrive_as_one_direct_message_per_refresh(worker):
+    from app.web.probe import decode_frame
+
+    stored = (0xFD2FB528).to_bytes(4, "little") + b"\xa0"  # armlab's stored zstd, not viser's
+    sid = worker.op_open("reference-model", live=True)["id"]
+    h = worker.sessions[sid]
+    raws: list[bytes] = []
+    uuids: set[str] = set()
+
+    async def run() -> None:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        end = time.monotonic() + 2.0
+        while time.monotonic() < end:
+            try:
+                raws.append(await asyncio.wait_for(probe.ws.recv(), 0.5))
+            except TimeoutError:
+                pass
+            if h.views and not uuids:
+                uuids.update(p._impl.uuid for p in h.views[0].plots)
+        await probe.close()
+
+    asyncio.run(run())
+    worker.op_close(sid)
+    refreshes = [decode_frame(r) for r in raws if r[16:21] == stored]
+    refreshes = [f for f in refreshes if f and all(m["type"] == "GuiUpdateMessage" for m in f)]
+    assert len(refreshes) >= 4, f"{len(refreshes)} direct refreshes in 2 s (4 Hz plots)"
+    last = refreshes[-1]
+    data = [m for m in last if "data" in m["updates"]]
+    assert {m["uuid"] for m in data} == uuids and len(uuids) == len(h.spec.plots)
+    t = np.asarray(data[0]["updates"]["data"][0])
+    assert t.size > 10 and np.all(np.diff(t) > 0)  # simulated time, recorded and growing
+    status = [m["updates"]["content"] for m in last if "content" in m["updates"]]
+    assert any("running" in c and "t = " in c for c in status)
