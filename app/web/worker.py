@@ -9,10 +9,11 @@ Threads: the RPC reader hands each request to a small pool (a long ``run``
 does not hold up the others); viser runs its own event loop thread and calls
 `Worker.on_connect` when a tab's websocket arrives; the real-time thread
 ticks at ``realtime_hz``: every playing session steps by the wall time since
-its own last step (at most ``MAX_TICK_S``, the rest repaid later) and, on passes the ``stream_hz``
-clock marks, pushes its pose frame right after (a change's frame goes at once),
-each tab's as one direct websocket message (`app.web.fastpath`); plots and
-numbers go at ``plot_hz``, and idle sessions are closed.
+its own last step (at most ``MAX_TICK_S``, the rest repaid later) and, on
+passes the ``stream_hz`` clock marks, pushes its pose frame right after (a
+change's frame goes at once), each tab's as one direct websocket message
+(`app.web.fastpath`); plots and numbers go at ``plot_hz`` (one direct message
+per tab as well), and idle sessions are closed.
 
 A tab's websocket arrives through the front's relay at ``/s/<session id>``;
 viser 1.1.1 keeps the raw connection (with its request path) in
@@ -204,9 +205,9 @@ class Worker:
         little per pass while passes are short (`REPAY`, `HostedSession.step_to`): a
         pause costs the sessions no simulated time, and the passes right after it stay
         one frame long (the stream goes on at once instead of after a long catch-up
-        pass); a moved slider is shown first
-        (`_push_dirty`, also between sessions). Posts to viser's loop go in batches
-        (`_flush_posts`) every few milliseconds of a pass, not per session.
+        pass). A moved slider is shown first (`_push_dirty`, also between sessions).
+        Posts to viser's loop go in batches (`_flush_posts`) every few milliseconds of
+        a pass, not per session.
         """
         s = self.settings
         tick = 1.0 / s.realtime_hz
