@@ -54,6 +54,27 @@ def _connect(worker: Worker, path: str, seconds: float = 2.0) -> ViserProbe:
     return asyncio.run(run())
 
 
+def _raw_frames(worker: Worker, sid: str, seconds: float, each=None) -> list[bytes]:
+    """The websocket frames a tab of session ``sid`` receives in ``seconds`` (``each()``
+    is called after every receive, while the tab is open)."""
+    raws: list[bytes] = []
+
+    async def run() -> None:
+        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            try:
+                raws.append(await asyncio.wait_for(probe.ws.recv(), 0.5))
+            except TimeoutError:
+                pass
+            if each is not None:
+                each()
+        await probe.close()
+
+    asyncio.run(run())
+    return raws
+
+
 def test_the_websocket_path_reaches_the_connect_callback_and_picks_the_session(worker):
     a = worker.op_open("euler-angles", live=False)["id"]
     b = worker.op_open("euler-angles", {"A": 50.0}, live=False)["id"]
@@ -97,19 +118,7 @@ def test_direct_pose_frames_follow_the_nodes_they_move_and_carry_viser_s_owner(w
     from app.web.probe import decode_frame
 
     sid = worker.op_open("reference-model", live=True)["id"]
-    frames: list[list[dict]] = []
-
-    async def run() -> None:
-        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
-        end = time.monotonic() + 2.5
-        while time.monotonic() < end:
-            try:
-                frames.append(decode_frame(await asyncio.wait_for(probe.ws.recv(), 0.5)))
-            except TimeoutError:
-                pass
-        await probe.close()
-
-    asyncio.run(run())
+    frames = [decode_frame(raw) for raw in _raw_frames(worker, sid, 2.5)]
     created: dict[str, str] = {}  # node name -> owner, as viser created it
     direct = 0
     for frame in frames:
@@ -392,22 +401,13 @@ def test_a_tab_s_plots_numbers_and_status_arrive_as_one_direct_message_per_refre
     stored = (0xFD2FB528).to_bytes(4, "little") + b"\xa0"  # armlab's stored zstd, not viser's
     sid = worker.op_open("reference-model", live=True)["id"]
     h = worker.sessions[sid]
-    raws: list[bytes] = []
     uuids: set[str] = set()
 
-    async def run() -> None:
-        probe = await ViserProbe().open(f"ws://127.0.0.1:{worker.port}/s/{sid}")
-        end = time.monotonic() + 2.0
-        while time.monotonic() < end:
-            try:
-                raws.append(await asyncio.wait_for(probe.ws.recv(), 0.5))
-            except TimeoutError:
-                pass
-            if h.views and not uuids:
-                uuids.update(p._impl.uuid for p in h.views[0].plots)
-        await probe.close()
+    def plot_uuids() -> None:  # while the tab is attached
+        if h.views and not uuids:
+            uuids.update(p._impl.uuid for p in h.views[0].plots)
 
-    asyncio.run(run())
+    raws = _raw_frames(worker, sid, 2.0, plot_uuids)
     worker.op_close(sid)
     refreshes = [decode_frame(r) for r in raws if r[16:21] == stored]
     refreshes = [f for f in refreshes if f and all(m["type"] == "GuiUpdateMessage" for m in f)]
