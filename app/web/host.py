@@ -327,15 +327,21 @@ class HostedSession:
         elif command == "Pause":
             self.playing = False
         elif command == "Reset":
-            with self.lock:
-                self.s.reset()
-                self._event_seq = -1
-                self.error = None
+            self.reset()
         elif command == "Step":
             self.playing = False
             with self.lock:
                 self.s.run(STEP_SECONDS)
         self.mark_changed()
+
+    def reset(self) -> None:
+        """Back to t = 0 (the panel's Reset, ``POST .../reset``): no error, and real time
+        starts afresh (no stall debt is repaid into the new run). The event numbers go on,
+        so the tabs are not shown the events of the run before again."""
+        with self.lock:
+            self.s.reset()
+            self.error = None
+            self._debt = self._owed = 0.0
 
     def _resync(self) -> None:
         params = self.s.params

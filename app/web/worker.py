@@ -400,8 +400,7 @@ class Worker:
     def op_reset(self, sid: str) -> dict[str, Any]:
         h = self._get(sid)
         with h.lock:
-            h.s.reset()
-            h.error = None
+            h.reset()
             out = h.info()
         h.mark_changed()
         return out

@@ -152,3 +152,24 @@ def test_a_stall_is_repaid_with_headroom_and_only_up_to_the_debt_cap():
         assert t() - before == pytest.approx(0.02, abs=1e-9)
     finally:
         h.close()
+
+
+def test_a_reset_neither_repays_an_old_stall_nor_shows_the_old_run_s_events_again():
+    from app.session import Session
+    from app.web.host import HostedSession
+
+    h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    try:
+        h.s.set(robot="planar-2r")              # a rebuild: one info event
+        assert [e["kind"] for e in h._new_events()] == ["info"]
+        assert h._new_events() == []
+        h.step_to(0.0, 0.05)
+        h.step_to(0.3, 0.05)                      # a pause: 0.25 s owed
+        h.gui_transport("Reset")
+        # only the reset's own note: the rebuild was shown before the reset
+        assert [e["message"] for e in h._new_events()] == ["reset: t = 0"]
+        t0 = h.s.state()["t"]
+        h.step_to(0.32, 0.05, repay=0.25)          # a fresh run: 20 ms, nothing repaid
+        assert h.s.state()["t"] - t0 == pytest.approx(0.02, abs=1e-9)
+    finally:
+        h.close()
