@@ -332,8 +332,7 @@ async def _measure(http: httpx.AsyncClient, tabs: list[Tab], pids: dict[str, lis
     split["steal"] = (steal1[0] - steal0[0]) / ticks if ticks > 0 else 0.0
     split["kernel"] = (steal1[1] - steal0[1]) / ticks if ticks > 0 else 0.0
     out, _ = await asyncio.to_thread(probe.communicate)
-    pauses, _, paused_s = out.split()
-    split["host_pauses"], split["host_paused"] = int(pauses), float(paused_s) / window
+    split["host_paused"] = float(out.split()[2]) / window  # "count longest_ms total_s"
     rtf = [(s1[t.sid][0] - s0[t.sid][0]) / (s1[t.sid][1] - s0[t.sid][1]) for t in tabs]
     fps = [(f1[t.sid] - f0[t.sid]) / wall for t in tabs]
     return {"n": len(tabs), "rtf_min": min(rtf), "rtf_med": statistics.median(rtf),

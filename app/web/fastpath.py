@@ -229,6 +229,16 @@ class Outbox:
                 pass
 
 
+def _head(messages: Any, lengths: list[int]) -> bytes:
+    """A message's part before its raw buffers: the 8-byte msgpack size, the 8-byte
+    stored-zstd size, then the stored-zstd msgpack of the messages and buffer lengths."""
+    inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
+                                    "binaryBufferLengths": lengths})
+    compressed = zstd_stored(inner)
+    return b"".join((len(inner).to_bytes(8, "little"), len(compressed).to_bytes(8, "little"),
+                     compressed))
+
+
 def plan_message(frame: Any, picks: list[int], owner: Any) -> tuple:
     """(layout, message dicts as msgspec.Raw, buffer lengths [bytes], gather index) of a
     direct frame updating the entries ``picks`` of ``frame`` (an `app.web.scene.Frame`)
@@ -261,12 +271,9 @@ def frame_message(frame: Any, plan: tuple) -> bytes:
     """The websocket message of a direct frame: 8-byte sizes, the stored-zstd msgpack
     part, then the raw buffers (8-byte aligned) as ONE gather of ``frame.data``."""
     _, messages, lengths, take = plan
-    inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
-                                    "binaryBufferLengths": lengths})
-    compressed = zstd_stored(inner)
-    lead = (8 - (16 + len(compressed)) % 8) % 8  # the first buffer starts 8-aligned
-    return b"".join((len(inner).to_bytes(8, "little"), len(compressed).to_bytes(8, "little"),
-                     compressed, _PADDING[lead], frame.data[take]))
+    head = _head(messages, lengths)
+    lead = (8 - len(head) % 8) % 8  # the first buffer starts 8-aligned
+    return b"".join((head, _PADDING[lead], frame.data[take]))
 
 
 def gui_message(updates: list[tuple[str, dict[str, Any]]]) -> bytes:
@@ -276,12 +283,9 @@ def gui_message(updates: list[tuple[str, dict[str, Any]]]) -> bytes:
     buffers: list = []
     messages = [{"uuid": uuid, "updates": {k: _wire(v, buffers) for k, v in props.items()},
                  "type": _GUI_UPDATE} for uuid, props in updates]
-    inner = msgspec.msgpack.encode({"messages": messages, "timestampSec": time.perf_counter(),
-                                    "binaryBufferLengths": [b.nbytes for b in buffers]})
-    compressed = zstd_stored(inner)
-    parts: list = [len(inner).to_bytes(8, "little"), len(compressed).to_bytes(8, "little"),
-                   compressed]
-    _append_aligned_buffers(parts, buffers, 16 + len(compressed))
+    head = _head(messages, [b.nbytes for b in buffers])
+    parts: list = [head]
+    _append_aligned_buffers(parts, buffers, len(head))
     return b"".join(parts)
 
 
