@@ -10,7 +10,7 @@ the 3D stream. At each load it prints, over a measuring window:
   API), the lowest and the median;
 - the pose frames per second each tab received (30 Hz is the stream rate; plot
   and panel messages are not counted);
-- the CPU the front (relay) and the workers used, and the bench's own CPU
+- the CPU the front (pages, API, handoff) and the workers used, and the bench's own CPU
   (the simulated tabs run on the same cores, so the figures are cautious);
   the workers' CPU by part, the physics CPU per 1 ms step under this load (the
   box's effective speed: on a 2-vCPU box two busy threads share a core), their

@@ -56,7 +56,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 "workers": [{"index": w.index, "alive": w.alive, "pid": w.pid}
                             for w in pool.workers],
                 "sessions": len(pool.where), "max_sessions": chosen.session_limit,
-                "restarts": pool.restarts}
+                "restarts": pool.restarts, "streams": dict(pool.streams)}
 
     @app.get("/api/stats", tags=["health"],
              summary="Load per worker: sessions, tabs, real-time factor, CPU by thread, memory")

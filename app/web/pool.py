@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from app.web.handoff import HandoffChannel
 from app.web.rpc import encode, read_frame
 from app.web.settings import Settings
 
@@ -67,6 +68,7 @@ class WorkerHandle:
         self.proc: subprocess.Popen | None = None
         self.pid = 0
         self.viser_port = 0
+        self.handoff: HandoffChannel | None = None  # where to give its tabs' connections
         self.alive = False
         self.started = 0.0
         self.missed = 0  # watchdog pings missed in a row
@@ -105,6 +107,8 @@ class WorkerHandle:
             with contextlib.suppress(OSError):
                 path.unlink()
         self.pid, self.viser_port = int(hello["pid"]), int(hello["viser_port"])
+        if hello.get("handoff") and self.settings.handoff:
+            self.handoff = HandoffChannel(str(hello["handoff"]))
         self._writer = writer
         self.alive = True
         self.started = time.monotonic()
@@ -126,6 +130,8 @@ class WorkerHandle:
         if not self.alive:
             return
         self.alive = False
+        if self.handoff is not None:
+            self.handoff.close()
         for fut in self._pending.values():
             if not fut.done():
                 fut.set_exception(WorkerDownError(why))
@@ -168,6 +174,8 @@ class WorkerHandle:
 
     async def stop(self) -> None:
         self.alive = False
+        if self.handoff is not None:
+            self.handoff.close()
         if self._writer is not None:
             self._writer.close()
         if self.proc is not None:
@@ -191,6 +199,7 @@ class WorkerPool:
         self.lost: dict[str, float] = {}
         self.born: dict[str, float] = {}  # sid -> when the front learnt of it
         self.restarts = 0
+        self.streams = {"handed": 0, "relayed": 0}  # tab websockets given to workers / relayed
         self._opening = 0
         self._watchdog: asyncio.Task | None = None
         self._restarting: set[int] = set()

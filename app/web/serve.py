@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import argparse
 
-from app.web.settings import Settings
+from app.web.settings import Settings, get_settings
 
 __all__ = ["main"]
 
 
 def parse(argv: list[str]) -> Settings:
-    d = Settings()
+    d = get_settings()  # the embedded defaults and any ARMLAB_* environment variable
     p = argparse.ArgumentParser(prog="armlab serve", description=__doc__.split("\n\n")[0])
     p.add_argument("--host", default=d.host, help=f"interface to listen on (default {d.host}; "
                    "0.0.0.0 for every interface)")
@@ -34,8 +34,8 @@ def parse(argv: list[str]) -> Settings:
     if a.workers < 0 or a.max_sessions < 0 or not 0 < a.port < 65536 or a.idle_minutes <= 0:
         p.error("--workers/--max-sessions must be >= 0, --port in 1..65535, "
                 "--idle-minutes > 0")
-    return Settings(host=a.host, port=a.port, workers=a.workers, max_sessions=a.max_sessions,
-                    idle_minutes=a.idle_minutes)
+    return d.replace(host=a.host, port=a.port, workers=a.workers or d.workers,
+                     max_sessions=a.max_sessions or d.max_sessions, idle_minutes=a.idle_minutes)
 
 
 def main(argv: list[str] | None = None) -> int:

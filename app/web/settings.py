@@ -1,9 +1,9 @@
 """Server settings: one frozen object, read once through a cached `get_settings()`.
 
-``armlab serve`` builds a `Settings` from its command line and hands it to
-`app.web.main.create_app`; anything else (a uvicorn factory, tests) gets the
-embedded defaults, overridable by ``ARMLAB_*`` environment variables. Nothing
-is read at import time.
+The embedded defaults, overridable by ``ARMLAB_<FIELD>`` environment variables
+(e.g. ``ARMLAB_HANDOFF=0``); ``armlab serve`` applies its command line on top and
+hands the result to `app.web.main.create_app`, anything else (a uvicorn factory,
+tests) gets `get_settings()`. Nothing is read at import time.
 """
 
 from __future__ import annotations
@@ -36,6 +36,9 @@ class Settings:
     direct_stream:   write a tab's pose frames straight onto its websocket, one message
                      a frame (`app.web.fastpath.DirectStream`); off: every group
                      update goes through viser's message buffer.
+    handoff:         give a tab's websocket connection to the worker hosting its session
+                     (`app.web.handoff`): the front then copies none of the stream;
+                     off (or where it cannot be handed, e.g. TLS): the front relays it.
     rpc_timeout_s:   how long the front waits for a worker's answer.
     worker_start_s:  how long a worker may take to start.
     """
@@ -51,6 +54,7 @@ class Settings:
     plot_window_s: float = 10.0
     plot_points: int = 200
     direct_stream: bool = True
+    handoff: bool = True
     rpc_timeout_s: float = 30.0
     worker_start_s: float = 60.0
 

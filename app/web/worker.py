@@ -15,7 +15,8 @@ change's frame goes at once), each tab's as one direct websocket message
 (`app.web.fastpath`); plots and numbers go at ``plot_hz`` (one direct message
 per tab as well), and idle sessions are closed.
 
-A tab's websocket arrives through the front's relay at ``/s/<session id>``;
+A tab's websocket arrives at ``/s/<session id>``: handed over by the front
+(`app.web.handoff.Adopter`, the browser's own connection) or through its relay;
 viser 1.1.1 keeps the raw connection (with its request path) in
 ``WebsockServer._live_connections[client_id]`` while the connect callbacks
 run: that is how a tab finds its session (tests/web pin it).
@@ -38,6 +39,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 from app.web.fastpath import DirectStream, Outbox, thread_safe_message_events
+from app.web.handoff import Adopter, viser_protocol_factory
 from app.web.host import HostedSession, jsonable
 from app.web.rpc import recv_frame, send_frame
 from app.web.settings import Settings
@@ -144,6 +146,7 @@ class Worker:
         self.cpu = {"advance": 0.0, "frame": 0.0, "refresh": 0.0}  # loop thread CPU [s]
         self._frame_cpu = 0.0  # CPU [s] of pose frames so far (they time themselves)
         self._loop = threading.Thread(target=self._run_loop, name="realtime", daemon=True)
+        self.adopter: Adopter | None = None  # tabs' connections handed over by the front
 
     # ------------------------------------------------------------- tabs
     def _client_path(self, client) -> str:
@@ -440,6 +443,7 @@ class Worker:
                 "ticks": self.ticks, "frame_ticks": self.frame_ticks,
                 "stalled_s": self.stalled_s,
                 "tick_busy_s": self.tick_busy_s, "loop_cpu": dict(self.cpu),
+                "adopted": self.adopter.adopted if self.adopter is not None else None,
                 "threads": thread_cpu(), "sessions": sessions}
 
     def op_play(self, sid: str, playing: bool) -> dict[str, Any]:
@@ -524,7 +528,13 @@ def main(argv: list[str] | None = None) -> int:
     warm_up()
     worker = Worker(settings)
     worker.start()
-    send_frame(sock, {"hello": True, "pid": os.getpid(), "viser_port": worker.port})
+    handoff = None
+    factory = viser_protocol_factory(worker.port) if settings.handoff else None
+    if factory is not None:  # else the front relays this worker's tabs
+        worker.adopter = Adopter(worker._viser_loop, factory, args.socket + ".h")
+        handoff = worker.adopter.path
+    send_frame(sock, {"hello": True, "pid": os.getpid(), "viser_port": worker.port,
+                      "handoff": handoff})
     try:
         serve(sock, worker)
     finally:

@@ -27,11 +27,11 @@ def free_port() -> int:
 class LiveServer:
     """``python -m app.cli serve`` on a free loopback port, as a student's browser meets it."""
 
-    def __init__(self, log: Path, *args: str) -> None:
+    def __init__(self, log: Path, *args: str, env: dict[str, str] | None = None) -> None:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.ws = f"ws://127.0.0.1:{self.port}"
-        env = dict(os.environ, PYTHONPATH=str(REPO))
+        env = dict(os.environ, PYTHONPATH=str(REPO), **(env or {}))
         self.log = log
         self._out = open(log, "w")  # noqa: SIM115 (closed in stop)
         self.proc = subprocess.Popen(
@@ -69,12 +69,13 @@ class LiveServer:
 
 @pytest.fixture(scope="module")
 def live_factory(tmp_path_factory):
-    """Start live servers with given ``armlab serve`` options; all stopped after the module."""
+    """Start live servers with given ``armlab serve`` options (and environment variables);
+    all stopped after the module."""
     started: list[LiveServer] = []
 
-    def start(*args: str) -> LiveServer:
+    def start(*args: str, env: dict[str, str] | None = None) -> LiveServer:
         log = tmp_path_factory.mktemp("serve") / "serve.log"
-        server = LiveServer(log, *args)
+        server = LiveServer(log, *args, env=env)
         started.append(server)
         return server
 

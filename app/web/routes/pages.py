@@ -3,7 +3,7 @@
 ``/labs/<id>/`` opens a fresh session and redirects to its own page
 ``/labs/<id>/s/<session id>/``: viser's ``index.html``, served here. The
 client then opens its websocket at that URL without the trailing slash,
-which `app.web.routes.relay` forwards to the session's worker. Reloading
+which `app.web.routes.relay` hands (or relays) to the session's worker. Reloading
 the page keeps the URL and so re-attaches to the same session; a URL whose
 session has ended redirects to a fresh one.
 """

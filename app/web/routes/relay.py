@@ -1,8 +1,11 @@
-"""The websocket relay: a tab's viser connection, through the one public port.
+"""A tab's viser connection, through the one public port: handed over or relayed.
 
 viser's client connects to its page URL without the trailing slash, so a
 session page ``/labs/<id>/s/<sid>/`` opens ``/labs/<id>/s/<sid>``. The front
-looks up the worker hosting ``sid``, opens a websocket to that worker's
+looks up the worker hosting ``sid`` and gives it the connection itself
+(`app.web.handoff`: the worker's viser server answers the handshake and
+streams to the browser; the front is out of the stream). Where that cannot
+be done (TLS, TestClient, ``handoff`` off) it relays: it opens a websocket to that worker's
 loopback viser server at ``/s/<sid>`` (the path tells the worker which
 session to attach), passes the ``viser-v<version>`` subprotocol through and
 copies frames both ways until either side closes; a close code and reason
@@ -18,6 +21,7 @@ import websockets
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from websockets.asyncio.client import connect
 
+from app.web.handoff import hand_over
 from app.web.pool import UnknownSessionError, WorkerDownError
 
 router = APIRouter()
@@ -47,6 +51,10 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
     except WorkerDownError:
         await _refuse(ws, proto, CLOSE_DOWN, "session lost: reload the page")
         return
+    if worker.handoff is not None and await hand_over(ws, worker.handoff, f"/s/{sid}"):
+        pool.streams["handed"] += 1
+        return
+    pool.streams["relayed"] += 1
     try:
         upstream = await connect(
             f"ws://127.0.0.1:{worker.viser_port}/s/{sid}",
