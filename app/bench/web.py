@@ -424,7 +424,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         missed: list[tuple[int, float]] = []  # (sessions, the host's paused share)
         latency: list[float] = []
         active_mb = float("nan")
-        for n in sorted(set(steps) | {latency_at}):
+        for n in sorted(set(steps) | ({latency_at} if latency_at > 0 else set())):
             while len(tabs) < n:
                 tabs.append(await Tab(base, LAB).open(http))
             await asyncio.sleep(3.0)  # warm up: tabs built, sessions running
@@ -478,11 +478,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--steps", default="20,30,40,50,60,70",
                    help="session counts to measure (ramped up in order)")
     p.add_argument("--window", type=float, default=8.0, help="seconds measured per step")
-    p.add_argument("--latency-at", type=int, default=40, help="sessions while timing sliders")
+    p.add_argument("--latency-at", type=int, default=40,
+                   help="sessions while timing sliders (0: no latency measurement)")
     p.add_argument("--trials", type=int, default=40, help="slider moves timed")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: cores)")
     a = p.parse_args(argv or [])
     steps = [int(s) for s in a.steps.split(",") if s.strip()]
+    if not steps or min(steps) < 1 or a.latency_at < 0 or a.window <= 0:
+        p.error("--steps must be session counts >= 1, --latency-at >= 0, --window > 0")
     port = _free_port()
     cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port), "--max-sessions",
            "1000", "--idle-minutes", "60"] + (["--workers", str(a.workers)] if a.workers else [])

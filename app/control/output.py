@@ -112,8 +112,11 @@ class InputMap:
         if self.has_coulomb:
             if sigma is None:
                 sigma = np.sign(np.dot(self.T_G_inv, qd))  # sign(Omega), Omega = T_G^-1 qd
-            return stacked_apply(W, tau, qdd, qd, sigma)
-        return stacked_apply(W, tau, qdd, qd, _NO_SIGMA)
+        else:
+            sigma = _NO_SIGMA
+        u = np.empty(W.shape[0])
+        stacked_apply(W, tau, qdd, qd, sigma, u)
+        return u
 
     def motor_friction(self, qd: np.ndarray) -> np.ndarray:
         """(n,) K_M^-1 M_R(Omega) [V], Omega = T_G^-1 qd (seed 000 eq. 4.7, 4.8, 4.15b).

@@ -13,7 +13,21 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.control.kernels import linear_sample, stacked_apply
+from app.control.kernels import linear_sample as _linear_sample_into
+from app.control.kernels import stacked_apply as _stacked_apply_into
+
+
+def linear_sample(F, q, qd, q_d, s, nsign, out=None):
+    """The kernel's result in a fresh array (a poisoned one: every entry must be written)."""
+    out = np.full(F.shape[0], np.nan) if out is None else out
+    _linear_sample_into(F, q, qd, q_d, s, nsign, out)
+    return out
+
+
+def stacked_apply(W, tau, qdd, qd, sigma, out=None):
+    out = np.full(W.shape[0], np.nan) if out is None else out
+    _stacked_apply_into(W, tau, qdd, qd, sigma, out)
+    return out
 
 _sizes = st.integers(min_value=1, max_value=7)
 
@@ -76,6 +90,10 @@ def test_stacked_apply_is_the_stacked_product(n, rows, seed, coulomb):
                           np.zeros(1)),                       # W not (r, 3n + k)
     lambda: stacked_apply(np.zeros((2, 6)), np.zeros(2), np.zeros(1), np.zeros(2),
                           np.zeros(0)),                       # qdd not (n,)
+    lambda: linear_sample(np.zeros((4, 12)), np.zeros(2), np.zeros(2), np.zeros(2),
+                          np.zeros(4), 0, np.zeros(3)),       # out not (m,)
+    lambda: stacked_apply(np.zeros((2, 6)), np.zeros(2), np.zeros(2), np.zeros(2),
+                          np.zeros(0), np.zeros(3)),          # out not (r,)
 ])
 def test_a_shape_mismatch_is_refused_not_read_past(call):
     with pytest.raises(ValueError, match="must be"):
