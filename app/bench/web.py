@@ -416,7 +416,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         rss_at: dict[int, float] = {}
         tabs: list[Tab] = []
         print(f"\n{'sessions':>8} {'rtf min':>8} {'rtf med':>8} {'fps min':>8} {'fps med':>8} "
-              f"{'front %':>8} {'workers %':>9} {'bench %':>8} {'steal %':>8}  real time   "
+              f"{'front %':>8} {'workers %':>9} {'bench %':>8} {'steal %':>8} {'paused %':>8}  "
+              "real time  "
               "worker CPU % by "
               "part: physics / pose frames / plots+numbers / viser+RPC threads, physics CPU per "
               "step, the machine's kernel share, the worst worker's stalls, stream Hz")
@@ -447,6 +448,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
             rss_at[n] = sum(_rss_mb(p) for p in worker_pids)
             if n == latency_at:
                 latency = await _latency(base, http, trials)
+        streams = (await http.get("/api/health")).json().get("streams", {})
         for t in tabs:
             await t.close(http)
         if len(rss_at) >= 2:  # growth between the first two steps: past every warm-up
@@ -469,6 +471,8 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
               f"median {np.median(lat):.1f} ms, p95 {np.percentile(lat, 95):.1f} ms, "
               f"max {np.max(lat):.1f} ms" + (f"; {misses} moves showed no new pose within 10 s"
                                                if misses else ""))
+    print(f"tabs' websockets: {streams.get('handed', 0)} handed to their worker, "
+          f"{streams.get('relayed', 0)} relayed by the front")
     print(f"memory per idle session: {idle_mb:.1f} MB; per active session (playing, tab + "
           f"stream): {active_mb:.1f} MB (worker RSS growth past the warm-up)")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import re
 import time
 
 import pytest
@@ -90,3 +91,7 @@ def test_a_tiny_web_bench_runs_and_reports(capsys):
     out = capsys.readouterr().out
     assert "holds in real time:" in out and "slider-to-scene latency at 2 sessions" in out
     assert "memory per idle session" in out and "box speed:" in out
+    # every simulated tab's stream was handed to its worker (the front relays none)
+    handed = re.search(r"tabs' websockets: (\d+) handed to their worker, 0 relayed", out)
+    assert handed and int(handed.group(1)) >= 2, out
+    assert "paused %" in out
