@@ -207,7 +207,10 @@ class Adopter:
             except OSError:
                 return
             with conn:
-                self._answer(conn)
+                try:
+                    self._answer(conn)
+                except Exception as exc:  # never a dead handoff thread: the front reconnects
+                    log.warning("handoff connection failed: %r", exc)
 
     def _answer(self, conn: socket.socket) -> None:
         """Adopt every connection the front sends until it hangs up; answer each 1 or 0."""
@@ -222,27 +225,24 @@ class Adopter:
             for extra in fds[1:]:
                 os.close(extra)
             if fds:
-                fut = asyncio.run_coroutine_threadsafe(self._adopt(fds[0], head), self.loop)
+                sock = socket.socket(fileno=fds[0])
                 try:
-                    fut.result()
+                    asyncio.run_coroutine_threadsafe(self._adopt(sock, head),
+                                                     self.loop).result()
                     ok = True
                     self.adopted += 1
-                except Exception as exc:  # the descriptor is closed by _adopt
+                except Exception as exc:  # our copy goes; the front's still serves it
+                    sock.close()
                     log.warning("could not adopt a handed connection: %r", exc)
             try:
                 conn.send(b"1" if ok else b"0")
             except OSError:
                 return
 
-    async def _adopt(self, fd: int, head: bytes) -> None:
-        """Make ``fd`` a connection of viser's server, as if it had just been accepted."""
-        sock = socket.socket(fileno=fd)
-        try:
-            sock.setblocking(False)
-            _, protocol = await self.loop.connect_accepted_socket(self.factory, sock)
-        except BaseException:
-            sock.close()
-            raise
+    async def _adopt(self, sock: socket.socket, head: bytes) -> None:
+        """Make ``sock`` a connection of viser's server, as if it had just been accepted."""
+        sock.setblocking(False)
+        _, protocol = await self.loop.connect_accepted_socket(self.factory, sock)
         # the request the front read: the browser sends nothing more before the answer
         protocol.data_received(head)
 

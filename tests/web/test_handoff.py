@@ -97,6 +97,19 @@ async def _accept_upgrade(listener: socket.socket) -> tuple[socket.socket, bytes
     return conn, head
 
 
+async def _handed_tab(channel: HandoffChannel, listener: socket.socket) -> ViserProbe:
+    """A tab that connects to ``listener`` and is handed, as ``/s/abc``, through ``channel``."""
+    port = listener.getsockname()[1]
+    accepting = asyncio.create_task(_accept_upgrade(listener))
+    opening = asyncio.create_task(
+        ViserProbe().open(f"ws://127.0.0.1:{port}/labs/x/s/abc", timeout=10))
+    conn, head = await accepting
+    with conn:  # the front's copy: closed right after the handoff, as hand_over does
+        assert await channel.give(conn.fileno(), head.replace(b"/labs/x/s/abc",
+                                                              b"/s/abc")) is True
+    return await opening
+
+
 def test_the_worker_adopts_a_connection_into_viser_with_the_request_the_front_read(
         viser_server, tmp_path):
     factory = viser_protocol_factory(viser_server.get_port())
@@ -112,18 +125,10 @@ def test_the_worker_adopts_a_connection_into_viser_with_the_request_the_front_re
     viser_server.on_client_connect(on_connect)
     listener = socket.create_server(("127.0.0.1", 0))
     listener.setblocking(False)
-    port = listener.getsockname()[1]
 
     async def run():
         channel = HandoffChannel(adopter.path)
-        accepting = asyncio.create_task(_accept_upgrade(listener))
-        opening = asyncio.create_task(
-            ViserProbe().open(f"ws://127.0.0.1:{port}/labs/x/s/abc", timeout=10))
-        conn, head = await accepting
-        with conn:  # the front's copy: closed right after the handoff, as hand_over does
-            assert await channel.give(conn.fileno(), head.replace(b"/labs/x/s/abc",
-                                                                  b"/s/abc")) is True
-        probe = await opening
+        probe = await _handed_tab(channel, listener)
         messages = await probe.drain(1.5)
         await probe.close()
         channel.close()
@@ -141,7 +146,8 @@ def test_the_worker_adopts_a_connection_into_viser_with_the_request_the_front_re
     assert "ThemeConfigurationMessage" in kinds or len(messages) > 3
 
 
-def test_a_refused_adoption_leaves_the_connection_with_the_front(tmp_path, viser_server):
+def test_a_refused_adoption_leaves_the_connection_with_the_front_and_the_next_is_adopted(
+        tmp_path, viser_server):
     def broken_factory():
         raise RuntimeError("no protocol today")
 
@@ -165,7 +171,13 @@ def test_a_refused_adoption_leaves_the_connection_with_the_front(tmp_path, viser
                     conn, b"HTTP/1.1 200 OK\r\ncontent-length: %d\r\nconnection: close\r\n\r\n"
                     % len(body) + body)
             answer = await asking
+        # the handoff thread lives on: with a working factory the next tab is adopted
+        adopter.factory = viser_protocol_factory(viser_server.get_port())
+        probe = await _handed_tab(channel, listener)
+        messages = await probe.drain(1.0)
+        await probe.close()
         channel.close()
+        assert messages  # viser's initial state reached the adopted tab
         return verdict, answer
 
     try:
@@ -175,7 +187,7 @@ def test_a_refused_adoption_leaves_the_connection_with_the_front(tmp_path, viser
         adopter.close()
     assert verdict is False
     assert answer.text == "refused, relayed instead"
-    assert adopter.adopted == 0
+    assert adopter.adopted == 1  # the second, not the refused one
 
 
 def test_a_channel_to_no_worker_refuses_without_raising(tmp_path):
