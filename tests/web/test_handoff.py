@@ -197,3 +197,29 @@ def test_a_channel_to_no_worker_refuses_without_raising(tmp_path):
             return await HandoffChannel(str(tmp_path / "nobody.sock")).give(a.fileno(), b"GET")
 
     assert asyncio.run(run()) is False
+
+
+def test_a_worker_that_does_not_answer_in_time_gets_the_connection_dropped(tmp_path,
+                                                                         monkeypatch):
+    import app.web.handoff as handoff
+
+    monkeypatch.setattr(handoff, "GIVE_TIMEOUT_S", 0.3)
+    path = str(tmp_path / "mute.sock")
+    mute = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    mute.bind(path)
+    mute.listen(1)
+
+    async def run():
+        channel = HandoffChannel(path)
+        a, b = socket.socketpair()
+        with a, b:
+            verdict = await channel.give(a.fileno(), b"GET / HTTP/1.1\r\n\r\n")
+        return verdict, channel._sock
+
+    try:
+        verdict, left_open = asyncio.run(run())
+    finally:
+        mute.close()
+    # None: the front must let go (the worker might still adopt it); the channel is
+    # closed so a late answer cannot be taken for the next connection's
+    assert verdict is None and left_open is None
