@@ -44,6 +44,19 @@ def test_serve_command_line_maps_onto_settings():
         serve.parse(["--port", "0"])
 
 
+def test_serve_takes_environment_settings_under_its_command_line(monkeypatch):
+    monkeypatch.setenv("ARMLAB_HANDOFF", "0")
+    monkeypatch.setenv("ARMLAB_STREAM_HZ", "20")
+    monkeypatch.setenv("ARMLAB_PORT", "8123")
+    get_settings.cache_clear()
+    try:
+        s = serve.parse(["--port", "9000"])
+        assert (s.handoff, s.stream_hz, s.port) == (False, 20.0, 9000)  # the flag wins
+        assert serve.parse([]).port == 8123  # the environment's default
+    finally:
+        get_settings.cache_clear()
+
+
 def test_history_csv_round_trips_scalars_vectors_and_matrices():
     hist = {"t": [0.0, 0.001], "x": [1.5, None], "q": [[1.0, 2.0], [3.0, 4.0]],
             "T": [[[1, 0], [0, 1]], [[0, 1], [1, 0]]]}
