@@ -4,7 +4,7 @@
                  [--idle-minutes 10]
 
 One uvicorn process serves the landing page, REST API, lab pages and the
-websocket relay; N simulation worker processes (default: one per core) run
+websocket handoff; N simulation worker processes (default: one per core) run
 the sessions. ``--host 0.0.0.0`` makes it reachable from the room (Docker).
 """
 
@@ -27,7 +27,7 @@ def parse(argv: list[str]) -> Settings:
                    help="simulation worker processes (default: one per core)")
     p.add_argument("--max-sessions", type=int, default=0,
                    help="sessions the server holds before answering 'full' "
-                        "(default: 16 per worker)")
+                        "(default: 32 per core)")
     p.add_argument("--idle-minutes", type=float, default=d.idle_minutes,
                    help=f"close sessions unused this long (default {d.idle_minutes:g})")
     a = p.parse_args(argv)

@@ -21,9 +21,10 @@ class Settings:
     """What the front and its workers need to know.
 
     host, port:      where the one public port listens.
-    workers:         simulation worker processes (default: two per core: a worker's
-                     threads share one GIL, so one per core leaves the cores idle
-                     part of the time; ``armlab bench web`` measured it).
+    workers:         simulation worker processes (default: one per core; with the tabs'
+                     streams handed to the workers one per core holds more sessions in
+                     real time than two per core and uses less CPU: ``armlab bench web``
+                     measured it).
     max_sessions:    sessions the whole server holds; beyond it new ones get a
                      clear "full" page (HTML) or 503 (API).
     idle_minutes:    a session with no connected tab and no API use for this
@@ -58,22 +59,25 @@ class Settings:
     rpc_timeout_s: float = 30.0
     worker_start_s: float = 60.0
 
+    @staticmethod
+    def cores() -> int:
+        """The cores this process may use."""
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except AttributeError:  # not Linux
+            return max(1, os.cpu_count() or 1)
+
     @property
     def n_workers(self) -> int:
-        """Worker processes to run: ``workers`` or, if 0, two per core this process may use."""
-        if self.workers > 0:
-            return self.workers
-        try:
-            cores = len(os.sched_getaffinity(0))
-        except AttributeError:  # not Linux
-            cores = os.cpu_count() or 1
-        return 2 * max(1, cores)
+        """Worker processes to run: ``workers`` or, if 0, one per core this process may use."""
+        return self.workers if self.workers > 0 else self.cores()
 
     @property
     def session_limit(self) -> int:
-        """``max_sessions`` or, if 0, 16 per worker (32 per core: ``armlab bench web`` holds 60
-        playing sessions on a quiet 2-core box, plus room for held or idle ones)."""
-        return self.max_sessions if self.max_sessions > 0 else 16 * self.n_workers
+        """``max_sessions`` or, if 0, 32 per core (``armlab bench web`` holds 60 playing
+        sessions on a 2-core box while its host leaves it its CPUs, plus room for held or
+        idle ones)."""
+        return self.max_sessions if self.max_sessions > 0 else 32 * self.cores()
 
     def replace(self, **changes: object) -> Settings:
         return dataclasses.replace(self, **changes)
