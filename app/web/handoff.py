@@ -153,7 +153,11 @@ async def hand_over(ws: Any, channel: HandoffChannel, path: str) -> bool:
     if len(head) > MAX_HEAD:
         return False
     transport.pause_reading()  # from here on the front's loop must not read the socket
-    verdict = await channel.give(transport.get_extra_info("socket").fileno(), head)
+    try:
+        verdict = await channel.give(transport.get_extra_info("socket").fileno(), head)
+    except BaseException:  # cancelled (server shutdown) or worse: who owns it is unknown
+        transport.abort()
+        raise
     if verdict is False:
         transport.resume_reading()
         return False
