@@ -303,17 +303,16 @@ class ReferenceModelController(DiscreteController):
         """(n,) U_s = M*~ r0 + b*~ (eq. 5.14); advances q_ref by one sample."""
         q, qd, q_d = meas.q, meas.qd, ref.q_d
         n, ns = self.n, self._ns
+        y = np.empty(self._F.shape[0])
         if self.kind == "PT2":
             # y = (r0, e, q_ref+, qd_ref+[, sign Omega]) = F (q_d - q, qd, q_d, q, q_ref, qd_ref)
             x = self._x
-            y = np.empty(self._F.shape[0])
             linear_sample(self._F, q, qd, q_d, x, ns, y)
             self._shown = ("PT2", x, y)
             self._x = y[2 * n:4 * n]
         else:
             qd_d = (q_d - self._q_d_prev) / self._dt if self.pt1_qd == "difference" else ref.qd_d
             # y = (r0, e, q_ref+, qd_ref[, sign Omega]) = F (q_d - q, qd, q_d, q, qd_d, q_ref)
-            y = np.empty(self._F.shape[0])
             linear_sample(self._F, q, qd, q_d, np.concatenate((qd_d, self._qR)), ns, y)
             self._shown = ("PT1", self._qR, y)
             self._qR = y[2 * n:3 * n]

@@ -107,7 +107,7 @@ class WorkerHandle:
             with contextlib.suppress(OSError):
                 path.unlink()
         self.pid, self.viser_port = int(hello["pid"]), int(hello["viser_port"])
-        if hello.get("handoff") and self.settings.handoff:
+        if hello.get("handoff"):  # a worker told handoff=False (Settings) offers none
             self.handoff = HandoffChannel(str(hello["handoff"]))
         self._writer = writer
         self.alive = True
