@@ -7,7 +7,8 @@ For every lab (and both robots of the arm labs), one row:
 - us/step:   wall time per 1 ms physics step;
 - rt ms/s:   CPU milliseconds one REAL-TIME session costs per simulated second: 60
              ``advance_realtime(1/60)`` ticks, each followed by what a display frame
-             reads (``state()``, ``scene_poses()``, ``history(since=...)``);
+             reads (``state()``, ``scene_poses()``, ``history(since=...)``), best of
+             ``--repeat`` such seconds after one of warm-up;
 - sessions/core: 1000 / (rt ms/s), real-time sessions one core could hold.
 A first row gives the floor: a bare MuJoCo plant + Pinocchio computed-torque loop
 on articulated-6r (no recording, no scenario, no session).
@@ -80,21 +81,29 @@ def _headless(lab: str, params: dict, seconds: float, repeat: int) -> tuple[floa
     return seconds / best_wall, seconds / best_cpu
 
 
-def _realtime(lab: str, params: dict, ticks: int = 60, fps: float = 60.0) -> float:
-    """CPU ms per simulated second of a real-time session with a display at ``fps``."""
+def _realtime(lab: str, params: dict, repeat: int, ticks: int = 60, fps: float = 60.0) -> float:
+    """CPU ms per simulated second of a real-time session with a display at ``fps``: best of
+    ``repeat`` rounds of ``ticks`` display frames, after one round of warm-up (a first
+    frame's reads pay for first-call costs, which a live session pays once)."""
     from app.session import Session
 
     s = Session.open(lab, **params)
     s.run(0.2)
-    c0 = time.process_time()
     t_shown = s.state()["t"]
-    for _ in range(ticks):
-        s.advance_realtime(1.0 / fps)
-        s.state()
-        s.scene_poses()
-        s.history(since=t_shown)
-        t_shown = s.state()["t"]
-    cpu = time.process_time() - c0
+
+    def one_round() -> float:
+        nonlocal t_shown
+        c0 = time.process_time()
+        for _ in range(ticks):
+            s.advance_realtime(1.0 / fps)
+            s.state()
+            s.scene_poses()
+            s.history(since=t_shown)
+            t_shown = s.state()["t"]
+        return time.process_time() - c0
+
+    one_round()
+    cpu = min(one_round() for _ in range(repeat))
     s.close()
     return 1e3 * cpu / (ticks / fps)
 
@@ -119,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{1e3 / wall:8.1f} {'':>8s} {'':>9s}")
     for lab, params in rows:
         wall, cpu = _headless(lab, params, args.seconds, args.repeat)
-        rt = _realtime(lab, params)
+        rt = _realtime(lab, params, args.repeat)
         robot = params.get("robot", "-")
         print(f"{lab:17s} {robot:15s} {wall:8.1f}x {cpu:7.1f}x {1e3 / wall:8.1f} "
               f"{rt:8.1f} {1e3 / rt:9.1f}")
