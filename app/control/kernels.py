@@ -26,6 +26,16 @@ than an array made and returned by the compiled code, whose boxing dominated the
     u = W (tau, qdd, qd, sigma) for W (r, 3n + k), tau, qdd, qd (n,), sigma (k,)
     (k = 0: no Coulomb column block): seed 000 eq. (4.16) as `InputMap.stacked`.
 
+``mrac_sample(C, P, q, qd, q_d, x, K, mu, flags, y, u, w)``: one MRAC sample of seed 000
+    §5.3 (`app.control.mrac`, whose module docstring has the laws): y (r n,) = F (q, qd,
+    q_d, x) by diagonals C (r, 3 + b, n) (x (b n,) the filter states), u (n,) = K_P y0 +
+    K_V y1 (Fig. 5.8), and w (6n,) = (e_a (2n,), K+ (2n,), alpha (n,), beta (n,)): the
+    adaptation error, the gains after one forward-Euler step of the rule clipped to their
+    bounds (K itself when not adapting), and M_nom / K_P, (K_V + F_D) / K_P at the K
+    used. K = (K_P, K_V) (2n,); P (10, n) the per-joint constants (lam, h K_P0, gamma_P,
+    gamma_V, K_P_min, K_V_min, K_P_max, K_V_max, M_nom, F_D); mu >= 0 the normalisation;
+    flags bit 0: Lyapunov rule (else MIT), bit 1: adapt.
+
 Shapes are checked (ValueError): the loops read no element outside the arrays. ``out``
 must not share memory with an input (the rows are written while the inputs are read).
 Both are the same sums as the numpy expressions they replace, in another order of
@@ -48,7 +58,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["diagonal_blocks", "diagonal_sample", "stacked_apply"]
+__all__ = ["diagonal_blocks", "diagonal_sample", "mrac_sample", "stacked_apply"]
 
 
 @njit(cache=True)
@@ -72,15 +82,16 @@ def diagonal_sample(C: np.ndarray, S: np.ndarray, q: np.ndarray, qd: np.ndarray,
         out[rb * n + row] = 1.0 if acc > 0.0 else (-1.0 if acc < 0.0 else 0.0)
 
 
-def diagonal_blocks(F: np.ndarray, rows: int, n: int) -> np.ndarray:
-    """(rows, 6, n) diagonals C of the first ``rows`` block rows of F (rows n, 6n) for
-    `diagonal_sample`; ValueError if a block has an entry off its diagonal.
+def diagonal_blocks(F: np.ndarray, rows: int, n: int, cols: int = 6) -> np.ndarray:
+    """(rows, cols, n) diagonals C of the first ``rows`` block rows of F (rows n, cols n)
+    for `diagonal_sample` (cols = 6) or `mrac_sample`; ValueError if a block has an entry
+    off its diagonal.
 
     >>> F = np.zeros((1, 6)); F[0, 1] = 2.0
     >>> diagonal_blocks(F, 1, 1)[0, :, 0].tolist()
     [0.0, 2.0, 0.0, 0.0, 0.0, 0.0]
     """
-    blocks = F[:rows * n].reshape(rows, n, 6, n)           # [j, i, b, l] = F[j n + i, b n + l]
+    blocks = F[:rows * n].reshape(rows, n, cols, n)        # [j, i, b, l] = F[j n + i, b n + l]
     C = np.ascontiguousarray(np.einsum("jibi->jbi", blocks))
     rebuilt = np.zeros_like(blocks)
     idx = np.arange(n)
@@ -88,6 +99,59 @@ def diagonal_blocks(F: np.ndarray, rows: int, n: int) -> np.ndarray:
     if not np.array_equal(rebuilt, blocks):
         raise ValueError("diagonal_blocks: F has entries off its blocks' diagonals")
     return C
+
+
+@njit(cache=True)
+def mrac_sample(C: np.ndarray, P: np.ndarray, q: np.ndarray, qd: np.ndarray,
+                q_d: np.ndarray, x: np.ndarray, K: np.ndarray, mu: float, flags: int,
+                y: np.ndarray, u: np.ndarray, w: np.ndarray) -> None:
+    """y = F (q, qd, q_d, x), u = K_P y0 + K_V y1, w = (e_a, K+, alpha, beta): MRAC §5.3."""
+    rb, nb, n = C.shape[0], C.shape[1], q.shape[0]
+    if (nb < 3 or C.shape[2] != n or P.shape[0] != 10 or P.shape[1] != n
+            or qd.shape[0] != n or q_d.shape[0] != n or x.shape[0] != (nb - 3) * n
+            or K.shape[0] != 2 * n or y.shape[0] != rb * n or u.shape[0] != n
+            or w.shape[0] != 6 * n or rb < (6 if flags & 1 else 8)):
+        raise ValueError("mrac_sample: C must be (r, 3 + b, n), P (10, n), q, qd, q_d (n,), "
+                         "x (b n,), K (2n,), y (r n,), u (n,), w (6n,), r >= 6 (8: MIT)")
+    for i in range(n):
+        for j in range(rb):
+            acc = C[j, 0, i] * q[i] + C[j, 1, i] * qd[i] + C[j, 2, i] * q_d[i]
+            for b in range(3, nb):
+                acc += C[j, b, i] * x[(b - 3) * n + i]
+            y[j * n + i] = acc
+    lyapunov, adapt = flags & 1, flags & 2
+    for i in range(n):
+        kp, kv = K[i], K[n + i]
+        u[i] = kp * y[i] + kv * y[n + i]                    # u = K_P w1 - K_V q'
+        w[4 * n + i] = P[8, i] / kp                          # alpha = M_nom / K_P
+        w[5 * n + i] = (kv + P[9, i]) / kp                   # beta = (K_V + F_D) / K_P
+        if lyapunov:                                         # eps_f = lam eps + eps'
+            e_p = P[0, i] * y[2 * n + i] + y[4 * n + i]
+            e_v = P[0, i] * y[3 * n + i] + y[5 * n + i]
+            phi_p, phi_v = y[i], y[n + i]                    # (w1, -q')
+        else:                                                # (eps, eps), (z_P, -z_V)
+            e_p, e_v = y[2 * n + i], y[3 * n + i]
+            phi_p, phi_v = y[6 * n + i], y[7 * n + i]
+        w[i], w[n + i] = e_p, e_v
+        if not adapt:
+            w[2 * n + i], w[3 * n + i] = kp, kv
+            continue
+        hs = P[1, i]
+        if mu != 0.0:                                        # 1 / (1 + mu (w1^2 + w2^2))
+            hs = hs / (1.0 + mu * (phi_p * phi_p + phi_v * phi_v))
+        w[2 * n + i] = _euler_step(kp, hs * P[2, i], e_p * phi_p, P[4, i], P[6, i])
+        w[3 * n + i] = _euler_step(kv, hs * P[3, i], e_v * phi_v, P[5, i], P[7, i])
+
+
+@njit(cache=True, inline="always")
+def _euler_step(k: float, rate: float, g: float, lo: float, hi: float) -> float:
+    """min(max(k + rate g, lo), hi), NaN kept (as np.minimum(np.maximum(...)))."""
+    k = k + rate * g
+    if k < lo:
+        k = lo
+    if k > hi:
+        k = hi
+    return k
 
 
 @njit(cache=True)

@@ -86,14 +86,20 @@ Hot path: every per-joint LINEAR quantity of a sample (w1 = q_d - q, eps, eps_f,
 regressors, the exact ZOH steps of q_R and of the MIT sensitivity filters) is one
 matrix-vector product y = F z (``_derive`` writes the equations next to the blocks);
 K_P and K_V are kept stacked as K = (K_P, K_V), so u = K_P w1 - K_V q' and both
-adaptation laws are a few operations on 2n-vectors.
+adaptation laws are a few operations on 2n-vectors. A sample evaluates all of it in one
+compiled call (`app.control.kernels.mrac_sample`; tests/control/test_mrac.py holds it to
+the numpy expressions of these laws), and `bind` runs it on a loop's live arrays.
 """
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Callable
+
 import numpy as np
 
 from app.control.base import DiscreteController, Measurement, Setpoint
+from app.control.kernels import diagonal_blocks, mrac_sample
 from app.control.model import RobotModel
 from app.control.reference_model import diag_blocks, pt2_zoh
 
@@ -234,16 +240,22 @@ class MRAC(DiscreteController):
                       # G_R[q']: (z_V, z_V')+ = Phi (z_V, z_V') + Gamma q'
                       (12, ZV): self._p00, (12, ZVD): self._p01, (12, QD): self._g0,
                       (13, ZV): self._p10, (13, ZVD): self._p11, (13, QD): self._g1})
-        self._F = diag_blocks(14 if mit else 8, 9 if mit else 5, F)
-        self._lam2 = np.concatenate((self.lam, self.lam))
+        rows, cols = (14, 9) if mit else (8, 5)
+        self._F = diag_blocks(rows, cols, F)
+        self._C = diagonal_blocks(self._F, rows, self.n, cols)  # F's diagonals, for the kernel
         if hasattr(self, "K_scale"):
             self._rates()
 
     def _rates(self) -> None:
-        """Forward-Euler adaptation rates h K_P0 (gamma_P, gamma_V), stacked like K."""
-        self._hs = self.dt * self.K_scale
-        self._gamma2 = np.concatenate((self.gamma_P, self.gamma_V))
-        self._hs2 = np.concatenate((self._hs, self._hs)) * self._gamma2
+        """The per-joint constants of a sample (P of `mrac_sample`): lam, the forward-Euler
+        step h K_P0 of the adaptation (times gamma_P, gamma_V), the gain bounds, M_nom, F_D."""
+        self._P = np.ascontiguousarray(np.stack((
+            self.lam, self.dt * self.K_scale, self.gamma_P, self.gamma_V,
+            self.K_P_min, self.K_V_min, self.K_P_max, self.K_V_max,
+            self.M_nominal_used, self.model.friction_diag)))
+
+    def _flags(self) -> int:
+        return (self.rule == "lyapunov") | (bool(self.adapt) << 1)
 
     def set_gains(self, **gains) -> None:
         """Change T, d, gamma_P, gamma_V, mu, lam, adapt, gravity live (no reset)."""
@@ -276,8 +288,8 @@ class MRAC(DiscreteController):
     # -- the loop ---------------------------------------------------------------
     @property
     def K_P(self) -> np.ndarray:
-        """(n,) current position gains K_P."""
-        return self._K[:self.n]
+        """(n,) current position gains K_P (a copy)."""
+        return self._K[:self.n].copy()
 
     @K_P.setter
     def K_P(self, value) -> None:
@@ -286,8 +298,8 @@ class MRAC(DiscreteController):
 
     @property
     def K_V(self) -> np.ndarray:
-        """(n,) current velocity gains K_V."""
-        return self._K[self.n:]
+        """(n,) current velocity gains K_V (a copy)."""
+        return self._K[self.n:].copy()
 
     @K_V.setter
     def K_V(self, value) -> None:
@@ -310,8 +322,6 @@ class MRAC(DiscreteController):
         self.K_V_max = self._vec("K_V_max", K_V_max, nonneg=False)
         K_V = np.clip(K_V, self.K_V_min, self.K_V_max)
         self._K = np.concatenate((K_P, K_V))  # K = (K_P, K_V)
-        self._K_min = np.concatenate((self.K_P_min, self.K_V_min))
-        self._K_max = np.concatenate((self.K_P_max, self.K_V_max))
         self._rates()
         # x = (q_R, q_R') [+ MIT filter states (z_P, z_P', z_V, z_V') = 0]
         zero = np.zeros(self.n)
@@ -324,44 +334,55 @@ class MRAC(DiscreteController):
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
         """(n,) u = K_P (q_d - q) - K_V q' (Fig. 5.8); then adapt and advance q_R."""
-        q, qd, n = meas.q, meas.qd, self.n
-        x, K = self._x, self._K
-        y = np.dot(self._F, np.concatenate((q, qd, ref.q_d, x)))  # y = F z, see _derive
-        t = K * y[:2 * n]
-        u = t[:n] + t[n:]                      # u = K_P w1 - K_V q'
-        if self.gravity:
-            u = u + self.model.gravity_input(q)
-        if self.rule == "lyapunov":
-            e_a = self._lam2 * y[2 * n:4 * n] + y[4 * n:6 * n]  # (eps_f, eps_f), lam eps + eps'
-            phi = y[:2 * n]                    # regressor (w1, -q')
-        else:
-            e_a, phi = y[2 * n:4 * n], y[6 * n:8 * n]  # (eps, eps), regressor (z_P, -z_V)
-        self._last = (x, y, K, u, e_a)
-        if self.adapt:
-            # Lyapunov: dK_P = rate_P eps_f w1, dK_V = -rate_V eps_f q'
-            # MIT:      dK_P = rate_P eps z_P,  dK_V = -rate_V eps z_V
-            g = e_a * phi
-            if self.mu:
-                sq = phi * phi
-                norm = 1.0 + self.mu * (sq[:n] + sq[n:])  # 1 + mu (w1^2 + w2^2)
-                hs = self._hs / norm
-                rate = np.concatenate((hs, hs)) * self._gamma2
-            else:
-                rate = self._hs2
-            self._K = np.minimum(np.maximum(K + rate * g, self._K_min), self._K_max)
-        self._x = y[self._x_at:]
+        n = self.n
+        u = np.empty(n)
+        self._sample(np.asarray(meas.q, dtype=float), np.asarray(meas.qd, dtype=float),
+                     np.asarray(ref.q_d, dtype=float), u, np.empty(self._F.shape[0]),
+                     np.empty(6 * n), self._flags())
         return u
+
+    def _sample(self, q: np.ndarray, qd: np.ndarray, q_d: np.ndarray, u: np.ndarray,
+                y: np.ndarray, w: np.ndarray, flags: int) -> None:
+        """One sample into u (n,), with y (r n,) and w (6n,) buffers that no input shares.
+
+        mrac_sample: y = F z (see _derive), u = K_P w1 - K_V q', w = (e_a, K+, alpha,
+        beta); Lyapunov: e_a = (eps_f, eps_f), dK_P = rate_P eps_f w1, dK_V = -rate_V
+        eps_f q'; MIT: e_a = (eps, eps), dK_P = rate_P eps z_P, dK_V = -rate_V eps z_V.
+        """
+        x, K, n = self._x, self._K, self.n
+        mrac_sample(self._C, self._P, q, qd, q_d, x, K, self.mu, flags, y, u, w)
+        if self.gravity:
+            u += self.model.gravity_input(q)
+        self._last = (x, y, K, u, w)
+        self._K = w[2 * n:4 * n]
+        self._x = y[self._x_at:]
+
+    def bind(self, q: np.ndarray, qd: np.ndarray,
+             u: np.ndarray) -> Callable[[float, Setpoint], None] | None:
+        """`update` reading q, qd and writing u in place (`Controller.bind`)."""
+        n = self.n
+        if q.shape != (n,) or qd.shape != (n,) or u.shape != (n,):
+            return None
+        # y and w alternate between two pairs of buffers: a sample reads x and K from the
+        # pair the last one wrote
+        m, flags, sample = self._F.shape[0], self._flags(), self._sample
+        buffers = itertools.cycle([(np.empty(m), np.empty(6 * n)) for _ in range(2)])
+
+        def bound(t: float, ref: Setpoint) -> None:
+            y, w = next(buffers)
+            sample(q, qd, ref.q_d, u, y, w, flags)
+        return bound
 
     def signals(self) -> dict[str, np.ndarray | float]:
         if self._last is None:
             s = dict(self._sig0)
-        else:
-            x, y, K, u, e_a = self._last
-            n = self.n
-            eps = y[2 * n:3 * n]
-            eps_f = e_a[:n] if self.rule == "lyapunov" else self.lam * eps + y[4 * n:5 * n]
-            s = {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": eps, "eps_f": eps_f,
-                 "K_P": K[:n], "K_V": K[n:], "u": u}
-        s["alpha"] = self.M_nominal_used / s["K_P"]
-        s["beta"] = (s["K_V"] + self.model.friction_diag) / s["K_P"]
-        return s
+            s["alpha"] = self.M_nominal_used / s["K_P"]
+            s["beta"] = (s["K_V"] + self.model.friction_diag) / s["K_P"]
+            return s
+        x, y, K, u, w = self._last
+        n = self.n
+        eps = y[2 * n:3 * n]
+        eps_f = w[:n] if self.rule == "lyapunov" else self.lam * eps + y[4 * n:5 * n]
+        return {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": eps, "eps_f": eps_f,
+                "K_P": K[:n], "K_V": K[n:], "u": u, "alpha": w[4 * n:5 * n],
+                "beta": w[5 * n:]}

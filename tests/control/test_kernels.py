@@ -2,7 +2,8 @@
 
 `diagonal_sample` is y = F (q_d - q, qd, q_d, q, s) for an F of diagonal blocks (given
 as their diagonals, `diagonal_blocks`) with its last entries signs of a dense product;
-`stacked_apply` is u = W (tau, qdd, qd, sigma) (seed 000 eq. 4.16). The reference
+`stacked_apply` is u = W (tau, qdd, qd, sigma) (seed 000 eq. 4.16); `mrac_sample` is one
+sample of the MRAC laws of seed 000 §5.3 (`mrac_reference` writes them in numpy). The reference
 here is numpy's own product over the concatenated vector: same sums, another order
 of summation, so they agree to rounding; the signs must agree exactly.
 """
@@ -14,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.control.kernels import diagonal_blocks
+from app.control.kernels import diagonal_blocks, mrac_sample
 from app.control.kernels import diagonal_sample as _diagonal_sample_into
 from app.control.kernels import stacked_apply as _stacked_apply_into
 
@@ -116,3 +117,67 @@ _C2 = np.zeros((4, 6, 2))  # n = 2, four block rows
 def test_a_shape_mismatch_is_refused_not_read_past(call):
     with pytest.raises(ValueError, match="must be"):
         call()
+
+
+def mrac_reference(C, P, q, qd, q_d, x, K, mu, lyapunov, adapt):
+    """One MRAC sample in numpy, written from app.control.mrac's laws (seed 000 §5.3)."""
+    n = q.size
+    r, b = C.shape[0], C.shape[1]
+    F = np.zeros((r * n, b * n))
+    idx = np.arange(n)
+    for j in range(r):
+        for k in range(b):
+            F[j * n + idx, k * n + idx] = C[j, k]
+    y = F @ np.concatenate((q, qd, q_d, x))
+    lam, hs, g_P, g_V, kp_lo, kv_lo, kp_hi, kv_hi, M_nom, F_D = P
+    K_P, K_V = K[:n], K[n:]
+    u = K_P * y[:n] + K_V * y[n:2 * n]                      # u = K_P w1 - K_V q'
+    if lyapunov:
+        e_a = np.concatenate((lam * y[2 * n:3 * n] + y[4 * n:5 * n],
+                              lam * y[3 * n:4 * n] + y[5 * n:6 * n]))
+        phi = y[:2 * n]
+    else:
+        e_a, phi = y[2 * n:4 * n], y[6 * n:8 * n]
+    hs = hs / (1.0 + mu * (phi[:n] ** 2 + phi[n:] ** 2))   # normalised forward-Euler step
+    K_next = K
+    if adapt:
+        K_next = np.minimum(np.maximum(K + np.concatenate((hs * g_P, hs * g_V)) * e_a * phi,
+                                       np.concatenate((kp_lo, kv_lo))),
+                            np.concatenate((kp_hi, kv_hi)))
+    return y, u, np.concatenate((e_a, K_next, M_nom / K_P, (K_V + F_D) / K_P))
+
+
+@settings(max_examples=80, deadline=None)
+@given(n=_sizes, mit=st.booleans(), adapt=st.booleans(), mu=st.sampled_from([0.0, 0.5, 30.0]),
+       seed=st.integers(0, 2**31 - 1))
+def test_mrac_sample_is_the_numpy_form_of_the_laws(n, mit, adapt, mu, seed):
+    """y, u, (e_a, K+, alpha, beta) against numpy; gains driven past both bounds."""
+    rng = np.random.default_rng(seed)
+    rows, b = (8, 9) if mit else (6, 5)
+    C = rng.normal(size=(rows, b, n)) * (rng.random((rows, b, n)) < 0.7)
+    P = np.abs(rng.normal(size=(10, n))) + 0.1
+    P[1] *= 10.0 ** rng.integers(-2, 4)                     # large steps hit the bounds
+    P[6:8] = P[4:6] + rng.random((2, n))                    # K_min < K_max
+    q, qd, q_d = rng.normal(size=(3, n))
+    x = rng.normal(size=(b - 3) * n)
+    lo, hi = np.concatenate((P[4], P[5])), np.concatenate((P[6], P[7]))
+    K = lo + (hi - lo) * rng.random(2 * n)                  # within the bounds
+    y, u, w = np.full(rows * n, np.nan), np.full(n, np.nan), np.full(6 * n, np.nan)
+    flags = (0 if mit else 1) | (2 if adapt else 0)
+    mrac_sample(C, P, q, qd, q_d, x, K, mu, flags, y, u, w)
+    y_ref, u_ref, w_ref = mrac_reference(C, P, q, qd, q_d, x, K, mu, not mit, adapt)
+    for got, want in ((y, y_ref), (u, u_ref), (w, w_ref)):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    assert np.all((lo <= w[2 * n:4 * n]) & (w[2 * n:4 * n] <= hi))
+
+
+@pytest.mark.parametrize("shape_of, bad", [("C", (6, 2, 2)), ("P", (9, 2)), ("x", (3,)),
+                                           ("K", (2,)), ("y", (11,)), ("w", (11,)),
+                                           ("C", (5, 5, 2))])
+def test_mrac_sample_refuses_a_shape_mismatch(shape_of, bad):
+    arrays = {"C": (6, 5, 2), "P": (10, 2), "x": (4,), "K": (4,), "y": (12,), "w": (12,)}
+    arrays[shape_of] = bad
+    a = {k: np.ones(v) for k, v in arrays.items()}
+    with pytest.raises(ValueError, match="must be"):
+        mrac_sample(a["C"], a["P"], np.zeros(2), np.zeros(2), np.zeros(2), a["x"], a["K"],
+                    0.0, 3, a["y"], np.zeros(2), a["w"])

@@ -201,7 +201,16 @@ class _UpdateOnly:
         return getattr(self._plant, name)
 
 
-def _reference_model_run(robot_name: str, kind: str, bound: bool) -> tuple:
+_BOUND_CONTROLLERS = {  # the controllers offering Controller.bind, as the labs set them
+    "PT2": ("reference_model", {"kind": "PT2"}), "PT1": ("reference_model", {"kind": "PT1"}),
+    "MRAC": ("mrac", {}), "MRAC-mit": ("mrac", {"rule": "mit"}),
+    "MRAC-mu-gravity": ("mrac", {"mu": 2.0, "gravity": True}),
+    "MRAC-frozen": ("mrac", {"adapt": False}),
+}
+
+
+def _bound_run(robot_name: str, kind: str, bound: bool) -> tuple:
+    from app.control.mrac import MRAC
     from app.control.reference_model import ReferenceModelController
     from app.robots import load
 
@@ -209,17 +218,20 @@ def _reference_model_run(robot_name: str, kind: str, bound: bool) -> tuple:
     plant = Plant(robot)
     q0 = robot.pose("ready") if "ready" in robot.poses else np.zeros(robot.n)
     plant.reset(q0)
-    controller = ReferenceModelController(RobotModel(robot), kind=kind, T=0.05, d=0.8)
+    family, kw = _BOUND_CONTROLLERS[kind]
+    make = ReferenceModelController if family == "reference_model" else MRAC
+    controller = make(RobotModel(robot), T=0.05, d=0.8, **kw)
     targets = np.array([q0 + 0.3, q0 - 0.2])
     records: list[tuple] = []
 
     def record(t, meas, ref, u):
-        s = controller.signals()
-        records.append((t, meas.q.copy(), meas.qd.copy(), u.copy(), s["q_ref"].copy(),
-                        s["e"].copy()))
+        records.append((t, meas.q.copy(), meas.qd.copy(), u.copy(),
+                        *(np.copy(v) for v in controller.signals().values())))
 
     loop = Loop(plant if bound else _UpdateOnly(plant), controller, Steps(targets, 0.3),
                 on_record=record, record_period=0.002)
+    if bound:  # the controller does offer the bound path
+        assert controller.bind(*plant.live_io()[1:4]) is not None
     for _ in range(24):  # real-time ticks of 1/30 s: runs with a fraction carried over
         assert loop.run(1.0 / 30.0) is None
     return records, plant.q, plant.qd, loop.u, controller.signals()
@@ -227,13 +239,18 @@ def _reference_model_run(robot_name: str, kind: str, bound: bool) -> tuple:
 
 @pytest.mark.parametrize("robot_name, kind", [("articulated-6r", "PT2"),
                                                ("articulated-6r", "PT1"),
-                                               ("planar-2r", "PT2")])
+                                               ("planar-2r", "PT2"),
+                                               ("articulated-6r", "MRAC"),
+                                               ("articulated-6r", "MRAC-mit"),
+                                               ("planar-2r", "MRAC-mu-gravity"),
+                                               ("planar-2r", "MRAC-frozen")])
 def test_a_bound_controller_runs_exactly_the_samples_of_update(robot_name, kind):
     """`Controller.bind` (state read and input written in place) against `update` with a
-    Measurement: the same records, state, held input and signals, bit for bit (the
-    drive plant with Coulomb friction, PT2 and PT1; a torque plant)."""
-    bound = _reference_model_run(robot_name, kind, bound=True)
-    update = _reference_model_run(robot_name, kind, bound=False)
+    Measurement: the same records (with every signal), state, held input and signals, bit
+    for bit (the drive plant with Coulomb friction, PT2 and PT1, MRAC's two rules; a
+    torque plant)."""
+    bound = _bound_run(robot_name, kind, bound=True)
+    update = _bound_run(robot_name, kind, bound=False)
     assert len(bound[0]) == len(update[0]) == 400
     for a, b in zip(bound[0], update[0], strict=True):
         assert a[0] == b[0]
@@ -241,6 +258,7 @@ def test_a_bound_controller_runs_exactly_the_samples_of_update(robot_name, kind)
             np.testing.assert_array_equal(x, y)
     for x, y in zip(bound[1:4], update[1:4], strict=True):
         np.testing.assert_array_equal(x, y)
+    assert bound[4].keys() == update[4].keys()
     for name in bound[4]:
         np.testing.assert_array_equal(bound[4][name], update[4][name])
     assert np.ptp([r[1] for r in bound[0]], axis=0).max() > 0.2  # the arm did move
