@@ -2,7 +2,8 @@
 
 Starts ``armlab serve`` on a free loopback port and ramps up simulated
 students: each opens ``/labs/reference-model/`` (articulated-6r, 1 kHz
-controller and plant, real time) and keeps a websocket reader on its page,
+controller and plant, real time; ``--lab`` another lab's page, with its defaults)
+and keeps a websocket reader on its page,
 speaking viser's protocol (`app.web.probe`), like a browser tab receiving
 the 3D stream. At each load it prints, over a measuring window:
 
@@ -37,7 +38,7 @@ of an idle session (opened by the API, no tab, held) and of an active one
 (playing, with its tab), both counted past each worker's one-time warm-up.
 
     armlab bench web [--steps 20,30,40,50,60,70] [--window 8] [--latency-at 40]
-                     [--trials 40] [--workers N]
+                     [--trials 40] [--workers N] [--lab reference-model]
 
 Before and after the ramp it times the box itself: one session's physics step
 alone, and how often an idle thread's 1 ms sleep oversleeps by 20 ms (a virtual
@@ -381,7 +382,8 @@ async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[floa
     return out
 
 
-async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int) -> float:
+async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int,
+                  lab: str) -> float:
     """RSS growth per idle session (API-opened, held, no tab) [MB], then closes them.
 
     The first sessions of a worker pay its one-time costs (imports, the shared
@@ -392,7 +394,7 @@ async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int) -> fl
 
     async def open_some() -> float:
         for _ in range(n):
-            r = await http.post("/api/sessions", json={"lab": LAB})
+            r = await http.post("/api/sessions", json={"lab": lab})
             sids.append(r.json()["id"])
         await asyncio.sleep(1.0)
         return sum(_rss_mb(p) for p in worker_pids)
@@ -405,14 +407,17 @@ async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int) -> fl
 
 
 async def _bench(base: str, front_pid: int, steps: list[int], window: float, latency_at: int,
-                 trials: int) -> None:
+                 trials: int, lab: str = LAB) -> None:
     async with httpx.AsyncClient(base_url=base, timeout=60.0) as http:
         health = (await http.get("/api/health")).json()
         worker_pids = [w["pid"] for w in health["workers"]]
         pids = {"front": [front_pid], "workers": worker_pids}
-        print(f"server: {len(worker_pids)} workers on {os.cpu_count()} cores; lab {LAB} "
-              "(articulated-6r, h = 1 ms), stream 30 Hz")
-        idle_mb = await _memory(http, worker_pids, 2 * len(worker_pids))
+        spec = (await http.get(f"/api/labs/{lab}")).json()
+        defaults = ", ".join(f"{p['name']} = {p['default']}" for p in spec["params"]
+                             if p["name"] == "robot")
+        print(f"server: {len(worker_pids)} workers on {os.cpu_count()} cores; lab {lab} "
+              f"({defaults or 'defaults'}, h = 1 ms), stream 30 Hz")
+        idle_mb = await _memory(http, worker_pids, 2 * len(worker_pids), lab)
         rss_at: dict[int, float] = {}
         tabs: list[Tab] = []
         print(f"\n{'sessions':>8} {'rtf min':>8} {'rtf med':>8} {'fps min':>8} {'fps med':>8} "
@@ -427,7 +432,7 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         active_mb = float("nan")
         for n in sorted(set(steps) | ({latency_at} if latency_at > 0 else set())):
             while len(tabs) < n:
-                tabs.append(await Tab(base, LAB).open(http))
+                tabs.append(await Tab(base, lab).open(http))
             await asyncio.sleep(3.0)  # warm up: tabs built, sessions running
             m = await _measure(http, tabs, pids, window)
             ok = m["rtf_min"] >= 0.95 and m["fps_med"] >= 0.9 * STREAM_HZ
@@ -488,10 +493,15 @@ def main(argv: list[str] | None = None) -> int:
                    help="sessions while timing sliders (0: no latency measurement)")
     p.add_argument("--trials", type=int, default=40, help="slider moves timed")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: cores)")
+    p.add_argument("--lab", default=LAB, help="the lab every simulated student opens")
     a = p.parse_args(argv or [])
     steps = [int(s) for s in a.steps.split(",") if s.strip()]
     if not steps or min(steps) < 1 or a.latency_at < 0 or a.window <= 0:
         p.error("--steps must be session counts >= 1, --latency-at >= 0, --window > 0")
+    import labs
+
+    if a.lab not in labs.ids():
+        p.error(f"--lab: no lab {a.lab!r}; the labs are {', '.join(labs.ids())}")
     port = _free_port()
     cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port), "--max-sessions",
            "1000", "--idle-minutes", "60"] + (["--workers", str(a.workers)] if a.workers else [])
@@ -510,7 +520,7 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             time.sleep(0.3)
         before, paused = box_speed(), box_pauses()
-        asyncio.run(_bench(base, server.pid, steps, a.window, a.latency_at, a.trials))
+        asyncio.run(_bench(base, server.pid, steps, a.window, a.latency_at, a.trials, a.lab))
         after, paused_after = box_speed(), box_pauses()
         print(f"box speed: {before:.1f} us per physics step before the run, "
               f"{after:.1f} after (a quiet 2-core box: about 9); an idle 1 ms sleep "

@@ -97,3 +97,13 @@ def test_a_tiny_web_bench_runs_and_reports(capsys):
     assert "paused %" in out
     assert "per active session (playing, tab + stream): not measured (it takes two --steps)" \
         in out  # one step has no growth to measure (it printed "nan MB")
+
+
+def test_the_web_bench_ramps_the_lab_it_is_given(capsys):
+    assert armlab(["bench", "web", "--steps", "1", "--window", "1", "--latency-at", "0",
+                   "--lab", "mrac"]) == 0
+    out = capsys.readouterr().out
+    assert "lab mrac (robot = articulated-6r, h = 1 ms)" in out
+    assert re.search(r"^\s+1\s+\d\.\d{3}", out, re.M), out  # one session measured
+    assert armlab(["bench", "web", "--lab", "no-such-lab"]) == 2  # a usage error, no server
+    assert "no lab 'no-such-lab'; the labs are" in capsys.readouterr().err
