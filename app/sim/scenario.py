@@ -32,6 +32,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 
 from app.arm.trajectories import quintic_coefficients
 from app.control.base import Setpoint
@@ -142,10 +143,9 @@ class QuinticMoves(Scenario):
         c = quintic_coefficients(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, self.move_time)
         self._c = [float(x) for x in c]
         self._holds = [Setpoint.hold(p) for p in pts]
-        self._q = np.zeros(self.n)
-        self._qd = np.zeros(self.n)
-        self._qdd = np.zeros(self.n)
-        self._moving = Setpoint(self._q, self._qd, self._qdd)
+        self._c_arr = np.array(self._c)
+        self._out = np.zeros((3, self.n))  # rows q_d, qd_d, qdd_d of the moving set-point
+        self._moving = Setpoint(*self._out)
         self.reset()
 
     def reset(self) -> None:
@@ -171,12 +171,9 @@ class QuinticMoves(Scenario):
         tau = t - self._t0
         if tau >= self.move_time:
             return self._holds[(self._j + 1) % m]
-        s, sd, sdd = self._scaling(max(tau, 0.0))
-        d = self._delta[self._j]
-        np.multiply(d, s, out=self._q)
-        self._q += self._pts[self._j]
-        np.multiply(d, sd, out=self._qd)
-        np.multiply(d, sdd, out=self._qdd)
+        # q_d = q_j + (q_j+1 - q_j) s, qd_d = (q_j+1 - q_j) s', qdd_d likewise (`_scaling`)
+        _quintic_into(self._c_arr, self._pts[self._j], self._delta[self._j], max(tau, 0.0),
+                      self._out)
         return self._moving
 
     def trigger(self, t: float) -> None:
@@ -185,3 +182,22 @@ class QuinticMoves(Scenario):
         if m > 1:
             self._j = (self._j + 1) % m
             self._t0 = t
+
+
+@njit(cache=True)
+def _quintic_into(c: np.ndarray, p: np.ndarray, d: np.ndarray, tau: float,
+                  out: np.ndarray) -> None:
+    """out (3, n) = (p + d s, d s', d s'') at local time tau [s] of the unit quintic with
+    coefficients c (6,): `QuinticMoves._scaling`'s arithmetic, in one compiled call (at
+    1 kHz four numpy calls on 6-vectors cost more than the set-point's arithmetic)."""
+    n = p.shape[0]
+    if c.shape[0] != 6 or d.shape[0] != n or out.shape[0] != 3 or out.shape[1] != n:
+        raise ValueError("_quintic_into: c must be (6,), p, d (n,), out (3, n)")
+    c0, c1, c2, c3, c4, c5 = c[0], c[1], c[2], c[3], c[4], c[5]
+    s = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))))
+    sd = c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))
+    sdd = 2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))
+    for i in range(n):
+        out[0, i] = d[i] * s + p[i]
+        out[1, i] = d[i] * sd
+        out[2, i] = d[i] * sdd

@@ -173,6 +173,12 @@ def test_quintic_moves_equal_the_seed_quintic():
         else:
             ref = quintic(q1, 0, 0, q0, 0, 0, 1.0, 1.8, t)
         np.testing.assert_allclose(got[k], np.concatenate(ref), atol=1e-9)
+    # the compiled set-point is `_scaling`'s arithmetic exactly
+    s, sd, sdd = sc._scaling(0.3)
+    sc.reset()
+    np.testing.assert_array_equal(np.concatenate(sc.setpoint(0.3)),
+                                  np.concatenate((q0 + (q1 - q0) * s, (q1 - q0) * sd,
+                                                  (q1 - q0) * sdd)))
 
 
 def test_steps_cycle_and_trigger_jumps_to_the_next_target():
