@@ -87,7 +87,7 @@ regressors, the exact ZOH steps of q_R and of the MIT sensitivity filters) is on
 matrix-vector product y = F z (``_derive`` writes the equations next to the blocks);
 K_P and K_V are kept stacked as K = (K_P, K_V), so u = K_P w1 - K_V q' and both
 adaptation laws are a few operations on 2n-vectors. A sample evaluates all of it in one
-compiled call (`app.control.kernels.mrac_sample`; tests/control/test_mrac.py holds it to
+compiled call (`app.control.kernels.mrac_sample`; tests/control/test_kernels.py holds it to
 the numpy expressions of these laws), and `bind` runs it on a loop's live arrays.
 """
 

@@ -98,21 +98,25 @@ def _rss_bytes() -> int:
 def warm_up() -> None:
     """Compile (or load from numba's on-disk cache) the compiled kernels of the physics and
     the pose frames now, not while the first tab waits for its page (~2 s the first time
-    after an install, ~0.1 s from the cache)."""
+    after an install, ~0.1 s from the cache): a kernel compiles holding the GIL, so a
+    first compile in a running worker would stall every session on it. Between them the
+    three labs run every kernel: reference-model's sample and frames, mrac's sample and
+    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
     from app.session import Session
     from app.web import posepack
     from app.web.scene import SceneLayout
 
-    s = Session.open("reference-model")
-    try:
-        s.run(0.01)
-        version, nodes = s.scene_nodes()
-        layout = SceneLayout(version, nodes)
-        a = layout.pack(s.scene_pose_array())
-        picks = posepack.moved(a.data, a.data, layout.starts, 0.0)
-        posepack.merge(a.data, a.data, layout.starts, picks)
-    finally:
-        s.close()
+    for lab in ("reference-model", "mrac", "dh-kinematics"):
+        s = Session.open(lab)
+        try:
+            s.run(0.01)
+            version, nodes = s.scene_nodes()
+            layout = SceneLayout(version, nodes)
+            a = layout.pack(s.scene_pose_array())
+            picks = posepack.moved(a.data, a.data, layout.starts, 0.0)
+            posepack.merge(a.data, a.data, layout.starts, picks)
+        finally:
+            s.close()
 
 
 class Worker:

@@ -186,3 +186,28 @@ def test_a_reset_neither_repays_an_old_stall_nor_shows_the_old_run_s_events_agai
         assert h.s.state()["t"] - t0 == pytest.approx(0.02, abs=1e-9)
     finally:
         h.close()
+
+
+_UNWARMED = """
+import importlib, pkgutil
+import app
+from app.web.worker import warm_up
+from numba.core.registry import CPUDispatcher
+warm_up()
+names = [m.name for m in pkgutil.walk_packages(app.__path__, "app.")]
+kernels = {f"{n}.{k}": f for n in names for k, f in vars(importlib.import_module(n)).items()
+           if isinstance(f, CPUDispatcher) and f.py_func.__module__ == n
+           and f.targetoptions.get("inline") != "always"}  # inlined: part of their callers
+print(len(kernels), *sorted(k for k, f in kernels.items() if not f.signatures))
+"""
+
+
+def test_a_worker_compiles_every_kernel_before_its_first_tab():
+    """`warm_up` runs every compiled kernel of app/ once (a fresh interpreter: a kernel
+    first met in a running worker compiles holding the GIL and stalls its sessions)."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _UNWARMED], capture_output=True, text=True,
+                         timeout=300, check=True).stdout.split()
+    assert int(out[0]) >= 10 and out[1:] == []  # the kernels found, none left to compile
