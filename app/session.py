@@ -176,6 +176,11 @@ class Session:
         rt = self._runtime
         return rt.scene_version, rt.scene_nodes()
 
+    @property
+    def scene_version(self) -> int:
+        """The version `scene_nodes` would return, without building the nodes."""
+        return self._runtime.scene_version
+
     def scene_poses(self) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every scene node by name (z up, m)."""
         return self._runtime.scene_poses()

@@ -190,6 +190,7 @@ def test_scene_version_bumps_when_the_geometry_changes():
     s.set(robot="planar-2r")
     v2, nodes2 = s.scene_nodes()
     assert v2 > v1 and len(nodes2) < len(nodes0)
+    assert s.scene_version == v2  # the cheap read the display's refresh checks
 
 
 def test_docstring_examples():

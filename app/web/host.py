@@ -202,7 +202,8 @@ class HostedSession:
         30 Hz frames reuse the layout and only a changed session (``dirty``) or
         the plot-rate refresh asks the session again (``check``).
         """
-        if self._layout is not None and not check:
+        if self._layout is not None and (not check
+                                         or self._layout.version == self.s.scene_version):
             return self._layout
         version, nodes = self.s.scene_nodes()
         if self._layout is None or self._layout.version != version:
