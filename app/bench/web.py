@@ -413,10 +413,9 @@ async def _bench(base: str, front_pid: int, steps: list[int], window: float, lat
         worker_pids = [w["pid"] for w in health["workers"]]
         pids = {"front": [front_pid], "workers": worker_pids}
         spec = (await http.get(f"/api/labs/{lab}")).json()
-        defaults = ", ".join(f"{p['name']} = {p['default']}" for p in spec["params"]
-                             if p["name"] == "robot")
+        robot = next((p["default"] for p in spec["params"] if p["name"] == "robot"), None)
         print(f"server: {len(worker_pids)} workers on {os.cpu_count()} cores; lab {lab} "
-              f"({defaults or 'defaults'}, h = 1 ms), stream 30 Hz")
+              f"({f'robot = {robot}' if robot else 'defaults'}, h = 1 ms), stream 30 Hz")
         idle_mb = await _memory(http, worker_pids, 2 * len(worker_pids), lab)
         rss_at: dict[int, float] = {}
         tabs: list[Tab] = []

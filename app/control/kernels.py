@@ -38,7 +38,7 @@ than an array made and returned by the compiled code, whose boxing dominated the
 
 Shapes are checked (ValueError): the loops read no element outside the arrays. ``out``
 must not share memory with an input (the rows are written while the inputs are read).
-Both are the same sums as the numpy expressions they replace, in another order of
+Each is the same sums as the numpy expressions it replaces, in another order of
 summation (tests/control/test_kernels.py: equal to 1e-12 relative, signs exact).
 Compiled on first use and cached beside this file (``cache=True``). They keep the
 GIL (no ``nogil``): a microsecond kernel that drops it hands it to a waiting thread of

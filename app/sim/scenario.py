@@ -141,9 +141,8 @@ class QuinticMoves(Scenario):
         self._delta = np.roll(pts, -1, axis=0) - pts
         # The unit move 0 -> 1 over move_time: coefficients of s(t), t in [0, move_time].
         c = quintic_coefficients(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, self.move_time)
-        self._c = [float(x) for x in c]
+        self._c = np.array(c, dtype=float)  # (6,), for `_quintic_into`
         self._holds = [Setpoint.hold(p) for p in pts]
-        self._c_arr = np.array(self._c)
         self._out = np.zeros((3, self.n))  # rows q_d, qd_d, qdd_d of the moving set-point
         self._moving = Setpoint(*self._out)
         self.reset()
@@ -154,7 +153,7 @@ class QuinticMoves(Scenario):
 
     def _scaling(self, tau: float) -> tuple[float, float, float]:
         """s, ds/dt, d2s/dt2 of the unit quintic at local time tau [s] (Horner)."""
-        c0, c1, c2, c3, c4, c5 = self._c
+        c0, c1, c2, c3, c4, c5 = self._c.tolist()
         s = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))))
         sd = c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))
         sdd = 2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))
@@ -172,7 +171,7 @@ class QuinticMoves(Scenario):
         if tau >= self.move_time:
             return self._holds[(self._j + 1) % m]
         # q_d = q_j + (q_j+1 - q_j) s, qd_d = (q_j+1 - q_j) s', qdd_d likewise (`_scaling`)
-        _quintic_into(self._c_arr, self._pts[self._j], self._delta[self._j], max(tau, 0.0),
+        _quintic_into(self._c, self._pts[self._j], self._delta[self._j], max(tau, 0.0),
                       self._out)
         return self._moving
 
