@@ -9,7 +9,7 @@ controller state, history and events (see brief SESSION_API.md).
 >>> s.set(B=float("nan"))
 Traceback (most recent call last):
 ...
-app.sim.spec.ParamError: B: expected a finite number in [-180, 180] deg, got nan
+app.lab.spec.ParamError: B: expected a finite number in [-180, 180] deg, got nan
 >>> s.params["B"], round(s.run(1.0)["t"], 6)
 (30.0, 1.0)
 >>> s.close()
@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 
 import labs
-from app.sim.runtime import LabRuntime
-from app.sim.spec import LabSpec, ParamError, SceneNode
+from app.lab.runtime import LabRuntime
+from app.lab.spec import LabSpec, ParamError, SceneNode
 
 __all__ = ["ParamError", "Session", "SessionError", "lab_ids", "lab_spec"]
 

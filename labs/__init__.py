@@ -3,7 +3,7 @@
 A lab module is one lecture section made tangible: its docstring cites the
 seed sections, ``SPEC`` declares the parameters (the lecture's symbols,
 units, ranges), signals, plots, actions and the text shown beside the scene,
-and ``SPEC.build(params)`` assembles the running model (app.sim.runtime).
+and ``SPEC.build(params)`` assembles the running model (app.lab.runtime).
 
 Lecture order first, any further labs after them by id:
 
@@ -19,7 +19,7 @@ import pkgutil
 from functools import cache
 from importlib import import_module
 
-from app.sim.spec import LabSpec
+from app.lab.spec import LabSpec
 
 __all__ = ["ids", "spec", "specs"]
 

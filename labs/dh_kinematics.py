@@ -27,10 +27,10 @@ import numpy as np
 
 from app.arm import dh, jacobian, rotations
 from app.arm.robot import Robot
+from app.lab.runtime import KinematicRuntime
+from app.lab.scene import ArmScene, ellipsoid_pose
+from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 from app.robots import shared
-from app.sim.runtime import KinematicRuntime
-from app.sim.scene import ArmScene, ellipsoid_pose
-from app.sim.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 
 TEXT = """\
 ### Denavit-Hartenberg: one matrix per link

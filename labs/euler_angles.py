@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 
 from app.arm import rotations as rot
-from app.sim.runtime import KinematicRuntime
-from app.sim.scene import pose_from
-from app.sim.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
+from app.lab.runtime import KinematicRuntime
+from app.lab.scene import pose_from
+from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 
 TEXT = """\
 ### Orientation by three angles

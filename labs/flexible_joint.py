@@ -28,12 +28,12 @@ import numpy as np
 
 from app.control import flexible as fx
 from app.control.base import Controller, Measurement, Setpoint
+from app.lab.runtime import SimRuntime
+from app.lab.scene import pose_from
+from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 from app.robots.flexible_link import FLEX, LENGTH, FlexibleJointParams
 from app.sim.flexible_plant import FlexiblePlant
-from app.sim.runtime import SimRuntime
 from app.sim.scenario import Steps
-from app.sim.scene import pose_from
-from app.sim.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 
 TEXT = """\
 ### A flexible joint (seed 001 §7.7, §8.3.3)

@@ -26,11 +26,11 @@ from app.arm.robot import Robot
 from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.mrac import MRAC
+from app.lab.runtime import ArmSimRuntime
+from app.lab.spec import Action, LabSpec, Param, Plot, Series, Signal
 from app.robots import shared
 from app.sim.plant import Plant
-from app.sim.runtime import ArmSimRuntime
 from app.sim.scenario import QuinticMoves, Scenario, Steps
-from app.sim.spec import Action, LabSpec, Param, Plot, Series, Signal
 
 TEXT = """\
 ### Model-referenced adaptive control (seed 000 §5.3)

@@ -28,11 +28,11 @@ from app.arm.robot import Robot
 from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.reference_model import ReferenceModelController
+from app.lab.runtime import ArmSimRuntime
+from app.lab.spec import Action, LabSpec, Param, Plot, Series, Signal
 from app.robots import shared
 from app.sim.plant import Plant
-from app.sim.runtime import ArmSimRuntime
 from app.sim.scenario import QuinticMoves, Scenario, Steps
-from app.sim.spec import Action, LabSpec, Param, Plot, Series, Signal
 
 TEXT = """\
 ### Control law to achieve a desired transfer function (seed 000 §5.1)

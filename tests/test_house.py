@@ -36,7 +36,7 @@ def test_app_arm_imports_only_numpy_and_scipy():
     assert not bad, "app/arm must import only numpy/scipy:\n" + "\n".join(bad)
 
 
-LAYERS = ["arm", "robots", "control", "sim", "session", "web"]
+LAYERS = ["arm", "robots", "control", "sim", "lab", "session", "web"]
 
 
 def _layer(module: str) -> int | None:
@@ -48,7 +48,7 @@ def _layer(module: str) -> int | None:
 
 
 def test_imports_flow_one_way():
-    """arm <- robots <- control <- sim <- session <- web (DESIGN.md)."""
+    """arm <- robots <- control <- sim <- lab <- session <- web (DESIGN.md)."""
     bad = []
     for path in sorted((ROOT / "app").rglob("*.py")):
         rel = path.relative_to(ROOT / "app")
@@ -60,8 +60,8 @@ def test_imports_flow_one_way():
             other = _layer(module)
             if other is not None and other > mine:
                 bad.append(f"app/{rel}:{line} ({own}) imports {module}")
-    assert not bad, "imports must flow arm <- robots <- control <- sim <- session <- web:\n" + \
-        "\n".join(bad)
+    assert not bad, ("imports must flow arm <- robots <- control <- sim <- lab <- session <- "
+                     "web:\n" + "\n".join(bad))
 
 
 def test_labs_know_nothing_of_the_web():

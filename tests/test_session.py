@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import app.session
+from app.lab.spec import ParamError
 from app.session import Session, SessionError, lab_ids, lab_spec
-from app.sim.spec import ParamError
 
 FIRST_FIVE = ["euler-angles", "dh-kinematics", "reference-model", "mrac", "flexible-joint"]
 

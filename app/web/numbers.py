@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from app.sim.spec import Signal
+from app.lab.spec import Signal
 
 __all__ = ["fmt", "numbers_html"]
 

@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any, Protocol
 
-from app.sim.spec import LabSpec, Param
+from app.lab.spec import LabSpec, Param
 
 __all__ = ["Panel", "PanelHost", "param_label"]
 

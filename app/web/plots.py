@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from app.sim.spec import Plot
+from app.lab.spec import Plot
 
 __all__ = ["PALETTE", "history_arrays", "plot_arrays", "plot_signals", "uplot_config"]
 
@@ -73,7 +73,7 @@ def plot_arrays(plot: Plot, history: Mapping[str, Sequence[Any]],
     ``arrays`` (signal -> (M, k) array) lets several charts share one conversion
     of the history's nested lists.
 
-    >>> from app.sim.spec import Series
+    >>> from app.lab.spec import Series
     >>> p = Plot("q", "joint 1", "rad", (Series("q", 0), Series("q_ref", 0, dashed=True)))
     >>> h = {"t": [0.0, 0.1], "q": [[0.0, 1.0], [0.5, 1.0]], "q_ref": [[0.1, 0], [0.6, 0]]}
     >>> [a.tolist() for a in plot_arrays(p, h)]

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
-from app.sim.spec import SceneNode
+from app.lab.spec import SceneNode
 from app.web import posepack
 from app.web.fastpath import update_scene_node
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from app.sim.spec import LabSpec
+from app.lab.spec import LabSpec
 from app.web.fastpath import update_gui
 from app.web.panel import Panel, PanelHost
 from app.web.plots import uplot_config

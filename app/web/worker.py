@@ -367,7 +367,7 @@ class Worker:
     def op_open(self, lab: str, params: dict[str, Any] | None = None,
                 live: bool = False) -> dict[str, Any]:
         if params is not None and not isinstance(params, dict):
-            from app.sim.spec import ParamError
+            from app.lab.spec import ParamError
             raise ParamError("params", f"expected an object of name: value, got {params!r}")
         session = self.session_mod.Session.open(lab, **(params or {}))
         s = self.settings
@@ -389,7 +389,7 @@ class Worker:
     def op_set(self, sid: str, changes: Any) -> dict[str, Any]:
         h = self._get(sid)
         if not isinstance(changes, dict):
-            from app.sim.spec import ParamError
+            from app.lab.spec import ParamError
             raise ParamError("params", f"expected an object of name: value, got {changes!r}")
         with h.lock:
             h.s.set(**changes)
@@ -458,7 +458,7 @@ class Worker:
 
     def handle(self, req: dict[str, Any]) -> dict[str, Any]:
         """Run one request; errors become {"err": kind, "msg": ...}, never a dead worker."""
-        from app.sim.spec import ParamError
+        from app.lab.spec import ParamError
 
         rid = req.get("id")
         fn = getattr(self, f"op_{req.get('op')}", None)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from app.sim.spec import Param, Plot, Series, Signal
+from app.lab.spec import Param, Plot, Series, Signal
 from app.web import serve
 from app.web.errors import validation_message
 from app.web.host import jsonable

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from app.lab.spec import SceneNode
 from app.session import Session, lab_ids
-from app.sim.spec import SceneNode
 from app.web.scene import SceneLayout, _axes_and_scale, wxyz_from_R
 
 

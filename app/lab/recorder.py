@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from app.sim.spec import ParamError
+from app.lab.spec import ParamError
 
 __all__ = ["Recorder", "finite_list"]
 

@@ -31,8 +31,8 @@ import numpy as np
 
 from app.arm.dh import link_transform
 from app.arm.robot import Robot
+from app.lab.spec import SceneNode
 from app.sim.posekernels import attach
-from app.sim.spec import SceneNode
 
 __all__ = ["ArmScene", "ellipsoid_pose", "pose_from"]
 

@@ -32,11 +32,11 @@ import numpy as np
 from app.arm.dh import world_frames
 from app.arm.robot import Robot
 from app.control.base import Controller, Measurement, Setpoint
+from app.lab.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder, finite_list
+from app.lab.scene import ArmScene
+from app.lab.spec import ParamError, SceneNode
 from app.sim.loop import Loop, PlantLike
-from app.sim.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder, finite_list
 from app.sim.scenario import Scenario
-from app.sim.scene import ArmScene
-from app.sim.spec import ParamError, SceneNode
 
 __all__ = ["ArmSimRuntime", "EventLog", "KinematicRuntime", "LabRuntime", "SimRuntime",
            "jsonable"]

@@ -15,7 +15,7 @@ kilograms for a payload). A lab converts to SI radians internally.
 >>> p.validate(float("nan"))
 Traceback (most recent call last):
 ...
-app.sim.spec.ParamError: T: expected a finite number in [0.01, 1] s, got nan
+app.lab.spec.ParamError: T: expected a finite number in [0.01, 1] s, got nan
 """
 
 from __future__ import annotations

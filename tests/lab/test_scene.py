@@ -7,11 +7,11 @@ import doctest
 import numpy as np
 import pytest
 
-import app.sim.runtime
-import app.sim.scene
+import app.lab.runtime
+import app.lab.scene
 from app.arm.dh import world_frames
+from app.lab.scene import ArmScene
 from app.robots import load, names
-from app.sim.scene import ArmScene
 
 
 @pytest.mark.parametrize("name", names())
@@ -53,6 +53,6 @@ def test_ghost_nodes_are_prefixed_and_translucent():
     assert not any(n.kind == "frame" for n in nodes)
 
 
-@pytest.mark.parametrize("module", [app.sim.scene, app.sim.runtime])
+@pytest.mark.parametrize("module", [app.lab.scene, app.lab.runtime])
 def test_docstring_examples(module):
     assert doctest.testmod(module).failed == 0

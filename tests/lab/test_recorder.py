@@ -7,9 +7,9 @@ import doctest
 import numpy as np
 import pytest
 
-import app.sim.recorder
-from app.sim.recorder import Recorder
-from app.sim.spec import ParamError
+import app.lab.recorder
+from app.lab.recorder import Recorder
+from app.lab.spec import ParamError
 
 
 def filled(capacity: int, samples: int) -> tuple[Recorder, list[tuple]]:
@@ -90,4 +90,4 @@ def test_clear_forgets_and_latest_copies():
 
 
 def test_docstring_examples():
-    assert doctest.testmod(app.sim.recorder).failed == 0
+    assert doctest.testmod(app.lab.recorder).failed == 0
