@@ -1,7 +1,7 @@
 """Session: THE api of armlab. The web pages, HTTP and the tests all drive labs through it.
 
 One `Session` is one student's private lab: its own parameters, plant,
-controller state, history and events (see brief SESSION_API.md).
+controller state, history and events.
 
 >>> s = Session.open("euler-angles")
 >>> s.set(B=30.0)["B"]
@@ -26,7 +26,7 @@ import numpy as np
 
 import labs
 from app.lab.runtime import LabRuntime
-from app.lab.spec import LabSpec, ParamError, SceneNode
+from app.lab.spec import LabSpec, ParamError, SceneNode, excerpt
 
 __all__ = ["ParamError", "Session", "SessionError", "lab_ids", "lab_spec"]
 
@@ -68,6 +68,8 @@ class Session:
         self.lab_id = spec.id
         self.spec = spec
         self._rt: LabRuntime | None = runtime
+        self.preset_name: str | None = None  # the preset loaded last (`preset`)
+        self.preset_modified = False  # a parameter changed since
 
     @classmethod
     def open(cls, lab_id: str, **initial: Any) -> Session:
@@ -110,10 +112,51 @@ class Session:
         return dict(self._runtime.params)
 
     def set(self, **changes: Any) -> dict[str, Any]:
-        """Validate every change, then apply all of them (or none); returns the new params."""
+        """Validate every change, then apply all of them (or none); returns the new params.
+
+        On a session paused by a divergence the change is applied and the run starts
+        again at t = 0 (an info event says so): a student who lowers the gain that blew
+        the loop up sees the effect at once, without looking for Reset.
+        """
         rt = self._runtime
         new = self.spec.validate(changes, rt.params)
-        return self._apply(new, set(changes))
+        was_paused = rt.paused
+        out = self._apply(new, set(changes))
+        if was_paused and self._runtime.paused and changes:
+            self._runtime.reset()
+            self._runtime.log.emit(0.0, "info", "restarted at t = 0 with the new values "
+                                                "after the divergence")
+        self.preset_modified = self.preset_name is not None
+        return out
+
+    def preset(self, name: str) -> dict[str, Any]:
+        """Load the lecture situation ``name`` (`app.lab.spec.Preset`) as a whole: every
+        parameter at its default except the preset's values, history cleared, t = 0.
+
+        Fails as a whole (`ParamError`) on an unknown name; the session is unchanged then.
+        """
+        if not isinstance(name, str):
+            raise ParamError("preset", f"expected a preset name, got {excerpt(name)}")
+        preset = self.spec.preset(name)
+        old = self._runtime
+        defaults = self.spec.defaults()
+        checked = self.spec.validate(preset.values, defaults)
+        rt = self.spec.build(defaults)
+        try:
+            changed = {k for k in preset.values if checked[k] != rt.params.get(k)}
+            if changed:
+                rt.update(checked, changed)
+        except Exception:
+            rt.close()
+            raise
+        # the tabs follow by event number and scene version: both go on from the old run
+        rt.log = old.log
+        rt.scene_version = old.scene_version + 1 + rt.scene_version
+        old.close()
+        self._rt = rt
+        rt.log.emit(0.0, "info", f"preset {name!r}: t = 0")
+        self.preset_name, self.preset_modified = name, False
+        return dict(rt.params)
 
     # -- time ---------------------------------------------------------------------
     def run(self, seconds: float) -> dict[str, Any]:

@@ -91,7 +91,7 @@ def robot_defaults(name: str) -> dict[str, float]:
 def _params() -> tuple[Param, ...]:
     d0 = robot_defaults(DEFAULT_ROBOT)
     out = [Param("robot", "Robot", "", 0, 0, 0, DEFAULT_ROBOT, kind="choice", options=ROBOTS,
-                 rebuild=True, group="Robot",
+                 route="rebuild", group="Robot",
                  doc="catalogue robot; its DH table and home pose load into the sliders")]
     for i in range(1, NMAX + 1):
         out.append(Param(f"q{i}", f"q{i}", "deg | cm", -180.0, 180.0, 1.0, d0[f"q{i}"],
@@ -101,13 +101,13 @@ def _params() -> tuple[Param, ...]:
         g = f"DH link {i}"
         out += [
             Param(f"theta{i}", f"θ{i} offset", "deg", -180.0, 180.0, 1.0, d0[f"theta{i}"],
-                  group=g, rebuild=True, doc=f"DH angle offset θ_{i} about z_{i - 1} (3.1)"),
-            Param(f"d{i}", f"d{i}", "m", -1.5, 1.5, 0.01, d0[f"d{i}"], group=g, rebuild=True,
+                  group=g, route="rebuild", doc=f"DH angle offset θ_{i} about z_{i - 1} (3.1)"),
+            Param(f"d{i}", f"d{i}", "m", -1.5, 1.5, 0.01, d0[f"d{i}"], group=g, route="rebuild",
                   doc=f"DH offset d_{i} along z_{i - 1} (3.1)"),
-            Param(f"a{i}", f"a{i}", "m", -1.5, 1.5, 0.01, d0[f"a{i}"], group=g, rebuild=True,
+            Param(f"a{i}", f"a{i}", "m", -1.5, 1.5, 0.01, d0[f"a{i}"], group=g, route="rebuild",
                   doc=f"DH length a_{i} along x_{i} (3.1)"),
             Param(f"alpha{i}", f"α{i}", "deg", -180.0, 180.0, 1.0, d0[f"alpha{i}"], group=g,
-                  rebuild=True, doc=f"DH twist α_{i} about x_{i} (3.1)"),
+                  route="rebuild", doc=f"DH twist α_{i} about x_{i} (3.1)"),
         ]
     return tuple(out)
 

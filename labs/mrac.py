@@ -70,7 +70,7 @@ SWING = {
 
 PARAMS = (
     Param("robot", "Robot", "", 0, 0, 0, "articulated-6r", kind="choice", options=ROBOTS,
-          rebuild=True, group="Robot", doc="articulated-6r (RV6 drive, u = U_s [V]) or "
+          route="rebuild", group="Robot", doc="articulated-6r (RV6 drive, u = U_s [V]) or "
                                            "planar-2r (u = τ [N m])"),
     Param("T", "T", "s", 0.02, 1.0, 0.01, 0.1, group="Reference model",
           doc="reference model (5.23) with a = T², shared by all joints"),

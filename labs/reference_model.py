@@ -67,7 +67,7 @@ PERIODS_MS = (1, 2, 5, 10, 20)
 
 PARAMS = (
     Param("robot", "Robot", "", 0, 0, 0, "articulated-6r", kind="choice", options=ROBOTS,
-          rebuild=True, group="Robot", doc="articulated-6r (RV6 drive, U_s in V) or planar-2r "
+          route="rebuild", group="Robot", doc="articulated-6r (RV6 drive, U_s in V) or planar-2r "
                                            "(no drive, τ in N m)"),
     Param("kind", "Reference model", "", 0, 0, 0, "PT2", kind="choice", options=("PT2", "PT1"),
           group="Reference model", doc="PT2 (5.4)/(5.9) or PT1 (5.6)/(5.10), every joint"),

@@ -108,7 +108,8 @@ def test_ids_are_unguessable_and_distinct():
 
 def test_divergence_pauses_only_its_own_session_and_reset_recovers():
     spec = lab_spec("reference-model")
-    wild = Session.open("reference-model", **spec.presets["too fast for the sampling (diverges)"])
+    wild = Session.open("reference-model",
+                        **spec.preset("too fast for the sampling (diverges)").values)
     calm = Session.open("reference-model", robot="planar-2r")
     wild.run(1.0)
     calm.run(1.0)
@@ -199,10 +200,41 @@ def test_docstring_examples():
 
 def test_a_rebuild_starts_afresh_even_after_a_divergence():
     spec = lab_spec("reference-model")
-    s = Session.open("reference-model", **spec.presets["too fast for the sampling (diverges)"])
+    s = Session.open("reference-model",
+                     **spec.preset("too fast for the sampling (diverges)").values)
     s.run(0.5)
     assert s.paused
     s.set(robot="articulated-6r", T=0.1, d=1.0, model_error=1.0)
     assert not s.paused and s.state()["t"] == 0.0 and len(s.state()["q"]) == 6
     s.run(0.2)
     assert s.state()["t"] == pytest.approx(0.2)
+
+
+def test_a_preset_sets_its_whole_situation_at_t_0():
+    s = Session.open("reference-model")
+    s.set(payload=5.0, T=0.3)
+    s.run(0.2)
+    name = "underdamped PT2 d = 0.3"
+    s.preset(name)
+    spec = s.spec
+    expected = {**spec.defaults(), **spec.preset(name).values}
+    assert s.params == expected  # payload and T back at their defaults
+    assert s.state()["t"] == 0.0 and s.preset_name == name and not s.preset_modified
+    s.set(d=0.5)
+    assert s.preset_modified
+    with pytest.raises(ParamError, match="preset"):
+        s.preset("no such preset")
+    assert s.params["d"] == 0.5
+
+
+def test_a_change_after_a_divergence_restarts_the_run():
+    s = Session.open("reference-model",
+                     **lab_spec("reference-model").preset("too fast for the sampling (diverges)")
+                     .values)
+    s.run(0.5)
+    assert s.paused
+    s.set(T=0.1)  # a calmer reference model: the run starts again at t = 0
+    assert not s.paused and s.state()["t"] == 0.0
+    assert any("after the divergence" in e["message"] for e in s.events())
+    s.run(0.3)
+    assert s.state()["t"] == pytest.approx(0.3)

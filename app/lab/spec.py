@@ -1,13 +1,20 @@
-"""What a lab declares: parameters, signals, plots, actions, text, scene.
+"""What a lab declares: parameters, signals, plots, panels, actions, presets, text, scene.
 
 A lab module in ``labs/`` builds one `LabSpec`; `app.session` turns it into a
-running lab and `app.web` renders any spec (sliders from `Param`, live plots
-from `Plot`, buttons from `Action`, the 3D scene from `SceneNode`s). Nothing
-here knows about the web.
+running lab and `app.web` renders any spec (sliders from `Param`, live time
+plots from `Plot`, XY plots from `XYPlot`, rasters from `ImagePanel`, live
+matrices from `MatrixPanel`, buttons from `Action`, the preset box from
+`Preset`, the 3D scene from `SceneNode`s). Nothing here knows about the web.
 
 Parameter values are kept in the unit the spec states (the unit the lecture
 uses and the slider shows: degrees for Euler and DH angles, seconds for T,
 kilograms for a payload). A lab converts to SI radians internally.
+
+The spec is written once for the largest robot a lab offers; `LabSpec.shaped`
+sizes it for the robot in use (`Shape`): parameters of joints the robot does
+not have disappear, per-joint sliders take the joint's unit (deg or cm) and
+range (the joint limits), per-joint signals and plot series shrink to n, a
+plot with no series left disappears.
 
 >>> p = Param("T", "T", "s", 0.01, 1.0, 0.01, 0.1, doc="time constant of (5.4)")
 >>> p.validate(0.2)
@@ -22,14 +29,37 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
 
 __all__ = [
-    "Action", "LabSpec", "Param", "ParamError", "Plot", "SceneNode", "Series", "Signal",
+    "Action", "ImagePanel", "LabSpec", "MatrixPanel", "Param", "ParamError", "Pick", "Plot",
+    "Preset", "Route", "SceneNode", "Series", "Shape", "Signal", "XYPlot", "XYSeries",
+    "excerpt",
 ]
+
+#: Longest excerpt of a refused value an error message quotes [characters].
+EXCERPT = 60
+
+
+def excerpt(value: Any, limit: int = EXCERPT) -> str:
+    """``repr(value)``, cut to at most ``limit`` characters (error messages never echo
+    a whole body back).
+
+    >>> excerpt("x" * 500)[-12:]
+    '... (502 ch)'
+    >>> excerpt(0.5)
+    '0.5'
+    """
+    try:
+        text = repr(value)
+    except Exception:  # a value whose repr fails is still refused with a message
+        text = f"<{type(value).__name__}>"
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text)} ch)"
 
 
 class ParamError(ValueError):
@@ -42,20 +72,46 @@ class ParamError(ValueError):
 
 ParamKind = Literal["float", "int", "bool", "choice"]
 
+#: Where a parameter change goes (the runtime applies changes route by route, building
+#: every new part before it replaces any, so a refused value changes nothing):
+#: "rebuild"    a new model (robot choice, DH table): every part rebuilt, t = 0;
+#: "plant"      the plant (MuJoCo) changes, the controller's own model does not
+#:              (payload, model error: what the controller cannot know);
+#: "controller" a new controller (another law, sampling period), state goes on;
+#: "gains"      ``controller.set_gains(**{name: value})`` on the running controller;
+#: "scenario"   a new desired motion / target, from the current time on;
+#: "view"       drawing only (ellipsoid scale, which ghosts): no physics changes;
+#: ""           the runtime's own `update` decides (kinematic labs: recompute).
+Route = Literal["rebuild", "plant", "controller", "gains", "scenario", "view", ""]
+
+#: How a per-joint parameter is shaped by the robot in use (`Shape`):
+#: "position": deg for a revolute joint, cm for a prismatic one, range = joint limits;
+#: "rate":     deg/s or cm/s, the declared range;
+#: "":         not per joint (or per joint with a fixed unit, e.g. a DH offset).
+PerJoint = Literal["position", "rate", ""]
+
 
 @dataclass(frozen=True)
 class Param:
     """One slider, checkbox or dropdown, in the lecture's own symbol.
 
-    name:  identifier used by the API (``s.set(T=0.2)``), e.g. "T", "d", "K_P0".
-    label: what the page shows, the lecture's symbol ("T", "d", "A", "θ₁").
-    unit:  unit of the value ("s", "deg", "kg", "" for none).
+    name:    identifier used by the API (``s.set(T=0.2)``), e.g. "T", "d", "K_P0".
+    label:   what the page shows, the lecture's symbol ("T", "d", "A", "θ₁").
+    unit:    unit of the value ("s", "deg", "kg", "" for none).
     min, max, step: range and slider step (ignored for bool / choice).
     default: initial value.
-    doc:   one sentence: what it is, with the seed equation.
-    kind:  "float", "int", "bool" or "choice" (then ``options`` lists the values).
-    group: panel folder the web puts it in ("Reference model", "Plant", ...).
-    rebuild: True if changing it rebuilds the model (DH parameters, robot choice).
+    doc:     one sentence: what it is, with the seed equation.
+    kind:    "float", "int", "bool" or "choice" (then ``options`` lists the values).
+    group:   panel folder the web puts it in ("Reference model", "Plant", ...).
+    route:   where a change goes (`Route`); "rebuild" for the robot choice, DH values.
+    scale:   "log" for a slider over decades (motor constants 1e-6 .. 1: min > 0);
+             the value is still the plain number.
+    joint:   1-based joint this parameter belongs to (q3, θ3 offset, T_3 ...): absent
+             (`LabSpec.shaped`) while the robot has fewer joints; None: not per joint.
+    per_joint: how the joint's kind shapes unit and range (`PerJoint`).
+    implies: per option of a choice, the values other parameters take when this one is
+             switched to it, unless the same change names them (a controller switch
+             brings gains that suit it: link-PD comes with K_P below k).
     """
 
     name: str
@@ -69,25 +125,45 @@ class Param:
     kind: ParamKind = "float"
     options: tuple[str, ...] = ()
     group: str = ""
-    rebuild: bool = False
+    route: Route = ""
+    scale: Literal["linear", "log"] = "linear"
+    joint: int | None = None
+    per_joint: PerJoint = ""
+    implies: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.scale == "log" and not (self.kind in ("float", "int") and self.min > 0):
+            raise ValueError(f"{self.name}: a log-scale slider needs a number range above 0")
+        for option in self.implies:
+            if option not in self.options:
+                raise ValueError(f"{self.name}: implies names {option!r}, not an option")
+
+    @property
+    def rebuild(self) -> bool:
+        """True if changing it rebuilds the model (route "rebuild")."""
+        return self.route == "rebuild"
 
     def validate(self, value: Any) -> Any:
         """The value coerced to this parameter's type, or `ParamError`."""
         if self.kind == "choice":
             if not isinstance(value, str) or value not in self.options:
-                raise ParamError(self.name, f"expected one of {list(self.options)}, got {value!r}")
+                raise ParamError(self.name, f"expected one of {list(self.options)}, "
+                                            f"got {excerpt(value)}")
             return value
         if self.kind == "bool":
             if isinstance(value, bool):
                 return value
             if isinstance(value, (int, float)) and not isinstance(value, bool) and value in (0, 1):
                 return bool(value)
-            raise ParamError(self.name, f"expected true or false, got {value!r}")
+            raise ParamError(self.name, f"expected true or false, got {excerpt(value)}")
         unit = f" {self.unit}" if self.unit else ""
         rng = f"[{self.min:g}, {self.max:g}]{unit}"
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise ParamError(self.name, f"expected a finite number in {rng}, got {value!r}")
-        v = float(value)
+            raise ParamError(self.name, f"expected a finite number in {rng}, got {excerpt(value)}")
+        try:
+            v = float(value)
+        except OverflowError:  # an integer too large for a float
+            raise ParamError(self.name, f"{excerpt(value)} is outside the range {rng}") from None
         if not math.isfinite(v):
             raise ParamError(self.name, f"expected a finite number in {rng}, got {v}")
         tol = 1e-9 * max(1.0, abs(self.max - self.min))
@@ -105,28 +181,42 @@ class Param:
             "name": self.name, "label": self.label, "unit": self.unit, "min": self.min,
             "max": self.max, "step": self.step, "default": self.default, "doc": self.doc,
             "kind": self.kind, "options": list(self.options), "group": self.group,
-            "rebuild": self.rebuild,
+            "rebuild": self.rebuild, "route": self.route, "scale": self.scale,
+            "joint": self.joint,
         }
 
 
 @dataclass(frozen=True)
 class Signal:
-    """A named, recorded quantity: ``shape`` () for scalars, (n,) per joint, (4, 4) ..."""
+    """A named, recorded quantity: ``shape`` () for scalars, (n,) per joint, (4, 4) ...
+
+    per_joint: the first axis runs over the joints (declared for the largest robot;
+               `LabSpec.shaped` cuts it to the robot's n).
+    units:     per element along the first axis, where they differ (q of an RRP arm:
+               ("rad", "rad", "m")); set by `LabSpec.shaped`, else ``unit`` for all.
+    """
 
     name: str
     unit: str
     shape: tuple[int, ...] = ()
     doc: str = ""
     label: str = ""
+    per_joint: bool = False
+    units: tuple[str, ...] = ()
+
+    def unit_of(self, i: int) -> str:
+        """The unit of element ``i`` along the first axis."""
+        return self.units[i] if i < len(self.units) else self.unit
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "unit": self.unit, "shape": list(self.shape),
-                "doc": self.doc, "label": self.label or self.name}
+                "doc": self.doc, "label": self.label or self.name,
+                "per_joint": self.per_joint, "units": list(self.units)}
 
 
 @dataclass(frozen=True)
 class Series:
-    """One curve of a plot: element ``index`` of signal ``signal`` (None: scalar)."""
+    """One curve of a time plot: element ``index`` of signal ``signal`` (None: scalar)."""
 
     signal: str
     index: int | None = None
@@ -136,17 +226,156 @@ class Series:
 
 @dataclass(frozen=True)
 class Plot:
-    """A live time plot of a few series, e.g. q_1 against q_ref,1 and q_d,1."""
+    """A live time plot of a few series, e.g. q_1 against q_ref,1 and q_d,1.
+
+    scale: multiplies the plotted values (``180/π`` to plot radians in degrees, the
+           unit the sliders use; ``unit`` names the plotted unit).
+    """
 
     id: str
     title: str
     unit: str
     series: tuple[Series, ...]
+    scale: float = 1.0
 
     def as_dict(self) -> dict[str, Any]:
-        return {"id": self.id, "title": self.title, "unit": self.unit,
+        return {"id": self.id, "title": self.title, "unit": self.unit, "kind": "time",
+                "scale": self.scale,
                 "series": [{"signal": s.signal, "index": s.index, "label": s.label or s.signal,
                             "dashed": s.dashed} for s in self.series]}
+
+
+@dataclass(frozen=True)
+class Pick:
+    """Which numbers of a signal a curve takes.
+
+    source: "history": the recorded samples over the plot window, (M,) after indexing
+            each sample's value with ``index``; "state": the current value, an array
+            whose first axis runs along the curve (a path (N, 2), a root locus
+            (N, 4, 2)), indexed with ``index`` where None keeps an axis:
+            ``Pick("locus", (None, 2, 0), "state")`` is Re of branch 3 over the gains.
+    scale:  multiplies the numbers (rad -> deg).
+    """
+
+    signal: str
+    index: tuple[int | None, ...] = ()
+    source: Literal["history", "state"] = "history"
+    scale: float = 1.0
+
+    def take(self, value: np.ndarray) -> np.ndarray:
+        """The picked numbers of one value (state) or of stacked samples (history (M, ...)).
+
+        >>> Pick("locus", (None, 1, 0), "state").take(np.arange(16.0).reshape(2, 4, 2))
+        array([ 2., 10.])
+        >>> Pick("q", (1,)).take(np.array([[0.0, 1.0], [2.0, 3.0]]))  # two samples of q
+        array([1., 3.])
+        """
+        a = np.asarray(value, dtype=float)
+        idx = tuple(slice(None) if i is None else i for i in self.index)
+        if self.source == "history":
+            idx = (slice(None), *idx)
+        return np.atleast_1d(a[idx]) * self.scale
+
+
+@dataclass(frozen=True)
+class XYSeries:
+    """One curve of an XY plot: y against x, both picked from signals.
+
+    kind: "line" (connected), "points" (markers only), "marker" (the live point: one
+          big marker at the newest x, y — a state pick of one number each).
+    """
+
+    x: Pick
+    y: Pick
+    label: str = ""
+    kind: Literal["line", "points", "marker"] = "line"
+    dashed: bool = False
+
+
+@dataclass(frozen=True)
+class XYPlot:
+    """y against x: a root locus with the current poles marked, a phase plane e-ė, a
+    C-space path, an image-plane feature path, a static curve with a live marker.
+
+    equal: equal axis scales (a locus, a workspace, an image plane); window_s: history
+    picks cover the last ``window_s`` seconds (None: the page's plot window).
+    """
+
+    id: str
+    title: str
+    x_label: str
+    x_unit: str
+    y_label: str
+    y_unit: str
+    series: tuple[XYSeries, ...]
+    equal: bool = False
+    window_s: float | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        def pick(p: Pick) -> dict[str, Any]:
+            return {"signal": p.signal, "index": list(p.index), "source": p.source,
+                    "scale": p.scale}
+
+        return {"id": self.id, "title": self.title, "kind": "xy",
+                "x": {"label": self.x_label, "unit": self.x_unit},
+                "y": {"label": self.y_label, "unit": self.y_unit},
+                "equal": self.equal, "window_s": self.window_s,
+                "series": [{"x": pick(s.x), "y": pick(s.y), "label": s.label,
+                            "kind": s.kind, "dashed": s.dashed} for s in self.series]}
+
+
+@dataclass(frozen=True)
+class ImagePanel:
+    """A small raster shown beside the plots, pushed when it changes (at most ``max_hz``).
+
+    signal:   a state value (H, W) (grey or ``colormap`` heat map) or (H, W, 3) uint8 RGB.
+    extent:   (x_min, x_max, y_min, y_max) of the raster in the overlay's units (the
+              C-space square in degrees); row 0 is y_max (top), as an image is drawn.
+    overlays: XY curves drawn into the raster (state picks in ``extent`` units): PRM
+              samples and edges, a path, the start / goal / current markers.
+    """
+
+    id: str
+    title: str
+    signal: str
+    extent: tuple[float, float, float, float] | None = None
+    colormap: Literal["grey", "heat", "occupancy"] = "grey"
+    overlays: tuple[XYSeries, ...] = ()
+    max_hz: float = 5.0
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"id": self.id, "title": self.title, "kind": "image", "signal": self.signal,
+                "extent": None if self.extent is None else list(self.extent),
+                "colormap": self.colormap, "max_hz": self.max_hz,
+                "overlays": [o.label for o in self.overlays]}
+
+
+@dataclass(frozen=True)
+class MatrixPanel:
+    """A live matrix or table with headers and units: R, T_0_n, J, the DH table.
+
+    signal:     a state value (rows, cols); a per-joint signal's rows follow the robot.
+    rows, cols: header labels (empty: numbered); ``col_units`` one unit per column
+                (the DH table: deg, m, m, deg) and ``col_scale`` the factor from the
+                signal's SI value to that unit (180/π for an angle); ``digits``
+                significant digits (|x| below 1e-12 of the largest entry shows as 0).
+    """
+
+    id: str
+    title: str
+    signal: str
+    rows: tuple[str, ...] = ()
+    cols: tuple[str, ...] = ()
+    col_units: tuple[str, ...] = ()
+    col_scale: tuple[float, ...] = ()
+    unit: str = ""
+    digits: int = 4
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"id": self.id, "title": self.title, "kind": "matrix", "signal": self.signal,
+                "rows": list(self.rows), "cols": list(self.cols),
+                "col_units": list(self.col_units), "col_scale": list(self.col_scale),
+                "unit": self.unit, "digits": self.digits}
 
 
 @dataclass(frozen=True)
@@ -161,21 +390,57 @@ class Action:
         return {"name": self.name, "label": self.label, "doc": self.doc}
 
 
-SceneKind = Literal["frame", "capsule", "sphere", "box", "ellipsoid"]
+@dataclass(frozen=True)
+class Preset:
+    """A whole situation from the lecture: every parameter at its default except
+    ``values``, then t = 0 (`app.session.Session.preset`). ``text``: what to look for."""
+
+    name: str
+    values: Mapping[str, Any]
+    text: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "values": dict(self.values), "text": self.text}
+
+
+SceneKind = Literal["frame", "capsule", "sphere", "box", "ellipsoid", "arrow", "polyline",
+                    "points", "plane", "frustum", "label", "mesh", "gizmo"]
 
 
 @dataclass(frozen=True)
 class SceneNode:
     """One thing the 3D view draws; its pose arrives every frame by ``name``.
 
-    frame:     axes triad, ``size`` = axis length [m]; ``label`` drawn beside it.
+    frame:     axes triad, ``size`` = axis length [m]; ``label`` drawn beside it and
+               moving with it.
     capsule:   a link body along its local z axis from 0 to ``size[0]`` [m],
                radius ``size[1]`` [m].
     sphere:    radius ``size[0]``.
     box:       edge lengths ``size``.
     ellipsoid: unit sphere scaled by the pose's columns (pose given as 4x4 with
                the semi-axes in the rotation block).
+    arrow:     from the pose's origin along its z column, whose length is the arrow's
+               length [m] (the pose's rotation block may be scaled, as an ellipsoid's:
+               `app.lab.scene.arrow_pose`); ``size[0]`` shaft radius [m]; ``dashed``
+               (style "dashed"): a direction the arm cannot move in.
+    polyline:  a line through points (M, 3) [m] in the node's frame: ``points`` if fixed,
+               else the runtime's ``scene_data()[name]`` (a TCP trail, a path);
+               ``size[0]`` line width [m].
+    points:    a point cloud (M, 3) like polyline (a workspace sample, PRM samples);
+               ``size[0]`` point size [m].
+    plane:     a rectangle ``size`` = (width, height) [m] in the node's x-y plane
+               (a wall, a table).
+    frustum:   a camera: ``size`` = (vertical fov [rad], aspect w/h, depth [m]), looking
+               along the node's +z (seed 001 App. B camera frame).
+    label:     text at the node's origin; ``label`` is the text, or the runtime's
+               ``scene_data()[name]`` (a str) when it changes (τ_i at a joint).
+    mesh:      the mesh file ``mesh`` (a path under ``assets/``, GLB or STL, metres,
+               in the node's frame), scaled by ``size`` (one number or three).
+    gizmo:     a draggable transform bound to parameters (``binds``): dragging it is a
+               validated `Session.set` of x, y, z [m] (and A, B, C [deg], seed 000
+               eq. (2.12), when six names are bound); its pose follows the parameters.
     opacity:   1 solid, < 1 translucent (ghost arm).
+    style:     "" or "dashed" (arrows, polylines), "highlight" (the ghost in use).
     """
 
     name: str
@@ -184,10 +449,65 @@ class SceneNode:
     color: tuple[int, int, int] = (200, 200, 200)
     opacity: float = 1.0
     label: str = ""
+    points: tuple[tuple[float, float, float], ...] = ()
+    mesh: str = ""
+    binds: tuple[str, ...] = ()
+    style: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind == "gizmo" and len(self.binds) not in (2, 3, 6):
+            raise ValueError(f"gizmo {self.name!r}: bind 2 (x, y), 3 (x, y, z) or 6 "
+                             f"(x, y, z, A, B, C) parameters, got {self.binds}")
+        if self.kind == "mesh" and not self.mesh:
+            raise ValueError(f"mesh node {self.name!r} names no mesh file")
+
+    @property
+    def dynamic(self) -> bool:
+        """Geometry (not only the pose) comes from the runtime each frame (`scene_data`)."""
+        return self.kind in ("polyline", "points") and not self.points or (
+            self.kind == "label" and not self.label)
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "kind": self.kind, "size": list(self.size),
-                "color": list(self.color), "opacity": self.opacity, "label": self.label}
+                "color": list(self.color), "opacity": self.opacity, "label": self.label,
+                "points": [list(p) for p in self.points], "mesh": self.mesh,
+                "binds": list(self.binds), "style": self.style}
+
+
+@dataclass(frozen=True)
+class Shape:
+    """The robot a lab runs now, as far as the page's shape depends on it.
+
+    n:      joints (None: the lab has no arm; nothing is shaped).
+    kinds:  "R"/"P" per joint.
+    lower, upper: joint limits (n,) [rad or m].
+    hidden: parameters that have no effect in the current situation (the FL poles while
+            a PD runs): the page hides them.
+    """
+
+    n: int | None = None
+    kinds: str = ""
+    lower: tuple[float, ...] = ()
+    upper: tuple[float, ...] = ()
+    hidden: frozenset[str] = frozenset()
+
+    @classmethod
+    def of(cls, robot: Any, hidden: frozenset[str] = frozenset()) -> Shape:
+        """The shape of an `app.arm.robot.Robot` (anything with n, kinds, q_limits)."""
+        lo, hi = robot.q_limits
+        return cls(robot.n, robot.kinds, tuple(map(float, lo)), tuple(map(float, hi)),
+                   frozenset(hidden))
+
+    def joint_unit(self, i: int, per_joint: PerJoint) -> tuple[str, float]:
+        """(unit, slider units per SI unit) of joint i (0-based) for a per-joint param.
+
+        >>> Shape(2, "RP", (-3.14, 0.0), (3.14, 0.5)).joint_unit(1, "position")
+        ('cm', 100.0)
+        """
+        revolute = self.kinds[i] == "R"
+        if per_joint == "rate":
+            return ("deg/s", math.degrees(1.0)) if revolute else ("cm/s", 100.0)
+        return ("deg", math.degrees(1.0)) if revolute else ("cm", 100.0)
 
 
 @dataclass(frozen=True)
@@ -198,8 +518,15 @@ class LabSpec:
     title:    page title.
     section:  the lecture sections it makes tangible ("Seed 000 §5.1").
     summary:  one line for the landing card: what you will see.
-    text:     the markdown shown beside the scene (the equation in play).
-    params, signals, plots, actions: what the page exposes.
+    text:     the markdown shown beside the scene (the equation in play); maths as
+              LaTeX between ``$...$`` (inline) or ``$$...$$`` (display, with its
+              equation number as ``\\tag{5.11}``), typeset by the page.
+    params, signals, actions: what the page exposes.
+    plots:    time plots (`Plot`) and XY plots (`XYPlot`), in page order.
+    panels:   images (`ImagePanel`) and live matrices / tables (`MatrixPanel`).
+    tasks:    the "what to try" list beside the controls, one short line each.
+    presets:  the lecture's situations (`Preset`); a mapping {name: values} is accepted
+              and turned into presets.
     build:    ``build(params) -> runtime`` (see app.session for the protocol).
     """
 
@@ -210,10 +537,25 @@ class LabSpec:
     text: str
     params: tuple[Param, ...]
     signals: tuple[Signal, ...]
-    plots: tuple[Plot, ...] = ()
+    plots: tuple[Plot | XYPlot, ...] = ()
     actions: tuple[Action, ...] = ()
     build: Callable[[Mapping[str, Any]], Any] | None = field(default=None, repr=False)
-    presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    presets: tuple[Preset, ...] | Mapping[str, Mapping[str, Any]] = ()
+    panels: tuple[ImagePanel | MatrixPanel, ...] = ()
+    tasks: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.presets, Mapping):
+            object.__setattr__(self, "presets", tuple(
+                Preset(name, dict(values)) for name, values in self.presets.items()))
+        names = [p.name for p in self.params]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{self.id}: two parameters share a name")
+        for preset in self.presets:
+            unknown = set(preset.values) - set(names)
+            if unknown:
+                raise ValueError(f"{self.id}: preset {preset.name!r} names unknown "
+                                 f"parameters {sorted(unknown)}")
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -221,20 +563,92 @@ class LabSpec:
                 return p
         raise ParamError(name, f"unknown parameter; {self.id} has {[p.name for p in self.params]}")
 
+    def preset(self, name: str) -> Preset:
+        for p in self.presets:
+            if p.name == name:
+                return p
+        raise ParamError("preset", f"unknown preset {excerpt(name)}; {self.id} has "
+                                   f"{[p.name for p in self.presets]}")
+
     def defaults(self) -> dict[str, Any]:
         return {p.name: p.default for p in self.params}
 
     def validate(self, changes: Mapping[str, Any], current: Mapping[str, Any]) -> dict[str, Any]:
-        """All of ``changes`` validated, or `ParamError` for the first bad one (nothing kept)."""
+        """All of ``changes`` validated, or `ParamError` for the first bad one (nothing kept).
+
+        A choice switched to an option with ``implies`` brings those values along,
+        unless ``changes`` names them too.
+        """
         if not isinstance(changes, Mapping):
-            raise ParamError("params", f"expected an object of name: value, got {changes!r}")
+            raise ParamError("params", f"expected an object of name: value, got "
+                                       f"{excerpt(changes)}")
         out = dict(current)
         for name, value in changes.items():
-            out[name] = self.param(name).validate(value)
+            out[name] = self.param(str(name)).validate(value)
+        for name in changes:
+            p = self.param(str(name))
+            for other, value in p.implies.get(out[name], {}).items():
+                if other not in changes:
+                    out[other] = self.param(other).validate(value)
         return out
 
     def signal_names(self) -> list[str]:
         return [s.name for s in self.signals]
+
+    def shaped(self, shape: Shape) -> LabSpec:
+        """This spec sized for the robot in use (see the module docstring).
+
+        >>> spec = LabSpec("x", "X", "", "", "", (
+        ...     Param("q1", "q1", "deg", -180, 180, 1, 0, joint=1, per_joint="position"),
+        ...     Param("q3", "q3", "deg", -180, 180, 1, 0, joint=3, per_joint="position")),
+        ...     (Signal("q", "rad", (3,), per_joint=True),),
+        ...     (Plot("q3", "Joint 3", "rad", (Series("q", 2),)),))
+        >>> s = spec.shaped(Shape(2, "PR", (0.0, -1.0), (0.5, 1.0)))
+        >>> [(p.name, p.unit, p.max) for p in s.params], s.signals[0].shape, s.plots
+        ([('q1', 'cm', 50.0)], (2,), ())
+        >>> s.signals[0].units
+        ('m', 'rad')
+        """
+        if shape.n is None:
+            return self if not shape.hidden else replace(
+                self, params=tuple(p for p in self.params if p.name not in shape.hidden))
+        n = shape.n
+        params = []
+        for p in self.params:
+            if p.name in shape.hidden or (p.joint is not None and p.joint > n):
+                continue
+            if p.per_joint and p.joint is not None:
+                i = p.joint - 1
+                unit, k = shape.joint_unit(i, p.per_joint)
+                if p.per_joint == "position" and i < len(shape.lower):
+                    lo, hi = shape.lower[i] * k, shape.upper[i] * k
+                    default = min(max(float(p.default), lo), hi)
+                    p = replace(p, unit=unit, min=lo, max=hi, default=default)
+                else:
+                    p = replace(p, unit=unit)
+            params.append(p)
+        si = {"R": {"rad": "rad", "rad/s": "rad/s", "N m": "N m"},
+              "P": {"rad": "m", "rad/s": "m/s", "N m": "N"}}
+        signals = []
+        for s in self.signals:
+            if s.per_joint and s.shape:
+                units = tuple(si[k].get(s.unit, s.unit) for k in shape.kinds[:n])
+                s = replace(s, shape=(n, *s.shape[1:]), units=units)
+            signals.append(s)
+        per_joint = {s.name for s in self.signals if s.per_joint}
+
+        def keeps(signal: str, index: int | None) -> bool:
+            return signal not in per_joint or index is None or index < n
+
+        plots: list[Plot | XYPlot] = []
+        for plot in self.plots:
+            if isinstance(plot, Plot):
+                series = tuple(s for s in plot.series if keeps(s.signal, s.index))
+                if series:
+                    plots.append(replace(plot, series=series))
+            else:
+                plots.append(plot)
+        return replace(self, params=tuple(params), signals=tuple(signals), plots=tuple(plots))
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -243,8 +657,11 @@ class LabSpec:
             "params": [p.as_dict() for p in self.params],
             "signals": [s.as_dict() for s in self.signals],
             "plots": [p.as_dict() for p in self.plots],
+            "panels": [p.as_dict() for p in self.panels],
             "actions": [a.as_dict() for a in self.actions],
-            "presets": {k: dict(v) for k, v in self.presets.items()},
+            "presets": {p.name: dict(p.values) for p in self.presets},
+            "preset_text": {p.name: p.text for p in self.presets if p.text},
+            "tasks": list(self.tasks),
         }
 
 

@@ -315,7 +315,14 @@ class HostedSession:
         return out
 
     def gui_preset(self, name: str) -> Mapping[str, Any]:
-        return self.gui_set(self.spec.presets[name])
+        with self.lock:
+            try:
+                out = self.s.preset(name)
+            except ValueError:
+                self._resync()
+                raise
+        self.mark_changed()
+        return out
 
     def gui_action(self, name: str) -> None:
         with self.lock:

@@ -79,7 +79,7 @@ class Panel:
         transport.on_click(lambda ev: self._guard(self.host.gui_transport, ev.target.value)
                            if ev.client is not None else None)
         if spec.presets:
-            names = (NO_PRESET, *spec.presets)
+            names = (NO_PRESET, *(p.name for p in spec.presets))
             preset = gui.add_dropdown("Preset", names, initial_value=NO_PRESET,
                                       hint="Load a set of parameter values from the lecture.")
 

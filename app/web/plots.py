@@ -89,7 +89,7 @@ def plot_arrays(plot: Plot, history: Mapping[str, Sequence[Any]],
         if a is None or a.shape[0] != len(t) or k >= a.shape[1]:
             cols.append(np.full(len(t), np.nan))
         else:
-            cols.append(a[:, k])
+            cols.append(a[:, k] * plot.scale if plot.scale != 1.0 else a[:, k])
     return tuple(cols)
 
 

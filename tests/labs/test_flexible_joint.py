@@ -64,7 +64,7 @@ def test_link_pd_goes_unstable_when_the_gain_passes_the_stiffness(k):
 
 
 def test_unstable_link_pd_pauses_its_session_with_an_event():
-    s = Session.open("flexible-joint", **SPEC.presets["link-PD above k (unstable)"])
+    s = Session.open("flexible-joint", **SPEC.preset("link-PD above k (unstable)").values)
     s.run(20.0)
     assert s.paused
     assert [e for e in s.events() if e["kind"] == "diverged"]

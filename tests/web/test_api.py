@@ -162,7 +162,7 @@ def test_health_reports_live_workers(api):
 
 def test_state_with_non_finite_numbers_is_still_valid_json(api):
     # "too fast for the sampling (diverges)" is the lab's own diverging preset.
-    preset = lab_spec(LAB).presets["too fast for the sampling (diverges)"]
+    preset = lab_spec(LAB).preset("too fast for the sampling (diverges)").values
     sid = api.post("/api/sessions", json={"lab": LAB, "params": dict(preset)}).json()["id"]
     r = api.post(f"/api/sessions/{sid}/run", json={"seconds": 3.0})
     assert r.status_code == 200

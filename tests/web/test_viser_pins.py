@@ -196,7 +196,7 @@ def test_a_session_whose_controller_raises_stops_alone(worker):
 def test_a_diverging_session_tells_its_tab_with_a_notification(worker):
     from app.session import lab_spec
 
-    preset = dict(lab_spec("reference-model").presets["too fast for the sampling (diverges)"])
+    preset = dict(lab_spec("reference-model").preset("too fast for the sampling (diverges)").values)
     sid = worker.op_open("reference-model", preset, live=True)["id"]
     got: list[dict] = []
 
