@@ -1,0 +1,179 @@
+"""XY charts (`XYPlot`): y against x, drawn by uPlot in its scatter mode (mode 2).
+
+A root locus (one line per branch over the gain range, the current poles as big
+markers), a phase plane e-ė, a C-space path, an image-plane feature path, a
+static curve with a live marker. uPlot's mode 2 takes one (xs, ys) pair per
+series; viser's chart widget reads the x range of its first column, so that
+column carries the x extent of the data (two numbers).
+
+Per `XYSeries` kind: "line" a connected curve, "points" markers only (the line
+is transparent), "marker" big markers with a dark rim (the live point: the last
+sample of a history pick, or every number of a state pick: the current poles).
+``equal`` plots have the same length per unit on both axes (x spans `EQUAL_RATIO`
+times the y span, as the plot area is wider than high), the ranges chosen from a
+few rounded sizes so they change only when the data leaves them (a changed range
+is a new chart options message; viser then redraws the chart).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from app.lab.spec import Pick, XYPlot
+from app.web.plots import PALETTE
+
+__all__ = ["EQUAL_RATIO", "XY_HEIGHT_PX", "xy_blank", "xy_config", "xy_data", "xy_signals",
+           "xy_window"]
+
+_FACETS = [{"scale": "x", "auto": True}, {"scale": "y", "auto": True}]
+XY_HEIGHT_PX = 300
+#: x span / y span of an equal plot: its plot area in the experiment panel (about 330 x 250
+#: px inside the axes at the panel's width), so a unit is as long on both axes
+EQUAL_RATIO = 1.3
+_CLEAR = "rgba(0,0,0,0)"
+
+
+def xy_signals(plot: XYPlot, source: str) -> list[str]:
+    """The signal names the plot's ``source`` ("history" or "state") picks read."""
+    out: list[str] = []
+    for s in plot.series:
+        for p in (s.x, s.y):
+            if p.source == source and p.signal not in out:
+                out.append(p.signal)
+    return out
+
+
+def _label(text: str, unit: str) -> str:
+    return f"{text} [{unit}]" if unit else text
+
+
+def xy_config(plot: XYPlot) -> dict[str, Any]:
+    """Keyword arguments for ``gui.add_uplot`` besides ``data`` (see `xy_blank`)."""
+    series: list[dict[str, Any]] = [{"label": _label(plot.x_label, plot.x_unit)}]
+    for k, s in enumerate(plot.series):
+        color = PALETTE[k % len(PALETTE)]
+        cfg: dict[str, Any] = {"label": s.label or s.y.signal, "facets": _FACETS}
+        if s.kind == "line":
+            cfg.update(stroke=color, width=1.5, points={"show": False})
+            if s.dashed:
+                cfg["dash"] = [6, 4]
+        elif s.kind == "points":
+            cfg.update(stroke=_CLEAR, width=1, points={"show": True, "size": 5, "fill": color,
+                                                       "stroke": color, "width": 1})
+        else:  # marker
+            cfg.update(stroke=_CLEAR, width=1, points={"show": True, "size": 12, "fill": color,
+                                                       "stroke": "#212529", "width": 1.5})
+        series.append(cfg)
+    return {
+        "series": tuple(series),
+        "mode": 2,
+        "title": plot.title,
+        "scales": {"x": {"time": False, "auto": True}, "y": {"auto": True}},
+        "axes": ({"label": _label(plot.x_label, plot.x_unit)},
+                 {"label": _label(plot.y_label, plot.y_unit)}),
+        "legend": {"show": True, "live": False},
+        "cursor": {"drag": {"x": False, "y": False}},
+        "height": XY_HEIGHT_PX,
+    }
+
+
+def xy_blank(plot: XYPlot) -> tuple[np.ndarray, ...]:
+    """Data the chart is created with (viser checks for equal-length 1-D columns)."""
+    return (np.array([0.0, 1.0]),) + tuple(np.full(2, np.nan) for _ in plot.series)
+
+
+def _take(pick: Pick, state: Mapping[str, Any], history: Mapping[str, np.ndarray]
+          ) -> np.ndarray:
+    if pick.source == "history":
+        value = history.get(pick.signal)
+        if value is None or not len(value):
+            return np.zeros(0)
+    else:
+        if pick.signal not in state:
+            return np.zeros(0)
+        try:
+            value = np.asarray(state[pick.signal], dtype=float)
+        except (TypeError, ValueError):
+            return np.zeros(0)
+    try:
+        return np.asarray(pick.take(value), dtype=np.float64).ravel()
+    except IndexError:  # the signal is smaller than the spec says (a smaller robot)
+        return np.zeros(0)
+
+
+def xy_data(plot: XYPlot, state: Mapping[str, Any], history: Mapping[str, np.ndarray]
+            ) -> tuple[tuple, dict[str, Any] | None]:
+    """(data, scales) of one chart: data = (x extent (2,), (xs, ys) per series), the
+    non-finite pairs left out; scales (equal plots only, else None) fixes both ranges.
+
+    ``state``: the session's state; ``history``: float arrays by signal over the
+    plot's window (`app.session.Session.history_arrays`).
+
+    >>> from app.lab.spec import XYSeries
+    >>> p = XYPlot("pp", "phase plane", "e", "rad", "ė", "rad/s", (
+    ...     XYSeries(Pick("e"), Pick("ed")), XYSeries(Pick("e"), Pick("ed"), kind="marker")))
+    >>> data, scales = xy_data(p, {}, {"e": np.array([0.0, 1.0, 2.0]),
+    ...                                 "ed": np.array([1.0, np.nan, 3.0])})
+    >>> [a.tolist() for a in data[1]], [a.tolist() for a in data[2]], data[0].tolist()
+    ([[0.0, 2.0], [1.0, 3.0]], [[2.0], [3.0]], [0.0, 2.0])
+    """
+    cols: list[tuple[np.ndarray, np.ndarray]] = []
+    for s in plot.series:
+        x, y = _take(s.x, state, history), _take(s.y, state, history)
+        n = min(len(x), len(y))
+        x, y = x[:n], y[:n]
+        if s.kind == "marker" and (s.x.source == "history" or s.y.source == "history"):
+            x, y = x[-1:], y[-1:]
+        ok = np.isfinite(x) & np.isfinite(y)
+        cols.append((np.ascontiguousarray(x[ok]), np.ascontiguousarray(y[ok])))
+    xs = np.concatenate([c[0] for c in cols]) if cols else np.zeros(0)
+    ys = np.concatenate([c[1] for c in cols]) if cols else np.zeros(0)
+    if plot.equal:
+        box = _square(xs, ys, EQUAL_RATIO)
+        extent = np.array(box[:2])
+        scales = {"x": {"time": False, "auto": False, "range": list(box[:2])},
+                  "y": {"auto": False, "range": list(box[2:])}}
+    else:
+        extent = np.array([xs.min(), xs.max()]) if len(xs) else np.array([0.0, 1.0])
+        if extent[1] <= extent[0]:
+            extent = extent + np.array([-0.5, 0.5])
+        scales = None
+    return (extent, *cols), scales
+
+
+def _nice(h: float) -> float:
+    """The smallest of 1, 1.25, 2, 2.5, 5 (x 10^k) >= h."""
+    e = math.floor(math.log10(h))
+    for m in (1.0, 1.25, 2.0, 2.5, 5.0, 10.0):
+        if m * 10.0 ** e >= h * (1 - 1e-12):
+            return m * 10.0 ** e
+    return 10.0 ** (e + 1)
+
+
+def _square(xs: np.ndarray, ys: np.ndarray, ratio: float = 1.0
+            ) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) of a box around the points with 8 % margin whose x span is
+    ``ratio`` times its y span; its half height a rounded size and its centre on a
+    quarter of that (so it rarely moves).
+
+    >>> _square(np.array([-3.0, -1.0]), np.array([-2.0, 2.0]))
+    (-4.375, 0.625, -2.5, 2.5)
+    """
+    if not len(xs):
+        return (-ratio, ratio, -1.0, 1.0)
+    lo_x, hi_x, lo_y, hi_y = xs.min(), xs.max(), ys.min(), ys.max()
+    h = _nice(max((hi_x - lo_x) / ratio, hi_y - lo_y, 1e-9) * 0.54)
+    q = h / 4.0
+    cx, cy = round((lo_x + hi_x) / 2 / q) * q, round((lo_y + hi_y) / 2 / q) * q
+    while cx - ratio * h > lo_x or cx + ratio * h < hi_x or cy - h > lo_y or cy + h < hi_y:
+        h = _nice(h * 1.01)
+    return (float(cx - ratio * h), float(cx + ratio * h), float(cy - h), float(cy + h))
+
+
+def xy_window(plot: XYPlot, default_s: float) -> float:
+    """Seconds of history the plot's history picks cover."""
+    return float(plot.window_s) if plot.window_s is not None else float(default_s)
