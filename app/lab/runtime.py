@@ -41,7 +41,7 @@ from app.sim.scenario import Scenario
 __all__ = ["ArmSimRuntime", "EventLog", "KinematicRuntime", "LabRuntime", "SimRuntime",
            "jsonable"]
 
-GHOST_COLOR = (120, 200, 120)
+GHOST_COLOR = (240, 120, 20)  # orange against the blue arm and the white page
 PAYLOAD_COLOR = (200, 60, 60)
 
 

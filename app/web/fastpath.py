@@ -8,7 +8,10 @@ streaming path queues the very messages the setters would queue, directly:
 - `update_scene_node`: ONE ``SceneNodeUpdateMessage`` carrying several
   properties of a node (positions, orientations, scales of a batched mesh),
   through the scene API's owner-stamping ``_queue_scene_message``;
-- `update_gui`: ONE ``GuiUpdateMessage`` for a GUI element (a plot's data).
+- `update_gui`: ONE ``GuiUpdateMessage`` for a GUI element (a plot's data);
+- `set_pose`: a ``SetPositionMessage`` or ``SetOrientationMessage`` of a node (a
+  label, a single node): viser's client moves a node only through these (a
+  position inside a props update is ignored).
 
 The server-side props of those handles are not kept in step: armlab never
 reads them back, and client-scoped elements are not replayed by viser.
@@ -44,7 +47,7 @@ from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
 __all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "gui_message",
-           "plan_message",
+           "plan_message", "scene_message", "set_pose",
            "thread_safe_message_events", "update_gui", "update_scene_node", "wire_dict",
            "write_binary", "zstd_stored"]
 
@@ -78,12 +81,25 @@ def wire_dict(message: Any, fields: tuple[str, ...], buffers: list | None = None
 
 _SCENE_FIELDS = wire_field_names(_messages.SceneNodeUpdateMessage)  # name, updates, owner
 _GUI_FIELDS = wire_field_names(_messages.GuiUpdateMessage)  # uuid, updates
+_POSE = {"position": (_messages.SetPositionMessage,
+                      wire_field_names(_messages.SetPositionMessage)),  # name, position, owner
+         "wxyz": (_messages.SetOrientationMessage,
+                  wire_field_names(_messages.SetOrientationMessage))}  # name, wxyz, owner
 
 
 def update_scene_node(scene: Any, name: str, updates: dict[str, Any]) -> None:
     """Queue one update of scene node ``name`` on ``scene`` (a ClientHandle's SceneApi)."""
     msg = _messages.SceneNodeUpdateMessage(name, updates)
     msg.as_serializable_dict = partial(wire_dict, msg, _SCENE_FIELDS)
+    scene._queue_scene_message(msg)
+
+
+def set_pose(scene: Any, name: str, prop: str, value: np.ndarray) -> None:
+    """Queue a node's new position (``prop`` "position", (3,)) or orientation ("wxyz",
+    (4,)) on ``scene``: one SetPositionMessage / SetOrientationMessage."""
+    cls, fields = _POSE[prop]
+    msg = cls(name, value)
+    msg.as_serializable_dict = partial(wire_dict, msg, fields)
     scene._queue_scene_message(msg)
 
 
@@ -250,7 +266,7 @@ def plan_message(frame: Any, picks: list[int], owner: Any) -> tuple:
     lays them out so, with padding elements (their values are never read: the lengths
     say where each buffer ends).
     """
-    entries = frame.layout.entries
+    entries, kinds = frame.layout.entries, frame.layout.kinds
     dtype, size = frame.data.dtype.str, frame.data.itemsize
     messages, lengths, take = [], [], []
     for k in picks:
@@ -261,8 +277,12 @@ def plan_message(frame: Any, picks: list[int], owner: Any) -> tuple:
             take.extend([a] * ((-len(take) * size) % 8 // size))  # to the next 8 bytes
             take.extend(range(a, b))
             lengths.append((b - a) * size)
-        messages.append({"name": name, "updates": wire, "owner": owner,
-                         "type": _SCENE_UPDATE})
+        if kinds[k] == "update":
+            messages.append({"name": name, "updates": wire, "owner": owner,
+                             "type": _SCENE_UPDATE})
+        else:  # a position or orientation of its own: SetPositionMessage / ...Orientation...
+            messages.append({"name": name, **wire, "owner": owner,
+                             "type": _POSE[kinds[k]][0].__name__})
     return (frame.layout, msgspec.Raw(msgspec.msgpack.encode(messages)), lengths,
             np.asarray(take, dtype=np.intp))
 
@@ -283,6 +303,18 @@ def gui_message(updates: list[tuple[str, dict[str, Any]]]) -> bytes:
     buffers: list = []
     messages = [{"uuid": uuid, "updates": {k: _wire(v, buffers) for k, v in props.items()},
                  "type": _GUI_UPDATE} for uuid, props in updates]
+    head = _head(messages, [b.nbytes for b in buffers])
+    parts: list = [head]
+    _append_aligned_buffers(parts, buffers, len(head))
+    return b"".join(parts)
+
+
+def scene_message(updates: list[tuple[str, dict[str, Any]]], owner: Any) -> bytes:
+    """The websocket message of SceneNodeUpdateMessages, one per (node name, {prop:
+    value}), for a scene of ``owner`` (a polyline's new points, a label's text)."""
+    buffers: list = []
+    messages = [{"name": name, "updates": {k: _wire(v, buffers) for k, v in props.items()},
+                 "owner": owner, "type": _SCENE_UPDATE} for name, props in updates]
     head = _head(messages, [b.nbytes for b in buffers])
     parts: list = [head]
     _append_aligned_buffers(parts, buffers, len(head))
@@ -347,3 +379,7 @@ class DirectStream:
         """One websocket message of GUI updates, (element uuid, {prop: value}) each
         (`gui_message`): a refresh's plots, numbers and status at once."""
         self._outbox.put(self._conn, gui_message(updates))
+
+    def send_scene(self, updates: list[tuple[str, dict[str, Any]]]) -> None:
+        """One websocket message of scene node prop updates (`scene_message`)."""
+        self._outbox.put(self._conn, scene_message(updates, self._owner))

@@ -22,6 +22,9 @@ position lifted 2 cm, gathered into the layout's entry order
 ``moved(data, last, starts, tol) -> (k,) int``
     The entries (entry e spans data[starts[e]:starts[e + 1]], the last one to the end)
     in which some |data - last| > tol: what a tab has to be sent.
+``leaders(P, tol) -> (L,) int``
+    Per point of P (3 L,) (L points, flat), the first point within ``tol`` of it in
+    every coordinate that leads itself (labels drawn at one place are shown as one).
 ``merge(sent, data, starts, picks) -> (K,) float32``
     A copy of ``sent`` with the entries ``picks`` taken from ``data``: what the tab has
     after they are sent.
@@ -38,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["merge", "moved", "pack", "wxyz"]
+__all__ = ["leaders", "merge", "moved", "pack", "wxyz"]
 
 
 @njit(cache=True, inline="always")
@@ -145,4 +148,23 @@ def merge(sent: np.ndarray, data: np.ndarray, starts: np.ndarray,
         b = starts[e + 1] if e + 1 < k else n
         for i in range(a, b):
             out[i] = data[i]
+    return out
+
+
+@njit(cache=True)
+def leaders(P: np.ndarray, tol: float) -> np.ndarray:
+    """(L,) per point of the flat (3 L,) P the index of the first leading point at it."""
+    n = P.shape[0] // 3
+    out = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        out[i] = i
+        for j in range(i):
+            if out[j] != j:
+                continue
+            dx = abs(P[3 * i] - P[3 * j])
+            dy = abs(P[3 * i + 1] - P[3 * j + 1])
+            dz = abs(P[3 * i + 2] - P[3 * j + 2])
+            if dx <= tol and dy <= tol and dz <= tol:
+                out[i] = j
+                break
     return out

@@ -2,13 +2,21 @@
 
 `SceneLayout` turns the static `SceneNode` list of a session (``scene_nodes()``)
 into instanced geometry groups: every capsule is a cylinder instance plus two
-sphere caps, spheres and ellipsoids are sphere instances, boxes are cube
-instances, frames are one batched-axes node. Opaque and translucent (ghost)
-parts go in separate groups so depth sorting only touches the ghosts.
-`SceneLayout.pack` maps the per-frame world poses (``scene_pose_array()``) to the
-arrays each group needs; `SceneView` sends a group's arrays only when they
-moved, as ONE ``SceneNodeUpdateMessage`` per group (viser's property setters
-would send one message per property).
+sphere caps, spheres and ellipsoids are sphere instances, boxes and planes are
+cube instances, arrows a cylinder shaft (or dashes) and a cone head, frames one
+batched-axes node. Opaque and translucent (ghost) parts go in separate groups
+so depth sorting only touches the ghosts; any number of ghost arms share them.
+Polylines, point clouds, camera frustums and gizmos are single viser nodes,
+labels too (a frame's label and a ``label`` node). `SceneLayout.pack` maps the
+per-frame world poses (``scene_pose_array()``) to one flat float32 vector of what
+each node needs (`Frame`), in *entries*: a group's arrays (one
+``SceneNodeUpdateMessage``), a single node's or label's position
+(``SetPositionMessage``: viser moves a node only through it; a position in a
+props update is ignored by its client) and orientation (``SetOrientationMessage``).
+`app.web.sceneview.SceneView` sends an entry only when it moved.
+
+Labels whose origins coincide (K5 and K6 at a wrist centre, the TCP on K6) are
+shown as one ("K5, K6, TCP"): `Frame.leaders` says which label leads each.
 
 Viser's world is z up in metres, as the lab's poses are.
 """
@@ -17,19 +25,26 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import trimesh
 
 from app.lab.spec import SceneNode
 from app.web import posepack
-from app.web.fastpath import update_scene_node
 
-__all__ = ["Frame", "Group", "SceneLayout", "SceneView", "wxyz_from_R"]
+__all__ = ["ARROW_DASHES", "Frame", "GHOST_MIN_OPACITY", "Group", "HIGHLIGHT_OPACITY",
+           "LABEL_MERGE_M", "SINGLE_KINDS", "SceneLayout", "arrow_parts", "unit_mesh",
+           "wxyz_from_R"]
 
 ROOT = "/lab"
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
+LABEL_LIFT_M = 0.02  # labels sit this far above their origin
+LABEL_MERGE_M = 0.01  # labels closer than this [m] (in every coordinate) are shown as one
+GHOST_MIN_OPACITY = 0.45  # a ghost fainter than this vanishes against the white page
+HIGHLIGHT_OPACITY = 0.75  # a ghost with style "highlight" (the one in use)
+ARROW_DASHES = 4  # a dashed arrow's shaft is this many dashes
+PLANE_THICKNESS_M = 0.004
+SINGLE_KINDS = ("polyline", "points", "frustum", "gizmo")  # one viser node each
 
 
 def wxyz_from_R(R: np.ndarray) -> np.ndarray:
@@ -74,20 +89,33 @@ def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return R, np.maximum(s, 1e-4)
 
 
+def arrow_parts(length: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(head length, shaft length) [m] of arrows of ``length`` and shaft ``radius`` (N,).
+
+    The head is 5 shaft radii long, but at most 40 % of a short arrow.
+
+    >>> [a.tolist() for a in arrow_parts(np.array([1.0, 0.05]), np.array([0.01, 0.01]))]
+    [[0.05, 0.02], [0.95, 0.03]]
+    """
+    head = np.minimum(5.0 * radius, 0.4 * length)
+    return head, length - head
+
+
 def _unit_meshes() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     cyl = trimesh.creation.cylinder(radius=1.0, height=1.0, sections=20)
     cyl.apply_translation((0.0, 0.0, 0.5))  # along +z from 0 to 1, as a capsule's axis
     sph = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
     box = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    cone = trimesh.creation.cone(radius=1.0, height=1.0, sections=20)  # base z = 0, tip z = 1
     return {k: (np.asarray(m.vertices, np.float32), np.asarray(m.faces, np.uint32))
-            for k, m in (("cylinder", cyl), ("sphere", sph), ("cube", box))}
+            for k, m in (("cylinder", cyl), ("sphere", sph), ("cube", box), ("cone", cone))}
 
 
 _MESHES: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere or cube."""
+    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere, cube or cone."""
     if not _MESHES:
         _MESHES.update(_unit_meshes())
     return _MESHES[shape]
@@ -97,11 +125,12 @@ def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
 class Group:
     """One instanced geometry node: which scene nodes feed it and how.
 
-    shape:  "cylinder", "sphere" or "cube" (unit mesh) or "axes" (frames).
+    shape:  "cylinder", "sphere", "cube", "cone" (unit mesh) or "axes" (frames).
     nodes:  index of the feeding SceneNode per instance (N,).
     role:   per instance, how its pose is derived: "body" (the node's pose),
-            "cap0"/"cap1" (capsule end spheres), "ellipsoid".
-    scales: (N, 3) static per-axis scales (ellipsoids rescale each frame).
+            "cap0"/"cap1" (capsule end spheres), "ellipsoid", "shaft", "head",
+            "dash<j>" (arrows: scaled by the pose's z column each frame).
+    scales: (N, 3) static per-axis scales (ellipsoids and arrows rescale each frame).
     colors: (N, 3) uint8; opacities (N,) or None for opaque groups.
     """
 
@@ -113,14 +142,19 @@ class Group:
     colors: list[tuple[int, int, int]] = field(default_factory=list)
     opacities: list[float] = field(default_factory=list)
     translucent: bool = False
+    dynamic_scale: bool = False
 
-    @property
-    def dynamic_scale(self) -> bool:
-        return "ellipsoid" in self.role
+
+def _opacity(n: SceneNode) -> float:
+    if n.opacity >= 1.0:
+        return 1.0
+    floor = HIGHLIGHT_OPACITY if n.style == "highlight" else GHOST_MIN_OPACITY
+    return max(float(n.opacity), floor)
 
 
 class SceneLayout:
-    """The groups for one ``scene_nodes()`` version, and the pose -> array packing.
+    """The groups, single nodes and labels of one ``scene_nodes()`` version, and the
+    pose -> array packing.
 
     >>> nodes = [SceneNode("K0", "frame", (0.2,), label="K_0"),
     ...          SceneNode("link1", "capsule", (0.5, 0.05), (200, 100, 50))]
@@ -131,6 +165,8 @@ class SceneLayout:
     >>> frame = lay.pack({"K0": np.eye(4), "link1": T})
     >>> frame["/lab/v3/solid_sphere"]["batched_positions"].tolist()  # both caps
     [[1.0, 0.0, 0.0], [1.0, 0.0, 0.5]]
+    >>> lay.kinds[-1], frame["/lab/v3/label_0"]["position"].tolist()  # K_0, lifted 2 cm
+    ('position', [0.0, 0.0, 0.019999999552965164])
     """
 
     def __init__(self, version: int, nodes: Sequence[SceneNode]) -> None:
@@ -140,26 +176,33 @@ class SceneLayout:
         self.prefix = f"{ROOT}/v{version}"
         groups: dict[str, Group] = {}
 
-        def group(shape: str, translucent: bool) -> Group:
-            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{shape}"
+        def group(shape: str, translucent: bool, kind: str = "") -> Group:
+            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{kind}{shape}"
             if shape == "axes":
                 key = f"{self.prefix}/frames"
             if key not in groups:
-                groups[key] = Group(key, shape, translucent=translucent)
+                groups[key] = Group(key, shape, translucent=translucent,
+                                    dynamic_scale=kind in ("arrow_", "ellipsoid_"))
             return groups[key]
 
+        #: (node index, text) per label: a frame's or a label node's (text "" until the
+        #: runtime's scene_data gives one)
         self.labels: list[tuple[int, str]] = []
+        self.singles: list[int] = []  # node indices of the SINGLE_KINDS
+        self.gizmos: list[int] = []
+        self.dynamic: list[int] = []  # nodes whose geometry or text is scene_data
         for i, n in enumerate(self.nodes):
-            ghost = n.opacity < 1.0
+            op = _opacity(n)
+            ghost = op < 1.0
             size = tuple(float(x) for x in n.size) or (0.1,)
 
             def add(g: Group, role: str, scale: tuple[float, float, float],
-                    i: int = i, n: SceneNode = n) -> None:
+                    i: int = i, n: SceneNode = n, op: float = op) -> None:
                 g.nodes.append(i)
                 g.role.append(role)
                 g.scales.append(scale)
                 g.colors.append(tuple(int(c) for c in n.color))
-                g.opacities.append(float(n.opacity))
+                g.opacities.append(op)
 
             if n.kind == "frame":
                 add(group("axes", False), "body", (size[0],) * 3)
@@ -173,21 +216,47 @@ class SceneLayout:
             elif n.kind == "box":
                 ext = (size * 3)[:3] if len(size) < 3 else size[:3]
                 add(group("cube", ghost), "body", tuple(ext))
+            elif n.kind == "plane":
+                w, h = (size * 2)[:2] if len(size) < 2 else size[:2]
+                add(group("cube", ghost), "body", (w, h, PLANE_THICKNESS_M))
             elif n.kind == "ellipsoid":
-                add(group("sphere", True if n.opacity < 1.0 else ghost), "ellipsoid", (1.0,) * 3)
+                add(group("sphere", ghost, "ellipsoid_"), "ellipsoid", (1.0,) * 3)
+            elif n.kind == "arrow":
+                r = size[0]
+                shafts = [f"dash{j}" for j in range(ARROW_DASHES)] if n.style == "dashed" \
+                    else ["shaft"]
+                for role in shafts:
+                    add(group("cylinder", ghost, "arrow_"), role, (r, r, 1.0))
+                add(group("cone", ghost, "arrow_"), "head", (2.2 * r, 2.2 * r, 1.0))
+            elif n.kind in SINGLE_KINDS:
+                self.singles.append(i)
+                if n.kind == "gizmo":
+                    self.gizmos.append(i)
+            elif n.kind == "label":
+                pass
             else:
                 raise ValueError(f"scene node {n.name!r}: unknown kind {n.kind!r}")
-            if n.label:
+            if n.label or n.kind == "label":
                 self.labels.append((i, n.label))
+            if n.dynamic:
+                self.dynamic.append(i)
         self.groups = list(groups.values())
         self._idx = {g.name: np.asarray(g.nodes, dtype=int) for g in self.groups}
         self._caps = {g.name: np.asarray(
             [0.0 if r != "cap1" else self.nodes[k].size[0]
              for k, r in zip(g.nodes, g.role, strict=True)]) for g in self.groups}
         self._last = np.tile(np.eye(4), (len(self.nodes), 1, 1))
-        self.entries = self._entries()
+        self.entries, self.kinds = self._entries()
         self.starts = np.asarray([props[0][1] for _, props in self.entries], dtype=np.intp)
+        self.label_entries = np.asarray([k for k, (name, _) in enumerate(self.entries)
+                                         if "/label_" in name], dtype=np.intp)
         self._plan()
+
+    def single_name(self, i: int) -> str:
+        return f"{self.prefix}/{self.nodes[i].kind}_{i}"
+
+    def label_name(self, i: int) -> str:
+        return f"{self.prefix}/label_{i}"
 
     def stack(self, poses: Mapping[str, np.ndarray] | np.ndarray) -> np.ndarray:
         """World poses (N, 4, 4) in node order.
@@ -209,11 +278,11 @@ class SceneLayout:
     def _plan(self) -> None:
         """Index arrays that turn (N, 4, 4) poses into a `Frame`'s data in one gather.
 
-        Instances of the fixed-scale groups, in group order: node, cap offset
-        along the node's z [m]; the data vector is then
+        Instances of the fixed-scale groups, then the single nodes, in that order:
+        node, cap offset along the node's z [m]; the data vector is then
         (positions (M, 3), quaternions (M, 4), labels (L, 3)) flattened and
         gathered into the `entries` order. Groups with per-frame scales
-        (ellipsoids) are packed on their own (`_pack_dynamic`).
+        (ellipsoids, arrows) are packed on their own (`_pack_dynamic`).
         """
         nodes: list[int] = []
         caps: list[float] = []
@@ -223,55 +292,96 @@ class SceneLayout:
                 first[g.name] = len(nodes)
                 nodes += list(self._idx[g.name])
                 caps += list(self._caps[g.name])
+        for i in self.singles:
+            first[self.single_name(i)] = len(nodes)
+            nodes.append(i)
+            caps.append(0.0)
         m = len(nodes)
         self._inst = np.asarray(nodes, dtype=np.intp)
         self._inst_cap = np.asarray(caps, dtype=float)
         self._label_nodes = np.asarray([i for i, _ in self.labels], dtype=np.intp)
         gather = np.zeros(sum(b - a for _, props in self.entries for _, a, b, _ in props),
                           dtype=np.intp)
-        n_groups = len(self.groups)
+        by_group = {g.name: g for g in self.groups}
         self._dynamic = []
-        for k, (_, props) in enumerate(self.entries):
-            g = self.groups[k] if k < n_groups else None
+        label = 0
+        for name, props in self.entries:
+            g = by_group.get(name)
             if g is not None and g.dynamic_scale:
                 self._dynamic.append((g, props))
                 continue
             for prop, a, b, _ in props:
-                if g is None:  # label k - n_groups: after the instances' arrays
-                    gather[a:b] = 7 * m + 3 * (k - n_groups) + np.arange(3)
-                elif prop == "batched_positions":
-                    gather[a:b] = 3 * first[g.name] + np.arange(b - a)
-                else:  # batched_wxyzs
-                    gather[a:b] = 3 * m + 4 * first[g.name] + np.arange(b - a)
+                if "/label_" in name:  # after the instances' arrays
+                    gather[a:b] = 7 * m + 3 * label + np.arange(3)
+                    label += 1
+                elif prop in ("batched_positions", "position"):
+                    gather[a:b] = 3 * first[name] + np.arange(b - a)
+                else:  # batched_wxyzs / wxyz
+                    gather[a:b] = 3 * m + 4 * first[name] + np.arange(b - a)
         self._gather = gather
 
-    def pack(self, poses: Mapping[str, np.ndarray] | np.ndarray) -> Frame:
-        """This frame's arrays for every group (and label), as one flat float32 `Frame`.
+    def pack(self, poses: Mapping[str, np.ndarray] | np.ndarray,
+             local: Mapping[int, np.ndarray] | None = None) -> Frame:
+        """This frame's arrays for every entry, as one flat float32 `Frame`.
 
         ``poses``: (N, 4, 4) in node order, or a mapping by name (see `stack`).
+        ``local``: per gizmo node (index), the pose of its bound values in its node's
+        frame (`app.web.gizmo.bound_pose`): the gizmo is drawn at pose @ local.
         """
         T = np.ascontiguousarray(self.stack(poses), dtype=float)
+        parents = None
+        if self.gizmos:
+            parents = T[self.gizmos].copy()
+            if local:
+                T = T.copy()
+                for i, L in local.items():
+                    T[i] = T[i] @ L
         # positions (capsule caps along z), quaternions, labels lifted 2 cm: one call
-        data = posepack.pack(T, self._inst, self._inst_cap, self._label_nodes, 0.02,
+        data = posepack.pack(T, self._inst, self._inst_cap, self._label_nodes, LABEL_LIFT_M,
                              self._gather)
         for g, props in self._dynamic:
             self._pack_dynamic(g, props, T, data)
-        return Frame(self, data)
+        leaders = None
+        if len(self.label_entries) > 1:
+            a = self.starts[self.label_entries[0]]
+            leaders = posepack.leaders(data[a:a + 3 * len(self.labels)], LABEL_MERGE_M)
+        return Frame(self, data, leaders, parents)
 
     def _pack_dynamic(self, g: Group, props: list, T: np.ndarray, data: np.ndarray) -> None:
-        """Positions, rotations and per-axis scales of a group with ellipsoids, into data."""
+        """Positions, rotations and per-axis scales of a group with ellipsoids or arrows,
+        into data. An arrow runs along its pose's z column, whose length is its length."""
         idx = self._idx[g.name]
-        p = T[idx, :3, 3] + T[idx, :3, 2] * self._caps[g.name][:, None]
         R, s = _axes_and_scale(T[idx, :3, :3].copy())
+        p = T[idx, :3, 3] + T[idx, :3, 2] * self._caps[g.name][:, None]
         scales = np.asarray(g.scales, dtype=float)
-        ell = np.asarray([r == "ellipsoid" for r in g.role])
-        scales[ell] = s[ell]
+        roles = g.role
+        if g.shape == "sphere":  # ellipsoids (and spheres in their group)
+            ell = np.asarray([r == "ellipsoid" for r in roles])
+            scales[ell] = s[ell]
+        else:
+            radius = np.asarray([self.nodes[k].size[0] for k in idx], dtype=float)
+            length = np.where(s[:, 2] > 1.5e-4, s[:, 2], 0.0)
+            head, shaft = arrow_parts(length, radius)
+            z = R[:, :, 2]
+            for k, role in enumerate(roles):
+                if role == "head":
+                    p[k] += z[k] * shaft[k]
+                    scales[k, 2] = max(head[k], 1e-6)
+                elif role == "shaft":
+                    scales[k, 2] = max(shaft[k], 1e-6)
+                else:  # dash j of ARROW_DASHES: every other piece of 2 D - 1
+                    piece = shaft[k] / (2 * ARROW_DASHES - 1)
+                    p[k] += z[k] * (2 * int(role[4:]) * piece)
+                    scales[k, 2] = max(piece, 1e-6)
         for (_, a, b, _), arr in zip(props, (p, wxyz_from_R(R), scales), strict=True):
             data[a:b] = arr.ravel()
 
-    def _entries(self) -> list[tuple[str, list[tuple[str, int, int, tuple[int, ...]]]]]:
-        """(node name, [(prop, start, stop, shape)]) in the order `pack` concatenates."""
-        out, k = [], 0
+    def _entries(self) -> tuple[list[tuple[str, list[tuple[str, int, int, tuple[int, ...]]]]],
+                                list[str]]:
+        """(node name, [(prop, start, stop, shape)]) in the order `pack` concatenates,
+        and per entry the message it goes as: "update" (SceneNodeUpdateMessage),
+        "position" (SetPositionMessage) or "wxyz" (SetOrientationMessage)."""
+        out, kinds, k = [], [], 0
 
         def take(prop: str, shape: tuple[int, ...]) -> tuple[str, int, int, tuple[int, ...]]:
             nonlocal k
@@ -285,9 +395,15 @@ class SceneLayout:
             if g.dynamic_scale:
                 props.append(take("batched_scales", (n, 3)))
             out.append((g.name, props))
+            kinds.append("update")
+        for i in self.singles:
+            out.append((self.single_name(i), [take("position", (3,))]))
+            out.append((self.single_name(i), [take("wxyz", (4,))]))
+            kinds += ["position", "wxyz"]
         for i, _ in self.labels:
-            out.append((f"{self.prefix}/label_{i}", [take("position", (3,))]))
-        return out
+            out.append((self.label_name(i), [take("position", (3,))]))
+            kinds.append("position")
+        return out, kinds
 
     def extent(self, poses: Mapping[str, np.ndarray] | np.ndarray) -> tuple[np.ndarray, float]:
         """Centre (3,) and radius [m] of the scene's node origins, for framing the camera.
@@ -306,24 +422,33 @@ class SceneLayout:
 
 
 class Frame:
-    """One frame of a layout: all group arrays in one flat float32 vector ``data``.
+    """One frame of a layout: all entry arrays in one flat float32 vector ``data``.
 
-    ``frame[name]`` gives a node's {prop: array} (views into ``data``);
-    `moved` compares two frames group by group in one vectorised pass.
+    ``frame[name]`` gives a node's {prop: array} (views into ``data``; a single
+    node's position and orientation together); `moved` compares two frames entry
+    by entry in one vectorised pass. ``leaders`` (L,): per label, the index of the
+    label it is shown with (itself, or the first one at the same place); None with
+    fewer than two labels. ``parents``: the gizmos' node poses (G, 4, 4) or None.
     """
 
-    def __init__(self, layout: SceneLayout, data: np.ndarray) -> None:
+    def __init__(self, layout: SceneLayout, data: np.ndarray,
+                 leaders: np.ndarray | None = None, parents: np.ndarray | None = None) -> None:
         self.layout = layout
         self.data = data
+        self.leaders = leaders
+        self.parents = parents
 
     def __getitem__(self, name: str) -> dict[str, np.ndarray]:
+        out = {}
         for entry, props in self.layout.entries:
             if entry == name:
-                return {p: self.data[a:b].reshape(shape) for p, a, b, shape in props}
-        raise KeyError(name)
+                out.update({p: self.data[a:b].reshape(shape) for p, a, b, shape in props})
+        if not out:
+            raise KeyError(name)
+        return out
 
     def keys(self) -> list[str]:
-        return [name for name, _ in self.layout.entries]
+        return list(dict.fromkeys(name for name, _ in self.layout.entries))
 
     def moved(self, last: Frame | None, tol: float = _MOVE_TOL) -> list[int]:
         """Indices of the entries that moved by more than ``tol`` since ``last``."""
@@ -331,78 +456,3 @@ class Frame:
         if last is None or last.layout is not self.layout or not n:
             return list(range(n))
         return posepack.moved(self.data, last.data, self.layout.starts, tol).tolist()
-
-
-class SceneView:
-    """The nodes of one layout in one client's scene, and their incremental updates."""
-
-    def __init__(self, scene, layout: SceneLayout) -> None:
-        self.scene = scene
-        self.layout = layout
-        self.sent: Frame | None = None
-        self.handles: list = []
-
-    def create(self, frame: Frame) -> None:
-        """Add every group (and label) at the poses of ``frame``."""
-        for g in self.layout.groups:
-            arr = frame[g.name]
-            scales = arr.get("batched_scales", np.asarray(g.scales, dtype=np.float32))
-            if g.shape == "axes":
-                h = self.scene.add_batched_axes(
-                    g.name, arr["batched_wxyzs"], arr["batched_positions"],
-                    batched_scales=np.asarray(scales)[:, 0],
-                    axes_length=1.0, axes_radius=0.035)
-            else:
-                vertices, faces = unit_mesh(g.shape)
-                h = self.scene.add_batched_meshes_simple(
-                    g.name, vertices, faces, arr["batched_wxyzs"], arr["batched_positions"],
-                    batched_scales=scales, batched_colors=np.asarray(g.colors, np.uint8),
-                    batched_opacities=(np.asarray(g.opacities, np.float32)
-                                       if g.translucent else None),
-                    lod="off", cast_shadow=not g.translucent, receive_shadow=not g.translucent)
-            self.handles.append(h)
-        for i, text in self.layout.labels:
-            name = f"{self.layout.prefix}/label_{i}"
-            h = self.scene.add_label(name, text, position=frame[name]["position"],
-                                     font_screen_scale=0.8)
-            self.handles.append(h)
-        self.sent = Frame(self.layout, frame.data.copy())
-
-    def update(self, frame: Frame, labels: bool = True, stream: Any = None) -> int:
-        """Send each group whose arrays moved; returns the node updates sent (0: none).
-
-        ``labels=False`` leaves the frame labels where they are this time (they
-        follow at a lower rate: one message per label is most of a frame).
-        ``stream``: a ready `DirectStream` that carries all of the frame's node
-        updates as one websocket message; without one each group goes as one
-        viser message.
-        """
-        moved = frame.moved(self.sent)
-        if not moved:
-            return 0
-        entries = self.layout.entries
-        n_groups = len(self.layout.groups)
-        picks = moved if labels else [k for k in moved if k < n_groups]
-        # what the tab has once these go: the picked entries new, the rest as they were
-        sent_data = (posepack.merge(self.sent.data, frame.data, self.layout.starts,
-                                    np.asarray(picks, dtype=np.int64))
-                     if self.sent is not None else frame.data.copy())
-        if stream is not None:
-            stream.send(frame, picks)
-        else:
-            for k in picks:
-                name, props = entries[k]
-                # all the node's arrays in one message, each its own copy (the wire owns it)
-                update_scene_node(self.scene, name, {p: frame.data[a:b].reshape(shape).copy()
-                                                     for p, a, b, shape in props})
-        self.sent = Frame(self.layout, sent_data)
-        return len(picks)
-
-    def remove(self) -> None:
-        for h in self.handles:
-            try:
-                h.remove()
-            except Exception:  # the client may already be gone
-                pass
-        self.handles.clear()
-        self.sent = None

@@ -8,7 +8,13 @@ from scipy.spatial.transform import Rotation
 
 from app.lab.spec import SceneNode
 from app.session import Session, lab_ids
-from app.web.scene import SceneLayout, _axes_and_scale, wxyz_from_R
+from app.web.scene import (
+    GHOST_MIN_OPACITY,
+    HIGHLIGHT_OPACITY,
+    SceneLayout,
+    _axes_and_scale,
+    wxyz_from_R,
+)
 
 
 def test_quaternions_match_scipy_on_random_and_half_turn_rotations():
@@ -46,12 +52,16 @@ def test_capsule_becomes_a_cylinder_and_two_caps_at_its_ends():
     assert cyl.scales == [(0.05, 0.05, 0.4)] and cyl.colors == [(10, 20, 30)]
 
 
-def test_ghost_parts_are_a_separate_translucent_group():
+def test_ghost_parts_are_a_separate_translucent_group_never_fainter_than_readable():
     lay = SceneLayout(2, [SceneNode("a", "sphere", (0.1,)),
-                          SceneNode("ghost/a", "sphere", (0.1,), opacity=0.3)])
+                          SceneNode("ghost/a", "sphere", (0.1,), opacity=0.3),
+                          SceneNode("ghost2/a", "sphere", (0.1,), opacity=0.6),
+                          SceneNode("ghost3/a", "sphere", (0.1,), opacity=0.3, style="highlight")])
     by_name = {g.name: g for g in lay.groups}
     assert by_name["/lab/v2/ghost_sphere"].translucent
-    assert by_name["/lab/v2/ghost_sphere"].opacities == [0.3]
+    # several ghost arms share one batched group; a ghost is at least GHOST_MIN_OPACITY
+    assert by_name["/lab/v2/ghost_sphere"].opacities == [GHOST_MIN_OPACITY, 0.6,
+                                                         HIGHLIGHT_OPACITY]
     assert not by_name["/lab/v2/solid_sphere"].translucent
 
 

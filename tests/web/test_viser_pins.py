@@ -120,9 +120,10 @@ def test_direct_pose_frames_follow_the_nodes_they_move_and_carry_viser_s_owner(w
     sid = worker.op_open("reference-model", live=True)["id"]
     frames = [decode_frame(raw) for raw in _raw_frames(worker, sid, 2.5)]
     created: dict[str, str] = {}  # node name -> owner, as viser created it
-    direct = 0
+    direct = labels = 0
+    poses = ("SceneNodeUpdateMessage", "SetPositionMessage")
     for frame in frames:
-        updates = [m for m in frame if m["type"] == "SceneNodeUpdateMessage"]
+        updates = [m for m in frame if m["type"] in poses]
         for m in frame:
             if m["type"] in ("BatchedMeshesMessage", "BatchedAxesMessage", "LabelMessage"):
                 created[m["name"]] = m["owner"]
@@ -130,9 +131,15 @@ def test_direct_pose_frames_follow_the_nodes_they_move_and_carry_viser_s_owner(w
             assert created.get(m["name"]) == m["owner"], m["name"]
         if len(updates) == len(frame) and len(updates) >= 5:
             direct += 1  # every group (and label) of the frame in one websocket message
-            assert all(isinstance(a, np.ndarray) and a.dtype == np.float32
-                       for m in updates for a in m["updates"].values())
+            arrays = [a for m in updates for a in (m["updates"].values() if "updates" in m
+                                                    else [m["position"]])]
+            assert all(isinstance(a, np.ndarray) and a.dtype == np.float32 for a in arrays)
+            # a label moves through SetPositionMessage (viser ignores a props "position")
+            labels += sum(m["type"] == "SetPositionMessage" and "/label_" in m["name"]
+                          for m in updates)
+            assert not any("position" in m.get("updates", {}) for m in updates)
     assert direct >= 30, f"{direct} direct frames in 2.5 s (30 Hz stream)"
+    assert labels > 0, "the frame labels never moved"
 
 
 def test_without_the_direct_stream_poses_go_through_viser_s_buffer():
@@ -150,16 +157,19 @@ def test_without_the_direct_stream_poses_go_through_viser_s_buffer():
 def test_the_fast_wire_dict_is_what_viser_itself_would_send(binary):
     from viser import _messages
 
-    from app.web.fastpath import _GUI_FIELDS, _SCENE_FIELDS, wire_dict
+    from app.web.fastpath import _GUI_FIELDS, _POSE, _SCENE_FIELDS, wire_dict
 
     rng = np.random.default_rng(0)
     scene = _messages.SceneNodeUpdateMessage("/lab/v1/solid_sphere", {
         "batched_positions": rng.random((14, 3)).astype(np.float32),
         "batched_wxyzs": rng.random((14, 4)).astype(np.float32)})
     scene.owner = "client-3"
-    label = _messages.SceneNodeUpdateMessage("/lab/v1/label_2", {"position": np.ones(3)})
+    label = _messages.SetPositionMessage("/lab/v1/label_2", np.ones(3, np.float32))
+    label.owner = "client-3"
+    turn = _messages.SetOrientationMessage("/lab/v1/gizmo_4", np.ones(4, np.float32))
     plot = _messages.GuiUpdateMessage("uuid-1", {"data": (np.arange(5.0), rng.random(5))})
-    for msg, fields in ((scene, _SCENE_FIELDS), (label, _SCENE_FIELDS), (plot, _GUI_FIELDS)):
+    for msg, fields in ((scene, _SCENE_FIELDS), (label, _POSE["position"][1]),
+                        (turn, _POSE["wxyz"][1]), (plot, _GUI_FIELDS)):
         ours, theirs = ([] if binary else None), ([] if binary else None)
         assert wire_dict(msg, fields, ours) == type(msg).as_serializable_dict(msg, theirs)
         assert ours == theirs  # the same binary buffers, in the same order
@@ -343,11 +353,14 @@ def test_a_direct_frame_message_decodes_to_the_frame_s_arrays_in_viser_s_layout(
         raw = frame_message(frame, plan)
         got = decode_frame(raw)
         assert [m["name"] for m in got] == [layout.entries[k][0] for k in picks]
+        kinds = {"update": "SceneNodeUpdateMessage", "position": "SetPositionMessage",
+                 "wxyz": "SetOrientationMessage"}
         for m, k in zip(got, picks, strict=True):
-            assert m["owner"] == 7 and m["type"] == "SceneNodeUpdateMessage"
-            want = frame[layout.entries[k][0]]
-            assert set(m["updates"]) == set(want)
-            for prop, arr in m["updates"].items():
+            assert m["owner"] == 7 and m["type"] == kinds[layout.kinds[k]]
+            want = {p: frame.data[a:b].reshape(shape) for p, a, b, shape in layout.entries[k][1]}
+            got_props = m["updates"] if "updates" in m else {p: m[p] for p in want}
+            assert set(got_props) == set(want)
+            for prop, arr in got_props.items():
                 np.testing.assert_array_equal(np.asarray(arr).reshape(want[prop].shape),
                                               want[prop])
         csize = int.from_bytes(raw[8:16], "little")
