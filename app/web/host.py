@@ -2,11 +2,12 @@
 
 `HostedSession` serialises every use of one `app.session.Session` (REST
 calls, the tabs' widgets, the real-time loop) behind one lock, fans frames,
-plots and events out to the session's `LabView`s (computed in the loop
-thread, handed to viser's event loop thread to send), and answers the
-panel's requests (`PanelHost`). `jsonable` makes what a session returns safe for
-JSON (NaN and inf become null: the state of a diverged simulation must
-still be readable).
+refreshes (`app.web.refresh`), dynamic scene data and events out to the
+session's `LabView`s (computed in the loop thread, handed to viser's event loop
+thread to send), follows the session's shaped spec (a new robot or law: the tabs
+rebuild their widgets), and answers the panel's requests (`PanelHost`).
+`jsonable` makes what a session returns safe for JSON (NaN and inf become null:
+the state of a diverged simulation must still be readable).
 """
 
 from __future__ import annotations
@@ -20,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from app.web.numbers import numbers_html
-from app.web.plots import history_arrays, plot_arrays, plot_signals
+from app.web.gizmo import bound_pose
+from app.web.refresh import Content
 from app.web.scene import SceneLayout
 
 __all__ = ["HostedSession", "jsonable"]
@@ -29,6 +30,7 @@ __all__ = ["HostedSession", "jsonable"]
 STEP_SECONDS = 0.1  # the panel's "Step" button
 MAX_CATCH_UP_S = 0.25  # most simulated time one tick makes up for skipped ticks
 MAX_DEBT_S = 0.5  # most wall time lost to stalls that a session still repays (the rest is let go)
+DATA_HZ = 10.0  # most often a runtime's dynamic scene data is read and sent
 
 
 _NOTED: set[str] = set()
@@ -92,9 +94,10 @@ class HostedSession:
         self._post = post if post is not None else (lambda fn: fn())
         self._layout: SceneLayout | None = None
         self._event_seq = -1
-        self._plot_names = plot_signals(self.spec.plots)
         self._plot_window = plot_window_s
         self._plot_points = plot_points
+        self.content = Content(self.spec, plot_window_s, plot_points)
+        self._data_at = -1.0  # monotonic time of the last scene_data read
         # Real-time factor over a sliding window: simulated / wall seconds.
         self.rt_sim = 0.0
         self.rt_wall = 0.0
@@ -211,12 +214,25 @@ class HostedSession:
             self.dirty = True
         return self._layout
 
+    def _local(self, layout: SceneLayout) -> dict[int, np.ndarray] | None:
+        """The gizmos' poses in their nodes' frames, from the bound parameters
+        (caller holds the lock); None without gizmos."""
+        if not layout.gizmos:
+            return None
+        params, specs = self.s.params, {p.name: p for p in self.spec.params}
+        out = {}
+        for i in layout.gizmos:
+            binds = layout.nodes[i].binds
+            if all(b in params and b in specs for b in binds):
+                out[i] = bound_pose(binds, params, specs)
+        return out
+
     def snapshot(self) -> tuple[SceneLayout, dict[str, Any], tuple[np.ndarray, float]]:
         """(layout, packed poses, camera extent) for a tab that is attaching."""
         with self.lock:
             layout = self.layout()
             poses = self.s.scene_pose_array()
-            return layout, layout.pack(poses), layout.extent(poses)
+            return layout, layout.pack(poses, self._local(layout)), layout.extent(poses)
 
     def push_frame(self) -> int:
         """Pack the current poses once and send what moved to every tab.
@@ -240,8 +256,14 @@ class HostedSession:
             poses = self.s.scene_pose_array()
             if len(poses) != len(layout.nodes):  # the geometry changed since the last check
                 layout = self.layout(check=True)
-            packed = layout.pack(poses)
+            packed = layout.pack(poses, self._local(layout))
             events = self._new_events()
+            data = None
+            if layout.dynamic:
+                now = time.monotonic()
+                if flush or now - self._data_at >= 1.0 / DATA_HZ:
+                    self._data_at = now
+                    data = self.s.scene_data()
 
         def apply() -> None:
             for v in views:
@@ -250,6 +272,8 @@ class HostedSession:
                         v.rebuild(layout, packed)
                     else:
                         v.frame(packed, flush=flush)
+                    if data is not None:
+                        v.scene_data(data)
                     for e in events:
                         v.event(e)
                 except Exception as exc:  # a tab closing under our feet
@@ -266,7 +290,8 @@ class HostedSession:
         return events
 
     def push_refresh(self) -> None:
-        """Plots, live numbers, status and widget values for every tab (plot rate)."""
+        """Plots, tables, live numbers, status, widget values and the preset in force
+        for every tab (plot rate); new widgets first when the shaped spec changed."""
         views = list(self.views)
         if not views:
             return
@@ -274,30 +299,32 @@ class HostedSession:
             if self.closed:
                 return
             self.layout(check=True)  # a rebuild marks the session dirty: next frame swaps nodes
+            spec = self.s.spec
+            respec = spec is not self.spec
+            if respec:
+                self.spec = spec
+                self.content = Content(spec, self._plot_window, self._plot_points)
+            content = self.content
             state = self.s.state()
             params = self.s.params
             paused = bool(self.s.paused)
+            preset = (self.s.preset_name, bool(self.s.preset_modified))
             t = float(state.get("t", 0.0))
-            history = (self.s.history_arrays(self._plot_names,
-                                             since=max(0.0, t - self._plot_window),
-                                             max_points=self._plot_points)
-                       if self._plot_names else None)
+            histories = [self.s.history_arrays(names, since=max(0.0, t - window),
+                                               max_points=self._plot_points)
+                         if names else None for names, window in content.requests()]
         if self.rt_wall > 0.5:
             self.rtf = self.rt_sim / self.rt_wall
             self.rt_sim = self.rt_wall = 0.0
-        numbers = numbers_html(self.spec.signals, state)
-        plot_data = None
-        if history is not None:
-            arrays = history_arrays(history, self._plot_names)
-            plot_data = [tuple(np.ascontiguousarray(a, dtype=np.float64)
-                               for a in plot_arrays(p, history, arrays))
-                         for p in self.spec.plots]
-        status = (t, self.playing, paused, self.rtf)
+        bundle = content.bundle(state, params, histories, (t, self.playing, paused, self.rtf),
+                                preset)
 
         def apply() -> None:
             for v in views:
                 try:
-                    v.refresh(plot_data, numbers, params, status)
+                    if respec or v.spec is not spec:
+                        v.respec(spec, params)
+                    v.refresh(bundle)
                 except Exception as exc:
                     _note_once(exc)
 

@@ -17,8 +17,10 @@ import numpy as np
 
 from app.lab.spec import Plot
 
-__all__ = ["PALETTE", "history_arrays", "plot_arrays", "plot_signals", "uplot_config"]
+__all__ = ["PALETTE", "PLOT_HEIGHT_PX", "history_arrays", "plot_arrays", "plot_signals",
+           "uplot_config"]
 
+PLOT_HEIGHT_PX = 165  # a time plot in the experiment panel: several fit beside the scene
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
            "#5c7cfa")
 
@@ -48,8 +50,8 @@ def uplot_config(plot: Plot) -> dict[str, Any]:
         "title": f"{plot.title} [{plot.unit}]" if plot.unit else plot.title,
         "scales": {"x": {"time": False}},
         "axes": ({"label": "t [s]"}, {"label": plot.unit or ""}),
-        "legend": {"show": True},
-        "aspect": 1.6,
+        "legend": {"show": True, "live": False},
+        "height": PLOT_HEIGHT_PX,
     }
 
 

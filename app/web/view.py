@@ -1,30 +1,41 @@
-"""One browser tab's view of a hosted session: theme, camera, panel, scene, plots.
+"""One browser tab's view of a hosted session: theme, layout, camera, panels, scene.
+
+The page at 1440 x 900: the control panel docked left (`app.web.panel`), the
+experiment panel docked right (plots, image and matrix panels, live numbers; the
+lecture text in a second tab: `app.web.experiment`), the 3D view between them
+with the camera framed on the robot.
 
 A `LabView` is built when viser reports the tab connected and lives as long
 as its websocket. The worker's real-time loop feeds it: `frame` with the
-packed poses (sent only where they moved), `refresh` with plots, numbers,
-status and parameter values at plot rate, `notify` for session events.
-Every call tolerates a tab that has just gone away.
+packed poses (sent only where they moved), `scene_data` with a runtime's dynamic
+geometry, `refresh` with a refresh `Bundle` at plot rate, `respec` when the
+session's shaped spec changes, `notify` for session events. Every call tolerates
+a tab that has just gone away.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from app.lab.spec import LabSpec
+from app.lab.spec import LabSpec, SceneNode
+from app.web.experiment import ExperimentPanel
 from app.web.fastpath import update_gui
+from app.web.gizmo import bound_values
 from app.web.panel import Panel, PanelHost
-from app.web.plots import uplot_config
-from app.web.scene import Frame, SceneLayout, SceneView
+from app.web.refresh import Bundle
+from app.web.scene import Frame, SceneLayout
+from app.web.sceneview import SceneView
 
-__all__ = ["LabView"]
+__all__ = ["CONTROLS_WIDTH_PX", "LabView"]
 
 EVENT_COLORS = {"diverged": "red", "singular": "yellow", "info": "blue"}
 EVENT_TITLES = {"diverged": "Simulation stopped", "singular": "Singularity", "info": "Note"}
 LABEL_EVERY = 3  # frame labels follow every 3rd pose frame (10 Hz at 30 Hz), or at once on change
+CONTROLS_WIDTH_PX = 360
+CAMERA_DISTANCE = 2.6  # camera distance in scene radii (the view is about 640 px wide)
 
 
 class LabView:
@@ -38,6 +49,7 @@ class LabView:
         self.stream = stream  # a DirectStream for the pose frames, or None
         self.spec = spec
         self.sid = sid
+        self.host = host
         self.closed = False
         self.messages = 0
         self.frames = 0
@@ -48,27 +60,25 @@ class LabView:
                 {"text": "Help", "icon": "Description", "href": "/static/about.html"},
             ), "image": None},
             control_width="large", dark_mode=False, show_logo=False, show_share_button=False)
-        gui.main_panel.dock_right()
+        gui.main_panel.dock_left()
+        gui.main_panel.set_width(CONTROLS_WIDTH_PX)
         gui.set_panel_label(spec.title)
         client.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.1,
                               section_size=0.5, plane="xy")
-        self.scene = SceneView(client.scene, layout)
+        self.scene = SceneView(client.scene, layout, self._drag)
         with client.atomic():
             self.scene.create(packed)
         self.frame_camera(extent)
         self.panel = Panel(gui, spec, params, host, self.notify,
                            csv_url=f"/api/sessions/{sid}/history.csv")
-        self.plots = []
-        if self.panel.plot_folder is not None:
-            with self.panel.plot_folder:
-                for p in spec.plots:
-                    # Never an empty x column: viser's chart keeps its x zoom relative to the
-                    # data span, and the span of no data (inf - inf) would stick as NaN.
-                    blank = (np.array([0.0, 1.0]),) + tuple(
-                        np.full(2, np.nan) for _ in p.series)
-                    self.plots.append(gui.add_uplot(blank, **uplot_config(p)))
+        self.experiment = ExperimentPanel(gui, spec)
         if stream is not None:
             stream.hold()  # no direct frame before the nodes it moves exist
+
+    @property
+    def plots(self) -> list:
+        """The chart handles, in the spec's plot order."""
+        return self.experiment.plots
 
     def frame_camera(self, extent: tuple[np.ndarray, float]) -> None:
         """Look at the robot from the front-right, far enough to see its reach."""
@@ -78,7 +88,7 @@ class LabView:
         camera = self.client.camera
         with self.client.atomic():  # position first: it drags look_at along (viser 1.1.1)
             camera.up_direction = (0.0, 0.0, 1.0)
-            camera.position = tuple(centre + 2.4 * radius * direction)
+            camera.position = tuple(centre + CAMERA_DISTANCE * radius * direction)
             camera.look_at = tuple(centre)
 
     def rebuild(self, layout: SceneLayout, packed: Frame) -> None:
@@ -87,15 +97,36 @@ class LabView:
             return
         with self.client.atomic():
             self.scene.remove()
-            self.scene = SceneView(self.client.scene, layout)
+            self.scene = SceneView(self.client.scene, layout, self._drag)
             self.scene.create(packed)
         if self.stream is not None:
             self.stream.hold()
 
+    def respec(self, spec: LabSpec, params: Mapping[str, Any]) -> None:
+        """The session's shaped spec changed (another robot, another law)."""
+        if self.closed:
+            return
+        self.spec = spec
+        with self.client.atomic():
+            self.panel.respec(spec, params)
+            self.experiment.rebuild(spec)
+        if self.stream is not None:
+            self.stream.hold()
+
+    def _drag(self, node: SceneNode, local: np.ndarray) -> bool:
+        """A gizmo dragged in this tab: a validated set of its bound parameters."""
+        try:
+            values = bound_values(node.binds, local, {p.name: p for p in self.spec.params})
+            self.host.gui_set(values)
+        except ValueError as exc:  # refused: the gizmo snaps back to the parameters
+            self.notify("Not applied", str(exc), "red")
+            return False
+        return True
+
     def frame(self, packed: Frame, flush: bool = False) -> int:
-        """Send what moved: one direct websocket message with every group and label,
-        or (no direct stream, or viser still has messages to deliver first) one viser
-        message per group in one atomic window, labels at a third of the rate.
+        """Send what moved: one direct websocket message with every entry, or (no
+        direct stream, or viser still has messages to deliver first) one viser
+        message per entry in one atomic window, labels at a third of the rate.
         Returns the node updates sent. While the tab is backed up nothing goes (and
         nothing is marked sent: the next frame carries what moved)."""
         if self.closed:
@@ -116,19 +147,28 @@ class LabView:
         self.messages += n
         return n
 
-    def refresh(self, plot_data: Sequence[tuple[np.ndarray, ...]] | None, numbers: str,
-                params: Mapping[str, Any], status: tuple[float, bool, bool, float]) -> None:
-        """Plot data (one tuple per spec plot), live numbers, status, parameter values.
-
-        The plots, numbers and status go as ONE direct websocket message when the tab's
-        stream is ready (`DirectStream.send_gui`: viser's buffer costs about as much per
-        message as the message itself, and a refresh is seven of them), else through
-        viser in one atomic window; widget values always through viser."""
+    def scene_data(self, data: Mapping[str, Any]) -> None:
+        """A runtime's dynamic geometry and texts (``Session.scene_data()``)."""
         if self.closed:
             return
-        updates = [] if plot_data is None else [
-            (handle, {"data": data}) for handle, data in zip(self.plots, plot_data, strict=False)]
-        updates += self.panel.content_updates(numbers, status)
+        stream = self.stream
+        if stream is not None and not stream.backed_up() and stream.ready():
+            self.scene.set_data(data, stream)
+        else:
+            with self.client.atomic():
+                self.scene.set_data(data)
+
+    def refresh(self, bundle: Bundle) -> None:
+        """Plots, tables, live numbers, status, parameter values, the preset in force.
+
+        The plots, tables, numbers and status go as ONE direct websocket message when
+        the tab's stream is ready (`DirectStream.send_gui`: viser's buffer costs about
+        as much per message as the message itself), else through viser in one atomic
+        window; widget values always through viser."""
+        if self.closed:
+            return
+        updates = self.experiment.updates(bundle)
+        updates += self.panel.content_updates(bundle.status)
         stream = self.stream
         if updates and stream is not None and not stream.backed_up() and stream.ready():
             stream.send_gui([(handle._impl.uuid, props) for handle, props in updates])
@@ -136,7 +176,8 @@ class LabView:
         with self.client.atomic():
             for handle, props in updates:
                 update_gui(handle, props)
-            self.panel.sync(params)
+            self.panel.sync(bundle.params)
+            self.panel.sync_preset(*bundle.preset)
 
     def notify(self, title: str, body: str, color: str = "blue") -> None:
         if self.closed:
