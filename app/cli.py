@@ -1,4 +1,8 @@
-"""The ``armlab`` command: ``armlab serve`` runs the lab server, ``armlab bench`` prints figures."""
+"""The ``armlab`` command: ``armlab serve`` runs the lab server, ``armlab bench`` prints figures.
+
+``armlab --help`` lists the subcommands with what each does; ``armlab COMMAND --help``
+gives a command's own options.
+"""
 
 from __future__ import annotations
 
@@ -40,18 +44,48 @@ def _bench(argv: list[str]) -> int:
     return status
 
 
+#: subcommand -> one line on what it does (``armlab --help``)
+COMMANDS: dict[str, str] = {
+    "serve": "run the lab server for a class on one port: the labs' pages, their 3D view "
+             "and the REST API",
+    "bench": "print figures for sizing a server: sessions held in real time, speed, latency",
+}
+
+
+def usage(commands: dict[str, object]) -> str:
+    """The top-level help: what armlab is, then each subcommand and its line.
+
+    >>> print(usage({"serve": None, "bench": None}).splitlines()[0])
+    usage: armlab {serve,bench} ...
+    """
+    names = [c for c in COMMANDS if c in commands]
+    width = max(len(c) for c in names)
+    lines = [f"usage: armlab {{{','.join(names)}}} ...", "",
+             "armlab: an interactive lab for the lecture on model-based nonlinear robot arm "
+             "control.", "", "commands:"]
+    lines += [f"  {c:<{width}}  {COMMANDS[c]}" for c in names]
+    lines += ["", "`armlab COMMAND --help` lists a command's own options."]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = {"bench": _bench}
+    commands = {"serve": None, "bench": _bench}
     try:
         serve = import_module("app.web.serve")
         commands["serve"] = serve.main
     except ModuleNotFoundError as exc:  # the web layer is optional for headless installs
         if exc.name != "app.web.serve":
             raise
-    if not argv or argv[0] in ("-h", "--help") or argv[0] not in commands:
-        print(f"usage: armlab {{{','.join(commands)}}} ...", file=sys.stderr)
-        return 0 if argv and argv[0] in ("-h", "--help") else 2
+        del commands["serve"]
+    if argv and argv[0] in ("-h", "--help"):
+        print(usage(commands))
+        return 0
+    if not argv or argv[0] not in commands:
+        if argv:
+            print(f"armlab: unknown command {argv[0]!r}", file=sys.stderr)
+        print(usage(commands), file=sys.stderr)
+        return 2
     return int(commands[argv[0]](argv[1:]) or 0)
 
 

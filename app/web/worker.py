@@ -102,10 +102,18 @@ def warm_up() -> None:
     first compile in a running worker would stall every session on it. Between them the
     three labs run every kernel: reference-model's sample and frames, mrac's sample and
     quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
+    import labs
     from app.session import Session
     from app.web import posepack
+    from app.web.kernelcache import uncompiled_kernels
     from app.web.scene import SceneLayout
 
+    labs.specs()  # every lab module (and the kernels it uses) imported
+    missing = uncompiled_kernels()
+    start = time.perf_counter()
+    if missing:
+        print(f"armlab worker {os.getpid()}: compiling the numba kernels once (first start "
+              f"after an install, {len(missing)} kernels: up to about 20 s) ...", flush=True)
     for lab in ("reference-model", "mrac", "dh-kinematics"):
         s = Session.open(lab)
         try:
@@ -117,6 +125,9 @@ def warm_up() -> None:
             posepack.merge(a.data, a.data, layout.starts, picks)
         finally:
             s.close()
+    if missing:
+        print(f"armlab worker {os.getpid()}: numba kernels compiled in "
+              f"{time.perf_counter() - start:.1f} s (cached: later starts load them)", flush=True)
 
 
 class Worker:
