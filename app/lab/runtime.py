@@ -446,7 +446,8 @@ class ArmSimRuntime(SimRuntime):
         super().start(plant, controller, scenario, q0, **loop_options)
         self.arm = ArmScene(plant.robot)
         self.ghost = None if self.ghost_signal is None else ArmScene(
-            self.nominal, prefix="ghost/", opacity=0.3, frames=False, color=GHOST_COLOR)
+            self.nominal, prefix="ghost/", opacity=0.3, frames=False, color=GHOST_COLOR,
+            meshes=False)
         # The controller's arm usually differs from the plant in masses only: then the
         # plant's own kinematics poses the ghost (MuJoCo), else app.arm.dh does.
         self._ghost_same_geometry = self.ghost is not None and same_geometry(

@@ -10,6 +10,11 @@ the origin of K_{i-1} (``<prefix>joint<i>``); frames ``<prefix>K0`` ..
 ``<prefix>K<n>`` are axes triads labelled K_0 .. K_n, and ``<prefix>tcp`` is
 the tool frame at K_n.
 
+A catalogue robot as catalogued is drawn with its meshes instead of the
+capsules and joint spheres (`app.robots.visuals`: parts ``<prefix>part<k>``,
+each rigid in its DH frame); a robot edited live, or an arm built with
+``meshes=False`` (the translucent ghosts), keeps the capsules.
+
 `ArmScene.nodes()` is the static list (it changes only when the DH
 parameters change); `ArmScene.pose_array(F)` maps world frames F = T_w_i
 (n+1, 4, 4) to a world pose per node in that order with one batched product
@@ -32,6 +37,7 @@ import numpy as np
 from app.arm.dh import link_transform
 from app.arm.robot import Robot
 from app.lab.spec import SceneNode
+from app.robots.visuals import visuals
 from app.sim.posekernels import attach
 
 __all__ = ["ArmScene", "ellipsoid_pose", "pose_from"]
@@ -78,8 +84,11 @@ class ArmScene:
         opacity: float = 1.0,
         frames: bool = True,
         color: tuple[int, int, int] = LINK_COLOR,
+        meshes: bool = True,
     ) -> None:
         self.robot = robot
+        # the catalogue's mesh parts (assets/), or capsules for an edited robot / a ghost
+        self.visuals = visuals(robot) if meshes else ()
         self.prefix = prefix
         self.opacity = float(opacity)
         self.draw_frames = frames
@@ -103,7 +112,9 @@ class ArmScene:
         """The static node list (names, kinds, sizes, colours)."""
         p, r, op = self.prefix, self.radius, self.opacity
         out: list[SceneNode] = []
-        for i, (d_len, a_len, _) in enumerate(self._segments, start=1):
+        for k, v in enumerate(self.visuals):
+            out.append(SceneNode(f"{p}part{k}", "mesh", (1.0,), v.color, op, mesh=v.mesh))
+        for i, (d_len, a_len, _) in enumerate(() if self.visuals else self._segments, start=1):
             if d_len is not None:
                 out.append(SceneNode(f"{p}link{i}d", "capsule", (d_len, r), self.color, op))
             if a_len is not None:
@@ -133,8 +144,12 @@ class ArmScene:
         src: list[int] = []
         C: list[np.ndarray] = []
         flip = np.diag([1.0, -1.0, -1.0, 1.0])
+        for v in self.visuals:  # a mesh part is authored in its frame's coordinates
+            src.append(v.frame)
+            C.append(np.eye(4))
+        segments = () if self.visuals else self._segments
         for i, (lk, (d_len, a_len, prismatic)) in enumerate(
-                zip(self.robot.links, self._segments, strict=True)):
+                zip(self.robot.links, segments, strict=False)):
             if d_len is not None:
                 if prismatic:
                     R_A = link_transform(lk, 0.0)[:3, :3]  # q moves only the origin

@@ -23,6 +23,7 @@ import numpy as np
 import trimesh
 
 from app.lab.spec import SceneNode
+from app.robots.visuals import mesh_path
 from app.web import posepack
 from app.web.fastpath import update_scene_node
 
@@ -87,9 +88,13 @@ _MESHES: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere or cube."""
+    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere or cube, or of a
+    mesh part's file (``mesh:<path under assets/>``, `app.robots.visuals`), loaded once."""
     if not _MESHES:
         _MESHES.update(_unit_meshes())
+    if shape not in _MESHES and shape.startswith("mesh:"):
+        m = trimesh.load(mesh_path(shape[5:]), force="mesh")
+        _MESHES[shape] = (np.asarray(m.vertices, np.float32), np.asarray(m.faces, np.uint32))
     return _MESHES[shape]
 
 
@@ -97,7 +102,8 @@ def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
 class Group:
     """One instanced geometry node: which scene nodes feed it and how.
 
-    shape:  "cylinder", "sphere" or "cube" (unit mesh) or "axes" (frames).
+    shape:  "cylinder", "sphere" or "cube" (unit mesh), "mesh:<file>" (a mesh part) or
+            "axes" (frames).
     nodes:  index of the feeding SceneNode per instance (N,).
     role:   per instance, how its pose is derived: "body" (the node's pose),
             "cap0"/"cap1" (capsule end spheres), "ellipsoid".
@@ -141,7 +147,9 @@ class SceneLayout:
         groups: dict[str, Group] = {}
 
         def group(shape: str, translucent: bool) -> Group:
-            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{shape}"
+            tag = shape if not shape.startswith("mesh:") else \
+                "mesh_" + shape[5:].removesuffix(".glb").replace("/", "_")
+            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{tag}"
             if shape == "axes":
                 key = f"{self.prefix}/frames"
             if key not in groups:
@@ -173,6 +181,8 @@ class SceneLayout:
             elif n.kind == "box":
                 ext = (size * 3)[:3] if len(size) < 3 else size[:3]
                 add(group("cube", ghost), "body", tuple(ext))
+            elif n.kind == "mesh":  # one group per mesh file: ghosts share it, batched
+                add(group(f"mesh:{n.mesh}", ghost), "body", (size[0],) * 3)
             elif n.kind == "ellipsoid":
                 add(group("sphere", True if n.opacity < 1.0 else ghost), "ellipsoid", (1.0,) * 3)
             else:

@@ -50,6 +50,9 @@ class LabView:
             control_width="large", dark_mode=False, show_logo=False, show_share_button=False)
         gui.main_panel.dock_right()
         gui.set_panel_label(spec.title)
+        # viser's default image-based light washes colours out to pastel (and a ghost to
+        # white on white): a dimmer environment keeps the links' colours readable
+        client.scene.configure_environment_map("warehouse", environment_intensity=0.45)
         client.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.1,
                               section_size=0.5, plane="xy")
         self.scene = SceneView(client.scene, layout)
