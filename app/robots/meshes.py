@@ -13,6 +13,8 @@ per part. The shapes follow the DH geometry of the catalogue table (seed 000
   tapered upper arm, elbow housing (joint-3 motor), forearm with the wrist
   motors at its rear, wrist and flange.
 - planar-2r: two tapered links with their joint housings (direct drive).
+- cylindrical-3, rrt, tr-robot: columns, carriages and rails for their prismatic
+  joints, motor housings on the revolute axes.
 
 A robot edited live (dh-kinematics changes its table) no longer matches its
 meshes; `app.lab.scene.ArmScene` then draws capsules.
@@ -148,7 +150,61 @@ def _planar_2r() -> list[Part]:
     ]
 
 
-_BUILDERS = {"articulated-6r": _articulated_6r, "planar-2r": _planar_2r}
+def _cylindrical_3() -> list[Part]:
+    from app.robots.cylindrical_3 import ARM, COLUMN, D1
+
+    # K_1 on the column axis d_1 up, turning with q1; the carriage K_2 rides d_2 higher
+    # with z_2 horizontal; the arm's tip is K_3, the arm runs back along -z_3.
+    return [
+        Part("base", 0, GREY, cylinder("z", 0.17, 0.0, 0.06)),
+        Part("motor1", 0, DARK, cylinder("z", 0.05, 0.06, 0.20, at=(-0.17, 0.0, 0.0))),
+        Part("column", 1, SILVER, cylinder("z", 0.06, 0.05 - D1, COLUMN - D1)),
+        Part("carriage", 2, ORANGE, trimesh.creation.box(extents=(0.17, 0.17, 0.17))),
+        Part("motor3", 2, DARK, cylinder("y", 0.045, 0.085, 0.16)),
+        Part("arm", 3, SILVER, trimesh.util.concatenate([
+            cylinder("z", 0.03, -ARM, 0.0),
+            trimesh.creation.box(extents=(0.09, 0.04, 0.04)).apply_translation((0, 0, 0.02)),
+        ])),
+    ]
+
+
+def _rrt() -> list[Part]:
+    from app.robots.rrt import BOOM, H1
+
+    # z_0 points down (K_0 on the floor); K_1 = K_2 at the shoulder, h_1 up, where the
+    # column (down = +y_1) meets the joint-2 axis z_1 (= y_2); the boom slides along z_2
+    # and its tip is K_3.
+    return [
+        Part("base", 0, GREY, cylinder("z", 0.16, -0.06, 0.0)),
+        Part("motor1", 0, DARK, cylinder("z", 0.05, -0.22, -0.06, at=(-0.16, 0.0, 0.0))),
+        Part("column", 1, ORANGE, cylinder("y", 0.07, 0.0, H1 - 0.05)),
+        Part("motor2", 1, DARK, cylinder("z", 0.06, 0.09, 0.20)),
+        Part("shoulder", 2, ORANGE, trimesh.util.concatenate([
+            cylinder("y", 0.09, -0.09, 0.09),
+            cylinder("z", 0.05, -0.15, 0.25),
+        ])),
+        Part("boom", 3, SILVER, cylinder("z", 0.03, -BOOM, 0.0)),
+    ]
+
+
+def _tr_robot() -> list[Part]:
+    from app.robots.tr_robot import R2, SLIDE_HEIGHT, L
+
+    # x_0 up, z_0 along the slide; the carriage K_1 rides q1 along z_0; the pendulum's tip
+    # is K_2 (the rod runs back along -x_2 to the joint, whose axis is z_1).
+    posts = [trimesh.creation.box(extents=(SLIDE_HEIGHT, 0.05, 0.05)).apply_translation(
+        (-0.5 * SLIDE_HEIGHT, 0.0, z)) for z in (-0.72, 0.72)]
+    return [
+        Part("rail", 0, GREY, trimesh.util.concatenate([
+            trimesh.creation.box(extents=(0.05, 0.05, 1.5)), *posts])),
+        Part("carriage", 1, ORANGE, trimesh.creation.box(extents=(0.12, 0.2, 0.2))),
+        Part("motor2", 1, DARK, cylinder("z", 0.05, 0.10, 0.18)),
+        Part("pendulum", 2, BLUE, tapered((-L, 0.0, 0.0), R2, (0.0, 0.0, 0.0), R2)),
+    ]
+
+
+_BUILDERS = {"articulated-6r": _articulated_6r, "planar-2r": _planar_2r,
+             "cylindrical-3": _cylindrical_3, "rrt": _rrt, "tr-robot": _tr_robot}
 
 
 def parts(robot: str) -> list[Part]:

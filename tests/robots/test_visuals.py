@@ -11,7 +11,7 @@ from app.lab.scene import ArmScene
 from app.robots import meshes, shared
 from app.robots.visuals import ASSETS, mesh_path, visuals
 
-MESHED = ["articulated-6r", "planar-2r"]
+MESHED = ["articulated-6r", "planar-2r", "cylindrical-3", "rrt", "tr-robot"]
 
 
 @pytest.mark.parametrize("name", MESHED)
