@@ -99,3 +99,16 @@ def test_sine_fit_and_window_checks():
         frequency_point(t, np.zeros_like(t), np.sin(20 * t), 20.0)
     with pytest.raises(ValueError, match="increasing"):
         resonance_peaks([3.0, 2.0, 1.0], [1.0, 2.0, 1.0])
+
+
+def test_hann_taper_cuts_the_leakage_of_an_undamped_free_oscillation():
+    """1/(s^2 + 25) driven at 3 rad/s from rest keeps its free 5 rad/s oscillation forever."""
+    t = np.arange(0.0, 40.0, 1e-3)
+    w, w0 = 3.0, 5.0
+    u = np.sin(w * t)
+    y = (np.sin(w * t) - w / w0 * np.sin(w0 * t)) / (w0**2 - w**2)  # closed form from rest
+    G = 1.0 / (w0**2 - w**2)
+    hann = frequency_point(t, u, y, w)
+    rect = frequency_point(t, u, y, w, taper="none")
+    assert abs(hann / G - 1) < 1e-4
+    assert abs(rect / G - 1) > 10 * abs(hann / G - 1)
