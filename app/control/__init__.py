@@ -8,4 +8,10 @@
 - `mrac`: `MRAC`, `SingleAxisModel` (seed 000 §5.3).
 - `flexible`: `MotorPD`, `LinkPD`, `FeedbackLinearization` and the pole analysis
   (seed 001 §7.7, §8.3.3).
+- `flexible_geometry`: the flexible joint's X_k = ad_f^k g, det [X1..X4], Lie brackets,
+  the y-chain check (seed 001 §8.1-8.3), for display.
+- `flexible_transmission`: Theta_l/U, Theta_m/U, resonance and antiresonance (§7.7);
+  the geared link's reflection and rigid limit (§5.2).
+- `analysis`: response metrics, windowed RMS, Ziegler-Nichols experiments (§7.5),
+  sine-sweep frequency response (LABS.md S7).
 """
