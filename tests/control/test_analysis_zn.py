@@ -40,6 +40,7 @@ def test_step_experiment_on_fopdt_finds_R_L_and_the_classical_table():
     assert pi.Ti == pytest.approx(3 * L, abs=6 * dt) and pi.Td == 0.0
     # the tangent passes through the initial level at t0 + L
     assert st.tangent(t0 + st.L) == pytest.approx(0.3, abs=1e-12)
+    assert st.as_dict() == {"R_slope": st.R, "L_lag": st.L}
 
 
 def test_step_experiment_on_the_speed_plant_is_the_inflection_tangent():
@@ -112,6 +113,7 @@ def test_ultimate_gain_of_the_stand_with_inductance_is_10():
     assert (g.K, g.Ti, g.Td) == pytest.approx((6.0, 0.993, 0.248), rel=0.01)
     pi = res.gains("PI")
     assert (pi.K, pi.Ti) == pytest.approx((4.5, 1.656), rel=0.01)
+    assert res.as_dict() == {"K_u": res.K_u, "T_u": res.T_u}
 
 
 @pytest.mark.parametrize("K", [2.0, 5.0, 12.0])

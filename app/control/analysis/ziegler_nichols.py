@@ -27,11 +27,12 @@ half-cycle amplitudes). Gains are (K, T_i, T_d) of seed 001 §7.5's u = K (e + 1
 Public API
 ----------
 ``zn_step_experiment(t, y, *, U=1.0, t0=0.0, y0=None) -> StepTangent`` (R, L, t_star,
-y_star, slope; ``tangent(t)`` for a plot; ``gains(kind)``);
+y_star, slope; ``tangent(t)`` for a plot; ``gains(kind)``; ``as_dict()`` R_slope, L_lag);
 ``zn_step_gains(R, L, kind="PID") -> ZNGains``; ``zn_ultimate_gains(K_u, T_u, kind="PID")``;
 ``oscillation(t, y, *, t_start=None) -> Oscillation`` (growth_rate [1/s], period [s]);
 ``ultimate_gain_experiment(simulate, K_start, *, factor=1.5, K_max=1e6, rel_tol=1e-3,
-t_start=None, max_runs=80) -> UltimateGain`` (K_u, T_u, runs; ``gains(kind)``).
+t_start=None, max_runs=80) -> UltimateGain`` (K_u, T_u, omega_u, runs; ``gains(kind)``;
+``as_dict()``).
 ``ZNGains``: K, Ti [s], Td [s]; ``as_pid()`` -> dict(K, Ti, Td); ``parallel()`` -> (Kp, Ki, Kd).
 """
 
@@ -130,6 +131,10 @@ class StepTangent:
     def gains(self, kind: str = "PID") -> ZNGains:
         """The seed's step-response table applied to (R, L)."""
         return zn_step_gains(self.R, self.L, kind)
+
+    def as_dict(self) -> dict[str, float]:
+        """Signal-style names of LABS.md §4.8: R_slope, L_lag."""
+        return {"R_slope": self.R, "L_lag": self.L}
 
 
 def zn_step_experiment(t, y, *, U: float = 1.0, t0: float = 0.0,
@@ -251,6 +256,10 @@ class UltimateGain:
     def gains(self, kind: str = "PID") -> ZNGains:
         """The seed's ultimate-gain table applied to (K_u, T_u)."""
         return zn_ultimate_gains(self.K_u, self.T_u, kind)
+
+    def as_dict(self) -> dict[str, float]:
+        """Signal-style names of LABS.md §4.8: K_u, T_u."""
+        return {"K_u": self.K_u, "T_u": self.T_u}
 
 
 def ultimate_gain_experiment(simulate: Callable[[float], tuple[np.ndarray, np.ndarray]],
