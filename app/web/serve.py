@@ -4,8 +4,9 @@
                  [--idle-minutes 10]
 
 One uvicorn process serves the landing page, REST API, lab pages and the
-websocket handoff; N simulation worker processes (default: one per core) run
-the sessions. ``--host 0.0.0.0`` makes it reachable from the room (Docker).
+websocket handoff; N simulation worker processes (default: one per CPU this process
+may use, a container's CPU quota included) run the sessions. ``--host 0.0.0.0``
+makes it reachable from the room (Docker).
 """
 
 from __future__ import annotations
@@ -24,10 +25,11 @@ def parse(argv: list[str]) -> Settings:
                    "0.0.0.0 for every interface)")
     p.add_argument("--port", type=int, default=d.port, help=f"the one port (default {d.port})")
     p.add_argument("--workers", type=int, default=0,
-                   help="simulation worker processes (default: one per core)")
+                   help="simulation worker processes (default: one per CPU, "
+                        "within the CPU quota)")
     p.add_argument("--max-sessions", type=int, default=0,
                    help="sessions the server holds before answering 'full' "
-                        "(default: 32 per core)")
+                        "(default: 32 per CPU, within the CPU quota)")
     p.add_argument("--idle-minutes", type=float, default=d.idle_minutes,
                    help=f"close sessions unused this long (default {d.idle_minutes:g})")
     a = p.parse_args(argv)

@@ -9,9 +9,12 @@ tests) gets `get_settings()`. Nothing is read at import time.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from dataclasses import dataclass
 from functools import lru_cache
+
+from app.web.cpus import available_cpus
 
 __all__ = ["Settings", "get_settings"]
 
@@ -21,12 +24,12 @@ class Settings:
     """What the front and its workers need to know.
 
     host, port:      where the one public port listens.
-    workers:         simulation worker processes (default: one per core; with the tabs'
-                     streams handed to the workers one per core holds more sessions in
-                     real time than two per core and uses less CPU: ``armlab bench web``
-                     measured it).
-    max_sessions:    sessions the whole server holds; beyond it new ones get a
-                     clear "full" page (HTML) or 503 (API).
+    workers:         simulation worker processes (default: one per CPU this process may
+                     use, `cores`; with the tabs' streams handed to the workers one per
+                     core holds more sessions in real time than two per core and uses
+                     less CPU: ``armlab bench web`` measured it).
+    max_sessions:    sessions the whole server holds (default: 32 per CPU, `cpus`); beyond
+                     it new ones get a clear "full" page (HTML) or 503 (API).
     idle_minutes:    a session with no connected tab and no API use for this
                      long is closed (a reload within it re-attaches).
     realtime_hz:     ticks per second of each worker's real-time loop.
@@ -60,24 +63,28 @@ class Settings:
     worker_start_s: float = 60.0
 
     @staticmethod
+    def cpus() -> float:
+        """The CPUs this process may use: its cores, capped by the CPU quota of its cgroup
+        (a container's ``--cpus``), so a container sizes itself by its quota, not by the
+        host's cores (`app.web.cpus`)."""
+        return available_cpus()
+
+    @staticmethod
     def cores() -> int:
-        """The cores this process may use."""
-        try:
-            return max(1, len(os.sched_getaffinity(0)))
-        except AttributeError:  # not Linux
-            return max(1, os.cpu_count() or 1)
+        """Whole CPUs this process may use: `cpus` rounded up (a quota of 0.5 is 1)."""
+        return max(1, math.ceil(Settings.cpus()))
 
     @property
     def n_workers(self) -> int:
-        """Worker processes to run: ``workers`` or, if 0, one per core this process may use."""
+        """Worker processes to run: ``workers`` or, if 0, one per CPU (`cores`)."""
         return self.workers if self.workers > 0 else self.cores()
 
     @property
     def session_limit(self) -> int:
-        """``max_sessions`` or, if 0, 32 per core (``armlab bench web`` holds 60 playing
-        sessions on a 2-core box while its host leaves it its CPUs, plus room for held or
-        idle ones)."""
-        return self.max_sessions if self.max_sessions > 0 else 32 * self.cores()
+        """``max_sessions`` or, if 0, 32 per CPU (`cpus`; ``armlab bench web`` holds 60
+        playing sessions on a 2-core box while its host leaves it its CPUs, plus room for
+        held or idle ones; a quota of 0.5 CPUs holds 16)."""
+        return self.max_sessions if self.max_sessions > 0 else max(1, round(32 * self.cpus()))
 
     def replace(self, **changes: object) -> Settings:
         return dataclasses.replace(self, **changes)

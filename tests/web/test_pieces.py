@@ -30,7 +30,7 @@ def test_settings_defaults_use_every_core_and_env_overrides(monkeypatch):
     finally:
         get_settings.cache_clear()
     d = Settings()
-    assert d.n_workers == Settings.cores() >= 1 and d.session_limit == 32 * Settings.cores()
+    assert d.n_workers == Settings.cores() >= 1 and d.session_limit == round(32 * Settings.cpus())
     assert Settings(workers=3, max_sessions=7).n_workers == 3
     assert Settings(workers=3, max_sessions=7).session_limit == 7
 
