@@ -78,7 +78,8 @@ HEALTHCHECK --interval=3s --timeout=3s --start-period=60s --retries=3 \
     CMD ["python", "-I", "-S", "-c", "import http.client, json, os; c = http.client.HTTPConnection('127.0.0.1', int(os.environ.get('ARMLAB_PORT', '8000')), timeout=2); c.request('GET', '/api/health'); r = c.getresponse(); raise SystemExit(0 if r.status == 200 and json.loads(r.read())['ok'] else 1)"]
 CMD ["armlab", "serve", "--host", "0.0.0.0"]
 
-# --- test: the same image plus the test tools and tests/ (not shipped; build with --target).
+# --- test: the same image plus the test tools and tests/ (not shipped; build with --target.
+# The legacy builder, without BuildKit, builds this stage on the way to the default one too).
 FROM app AS test
 USER root
 RUN pip install -c constraints.txt -e ".[test]" && pip check && rm -rf armlab.egg-info build
