@@ -44,6 +44,8 @@ __all__ = [
     "angle_rate_matrix",
     "joint_torques_from_wrench",
     "manipulability",
+    "manipulability_gradient",
+    "jacobian_derivative",
     "velocity_ellipsoid",
     "is_singular",
 ]
@@ -286,3 +288,74 @@ def is_singular(
     """
     sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
     return bool(sigma[-1] < tol * sigma[0]) if sigma[0] > 0 else True
+
+
+def jacobian_derivative(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(n, 6, n) the derivatives dJ/dq_k of the geometric Jacobian (seed 001 §3.2.3-3.2.4).
+
+    Differentiating the columns [z_{i-1} x (o_n - o_{i-1}); z_{i-1}] (revolute) and
+    [z_{i-1}; 0] (prismatic) with the rates of the frames: joint k moves frame
+    j >= k by dz_j = z_{k-1} x z_j (revolute k; 0 for prismatic) and
+    do_j = z_{k-1} x (o_j - o_{k-1}) (revolute) or z_{k-1} (prismatic), and
+    leaves the frames j < k alone (seed 001 §3.1.5, v = omega x r).
+
+    Planar elbow: dJ/dq2 of the column of joint 2 is the velocity turned by 90 deg,
+    -a2 (c12, s12):
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> jacobian_derivative(elbow, [0.0, 0.0])[1][:2, 1].round(12).tolist()
+    [-0.5, 0.0]
+    """
+    F = _walk(robot, q, keep=True)
+    z = np.array([f[6:9] for f in F])          # (n+1, 3) z_0 .. z_n
+    o = np.array([f[9:12] for f in F])         # (n+1, 3) o_0 .. o_n
+    n = robot.n
+    revolute = [lk.kind == "R" for lk in robot.links]
+    H = np.zeros((n, 6, n))
+    for k in range(n):   # derivative with respect to q_{k+1}, axis z_k through o_k
+
+        def dz(j: int, k: int = k) -> np.ndarray:
+            return np.cross(z[k], z[j]) if (j > k and revolute[k]) else np.zeros(3)
+
+        def do(j: int, k: int = k) -> np.ndarray:
+            if j <= k:
+                return np.zeros(3)
+            return np.cross(z[k], o[j] - o[k]) if revolute[k] else z[k]
+
+        for i in range(n):   # column i+1: axis z_i through o_i
+            if revolute[i]:
+                H[k, :3, i] = np.cross(dz(i), o[n] - o[i]) + np.cross(z[i], do(n) - do(i))
+                H[k, 3:, i] = dz(i)
+            else:
+                H[k, :3, i] = dz(i)
+    return H
+
+
+def manipulability_gradient(
+    robot: Robot, q: Sequence[float] | np.ndarray, part: Part = "auto"
+) -> np.ndarray:
+    """(n,) the gradient dw/dq of the manipulability w = sigma_1 ... sigma_k (seed 001 §3.3.3).
+
+    With the SVD J = U S V^T of the chosen rows (as in `manipulability`),
+    d sigma_i = u_i^T dJ v_i, so dw/dq_k = sum_i (prod_{j != i} sigma_j) u_i^T (dJ/dq_k) v_i
+    (`jacobian_derivative`); the product form stays finite where one sigma_i = 0
+    (there w has a kink and this is the one-sided derivative of sigma_i >= 0).
+    The null-space objective of seed 001 §3.3.1 that steers away from singularities.
+
+    Planar elbow: w = a1 a2 sin q2, so dw/dq = (0, a1 a2 cos q2):
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> manipulability_gradient(elbow, [0.3, 1.0]).round(12).tolist() == [0.0, round(
+    ...     0.5 * np.cos(1.0), 12)]
+    True
+    """
+    J = _part(robot, jacobian(robot, q), part)
+    dJ = np.array([_part(robot, Hk, part) for Hk in jacobian_derivative(robot, q)])
+    U, sigma, Vt = np.linalg.svd(J)
+    k = sigma.size
+    others = np.array([np.prod(np.delete(sigma, i)) for i in range(k)])
+    # dsigma[k, i] = u_i^T dJ_k v_i
+    dsigma = np.einsum("mi,kmn,in->ki", U[:, :k], dJ, Vt[:k])
+    return dsigma @ others
