@@ -307,28 +307,24 @@ def jacobian_derivative(robot: Robot, q: Sequence[float] | np.ndarray) -> np.nda
     >>> jacobian_derivative(elbow, [0.0, 0.0])[1][:2, 1].round(12).tolist()
     [-0.5, 0.0]
     """
-    F = _walk(robot, q, keep=True)
-    z = np.array([f[6:9] for f in F])          # (n+1, 3) z_0 .. z_n
-    o = np.array([f[9:12] for f in F])         # (n+1, 3) o_0 .. o_n
+    F = np.array(_walk(robot, q, keep=True))
+    z, o = F[:, 6:9], F[:, 9:12]               # (n+1, 3) z_0 .. z_n, o_0 .. o_n in K_0
     n = robot.n
-    revolute = [lk.kind == "R" for lk in robot.links]
+    revolute = np.array([lk.kind == "R" for lk in robot.links])
+    later = np.arange(n + 1)[:, None]          # frame index j, as a column
     H = np.zeros((n, 6, n))
-    for k in range(n):   # derivative with respect to q_{k+1}, axis z_k through o_k
-
-        def dz(j: int, k: int = k) -> np.ndarray:
-            return np.cross(z[k], z[j]) if (j > k and revolute[k]) else np.zeros(3)
-
-        def do(j: int, k: int = k) -> np.ndarray:
-            if j <= k:
-                return np.zeros(3)
-            return np.cross(z[k], o[j] - o[k]) if revolute[k] else z[k]
-
-        for i in range(n):   # column i+1: axis z_i through o_i
-            if revolute[i]:
-                H[k, :3, i] = np.cross(dz(i), o[n] - o[i]) + np.cross(z[i], do(n) - do(i))
-                H[k, 3:, i] = dz(i)
-            else:
-                H[k, :3, i] = dz(i)
+    for k in range(n):   # derivative with respect to q_{k+1}: axis z_k through o_k
+        moved = later > k                      # frames j > k move with joint k+1
+        if revolute[k]:
+            dz = np.where(moved, np.cross(z[k], z), 0.0)
+            do = np.where(moved, np.cross(z[k], o - o[k]), 0.0)
+        else:
+            dz = np.zeros_like(z)
+            do = np.where(moved, z[k], 0.0)
+        # revolute columns i: d[z_i x (o_n - o_i)]; prismatic columns: d z_i
+        lin = np.cross(dz[:n], o[n] - o[:n]) + np.cross(z[:n], do[n] - do[:n])
+        H[k, :3] = np.where(revolute[:, None], lin, dz[:n]).T
+        H[k, 3:] = np.where(revolute[:, None], dz[:n], 0.0).T
     return H
 
 

@@ -99,7 +99,7 @@ def resolved_rate(
     if xi.size != m:
         raise ValueError(f"xi must have {m} entries (one per row of J), got {xi.size}")
     Wi = _weight_inverse(W, n)
-    sigma = np.linalg.svd(J @ np.linalg.cholesky(Wi), compute_uv=False)
+    sigma = np.linalg.svd(J if W is None else J @ np.linalg.cholesky(Wi), compute_uv=False)
     if sigma.size == 0 or sigma[0] == 0.0 or sigma[-1] < tol * sigma[0]:
         ratio = sigma[-1] / sigma[0] if sigma.size and sigma[0] > 0 else 0.0
         raise SingularJacobianError(

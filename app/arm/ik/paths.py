@@ -1,0 +1,216 @@
+"""Task-space reference paths X_d(t), Xd_dot(t) for closed-loop IK (seed 001 §3.3.2, §4.3.1).
+
+Each path is a small frozen object; ``path(t)`` returns a `TaskSample`: the
+desired tool position p_d [m] and velocity v_d [m/s] in K_0, and a held tool
+orientation R_d (or None for a position-only task) with omega_d = 0.
+
+- `Hold`: a fixed target (v_d = 0).
+- `Circle`: radius rho [m], period P [s], in the plane normal to ``normal``,
+  starting at the given point (so a loop started at the current tool pose has
+  no initial error): p_d = c + rho (cos(w t) e_1 + sin(w t) e_2), w = 2 pi / P.
+- `Line`: from ``start`` to ``end`` and back, smooth at the turns:
+  p_d = start + s(t) (end - start), s = (1 - cos(2 pi t / P)) / 2.
+- `through_singularity(robot, q0, period)`: a `Line` whose far end is singular.
+
+>>> c = Circle(start=np.array([0.6, 0.0, 0.0]), radius=0.1, period=4.0)
+>>> c(0.0).p.tolist(), c(1.0).p.round(12).tolist(), c(1.0).v.round(12).tolist()
+([0.6, 0.0, 0.0], [0.5, 0.1, 0.0], [-0.15708, 0.0, 0.0])
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from app.arm.dh import fkine
+from app.arm.ik.articulated import _articulated_structure
+from app.arm.ik.solutions import StructureError
+from app.arm.robot import Robot
+
+__all__ = ["TaskSample", "Hold", "Circle", "Line", "through_singularity"]
+
+
+@dataclass(frozen=True, eq=False)
+class TaskSample:
+    """The reference at one instant: p (3,) [m], v (3,) [m/s] in K_0; R (3, 3) or None; w (3,)."""
+
+    t: float
+    p: np.ndarray
+    v: np.ndarray
+    R: np.ndarray | None = None
+    w: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+def _point(v: Sequence[float] | np.ndarray, name: str) -> np.ndarray:
+    a = np.asarray(v, dtype=float).reshape(-1)
+    if a.size != 3 or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be a finite 3-vector [m] in K_0, got {a.tolist()}")
+    return a
+
+
+def _rotation(R: np.ndarray | None) -> np.ndarray | None:
+    if R is None:
+        return None
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9):
+        raise ValueError("R must be a (3, 3) rotation matrix or None (position-only task)")
+    return R
+
+
+def _period(P: float) -> float:
+    if not (isinstance(P, (int, float)) and P > 0 and math.isfinite(P)):
+        raise ValueError(f"period must be > 0 s, got {P!r}")
+    return float(P)
+
+
+@dataclass(frozen=True, eq=False)
+class Hold:
+    """Hold a fixed target: p_d = p, v_d = 0 (the fixed-target CLIK of seed 001 §3.3.2).
+
+    >>> Hold(np.array([0.1, 0.2, 0.3]))(5.0).v.tolist()
+    [0.0, 0.0, 0.0]
+    """
+
+    p: np.ndarray
+    R: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "p", _point(self.p, "p"))
+        object.__setattr__(self, "R", _rotation(self.R))
+
+    def __call__(self, t: float) -> TaskSample:
+        return TaskSample(float(t), self.p.copy(), np.zeros(3), self.R)
+
+
+@dataclass(frozen=True, eq=False)
+class Circle:
+    """A circle of ``radius`` [m] run once per ``period`` [s], through ``start`` at t = 0.
+
+    The circle lies in the plane through ``start`` normal to ``normal`` (default
+    z_0); its centre is start - radius e_1, with e_1 the unit vector of the first
+    K_0 axis least aligned with ``normal``, projected into the plane, and
+    e_2 = normal x e_1 (counter-clockwise about ``normal``). R is held.
+
+    >>> Circle(np.zeros(3), 0.1, 2.0)(0.5).p.round(12).tolist()
+    [-0.1, 0.1, 0.0]
+    """
+
+    start: np.ndarray
+    radius: float
+    period: float
+    R: np.ndarray | None = None
+    normal: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    _axes: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _point(self.start, "start"))
+        object.__setattr__(self, "R", _rotation(self.R))
+        object.__setattr__(self, "period", _period(self.period))
+        if not (self.radius >= 0 and math.isfinite(self.radius)):
+            raise ValueError(f"radius must be >= 0 m, got {self.radius!r}")
+        n = _point(self.normal, "normal")
+        if np.linalg.norm(n) == 0.0:
+            raise ValueError("normal must be a non-zero 3-vector")
+        n = n / np.linalg.norm(n)
+        a = np.eye(3)[int(np.argmin(np.abs(n)))]
+        e1 = a - (a @ n) * n
+        e1 /= np.linalg.norm(e1)
+        object.__setattr__(self, "normal", n)
+        object.__setattr__(self, "_axes", (e1, np.cross(n, e1)))
+
+    @property
+    def axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(e_1, e_2), the in-plane unit vectors of the parametrisation."""
+        return self._axes
+
+    @property
+    def centre(self) -> np.ndarray:
+        return self.start - self.radius * self._axes[0]
+
+    def __call__(self, t: float) -> TaskSample:
+        w = 2.0 * math.pi / self.period
+        e1, e2 = self._axes
+        c, s = math.cos(w * t), math.sin(w * t)
+        p = self.centre + self.radius * (c * e1 + s * e2)
+        v = self.radius * w * (-s * e1 + c * e2)
+        return TaskSample(float(t), p, v, self.R)
+
+
+@dataclass(frozen=True, eq=False)
+class Line:
+    """From ``start`` to ``end`` in period/2 and back in the other half, R held.
+
+    s(t) = (1 - cos(2 pi t / P)) / 2, so the speed is zero at both ends.
+
+    >>> ln = Line(np.zeros(3), np.array([0.2, 0.0, 0.0]), 2.0)
+    >>> ln(1.0).p.round(12).tolist(), ln(0.5).v.round(6).tolist()
+    ([0.2, 0.0, 0.0], [0.314159, 0.0, 0.0])
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    period: float
+    R: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _point(self.start, "start"))
+        object.__setattr__(self, "end", _point(self.end, "end"))
+        object.__setattr__(self, "R", _rotation(self.R))
+        object.__setattr__(self, "period", _period(self.period))
+
+    def __call__(self, t: float) -> TaskSample:
+        w = 2.0 * math.pi / self.period
+        d = self.end - self.start
+        s, s_dot = 0.5 * (1.0 - math.cos(w * t)), 0.5 * w * math.sin(w * t)
+        return TaskSample(float(t), self.start + s * d, s_dot * d, self.R)
+
+
+def through_singularity(
+    robot: Robot, q0: Sequence[float] | np.ndarray, period: float, *, orientation: bool = True
+) -> Line:
+    """A `Line` from the tool pose at q0 whose far end puts the arm on a singularity.
+
+    - Planar arm (revolute joints, all alpha_i = 0): radially outward to the
+      full reach sum(a_i), the stretched arm (seed 001 §1.4.3: the singular
+      configurations of the elbow are its workspace boundary, so a path
+      reaching one must end there).
+    - Anthropomorphic arm with spherical wrist (`ik_articulated`'s structure):
+      the tool moves with its orientation held so that the wrist centre
+      o_c = p - R r_6 goes through the axis of joint 1 to its mirror image,
+      crossing the shoulder singularity x_c = y_c = 0 at t = P/4 (seed 001
+      §2.3.2) and ending at the mirror point.
+
+    Other structures raise `StructureError`. The orientation R(q0) is held
+    unless ``orientation=False`` (position-only task).
+
+    >>> from app.robots import load
+    >>> arm = load("planar-2r")
+    >>> ln = through_singularity(arm, arm.pose("home"), 4.0, orientation=False)
+    >>> round(float(np.linalg.norm(ln.end)), 12)
+    0.9
+    """
+    T = fkine(robot, q0)
+    p, R = T[:3, 3], T[:3, :3]
+    held = R if orientation else None
+    if robot.kinds == "R" * robot.n and all(abs(lk.alpha) < 1e-12 for lk in robot.links):
+        reach = sum(abs(lk.a) for lk in robot.links)
+        radial = np.array([p[0], p[1], 0.0])
+        if np.linalg.norm(radial) < 1e-9:
+            raise ValueError(f"{robot.name}: the tool is on the base axis at q0; no radial line")
+        end = radial / np.linalg.norm(radial) * reach + np.array([0.0, 0.0, p[2]])
+        return Line(p, end, period, held)
+    try:
+        k = _articulated_structure(robot)
+    except StructureError as exc:
+        raise StructureError(f"{robot.name}: through_singularity knows planar arms and the "
+                             f"anthropomorphic arm with spherical wrist; {exc}") from None
+    if not orientation:
+        raise ValueError("through_singularity of a spatial arm holds the orientation: the "
+                         "wrist centre moves only with R fixed")
+    offset = R @ k.r6
+    oc = p - offset
+    mirrored = np.array([-oc[0], -oc[1], oc[2]])
+    return Line(p, mirrored + offset, period, held)
