@@ -19,10 +19,12 @@ __all__ = ["Drive", "Link", "Robot", "load", "names", "shared"]
 # catalogue id -> module in app.robots; each module defines ``make() -> Robot``.
 _CATALOGUE: dict[str, str] = {
     "planar-2r": "planar_2r",
+    "rr-sphere": "rr_sphere",
     "tr-robot": "tr_robot",
     "rrt": "rrt",
     "cylindrical-3": "cylindrical_3",
     "articulated-6r": "articulated_6r",
+    "planar-3r": "planar_3r",
     "flexible-link": "flexible_link",
 }
 

@@ -21,10 +21,12 @@ RNG = np.random.default_rng(20240601)
 
 EXPECTED = {  # id -> (n, kinds), as each module documents
     "planar-2r": (2, "RR"),
+    "rr-sphere": (2, "RR"),
     "tr-robot": (2, "PR"),
     "rrt": (3, "RRP"),
     "cylindrical-3": (3, "RPP"),
     "articulated-6r": (6, "RRRRRR"),
+    "planar-3r": (3, "RRR"),
     "flexible-link": (1, "R"),
 }
 
@@ -76,7 +78,7 @@ def random_q(robot) -> np.ndarray:
 # -- every robot ----------------------------------------------------------------
 
 
-def test_catalogue_lists_the_six_documented_robots():
+def test_catalogue_lists_the_documented_robots():
     assert names() == list(EXPECTED)
 
 
@@ -190,6 +192,69 @@ def test_elbow_parameters_refuse_an_offset_centre_of_mass():
     robot = load("planar-2r").with_link(1, s=(-0.2, 0.05, 0.0))
     with pytest.raises(ValueError, match="s_y"):
         planar_2r.elbow_parameters(robot)
+
+
+# -- rr-sphere: seed 000 Fig. 3.5 ----------------------------------------------------
+
+
+def test_rr_sphere_tcp_lies_on_the_sphere_about_the_shoulder():
+    """q1 azimuth, q2 elevation: p = (0, 0, d1) + a2 (c2 c1, c2 s1, s2), by hand."""
+    robot = load("rr-sphere")
+    d1, a2 = robot.links[0].d, robot.links[1].a
+    assert robot.links[0].alpha == np.pi / 2 and robot.links[1].alpha == 0.0
+    for _ in range(10):
+        q1, q2 = random_q(robot)
+        p = frames(robot, (q1, q2))[-1][:3, 3]
+        hand = np.array([0.0, 0.0, d1]) + a2 * np.array([np.cos(q2) * np.cos(q1),
+                                                         np.cos(q2) * np.sin(q1), np.sin(q2)])
+        assert np.allclose(p, hand, atol=1e-12)
+        axes = frames(robot, (q1, q2))
+        assert abs(axes[0][:3, 2] @ axes[1][:3, 2]) < 1e-12     # perpendicular joint axes
+    assert np.allclose(robot.gravity_0, [0.0, 0.0, -robot.g])
+
+
+def test_rr_sphere_kinetic_energy_matches_the_hand_derived_mass_matrix():
+    """M11 = I_col + I_t c2^2 + I_ax s2^2 + m2 (a2/2 c2)^2, M22 = I_t + m2 (a2/2)^2, M12 = 0,
+    with I_col the column's moment about z_0 and I_t, I_ax the arm's about its centre."""
+    robot = load("rr-sphere")
+    col, arm = robot.links
+    I_col, I_ax, I_t = col.I[1, 1], arm.I[0, 0], arm.I[1, 1]
+    m2, half = arm.m, arm.a / 2.0
+    assert np.isclose(arm.I[1, 1], arm.I[2, 2])
+    for _ in range(5):
+        q, qd = random_q(robot), RNG.normal(size=2)
+        c2, s2 = np.cos(q[1]), np.sin(q[1])
+        M = np.diag([I_col + I_t * c2**2 + I_ax * s2**2 + m2 * (half * c2) ** 2,
+                     I_t + m2 * half**2])
+        assert np.isclose(0.5 * qd @ M @ qd, kinetic_energy(robot, q, qd), rtol=1e-7)
+
+
+def test_rr_sphere_upright_pose_is_singular_the_home_pose_is_not():
+    robot = load("rr-sphere")
+    Jv = {k: geometric_jacobian(robot, robot.pose(k))[:3] for k in ("upright", "home")}
+    assert np.linalg.matrix_rank(Jv["upright"], tol=1e-9) == 1   # joint 1 does not move it
+    assert np.linalg.matrix_rank(Jv["home"], tol=1e-9) == 2
+
+
+# -- planar-3r: redundancy for a planar position task ----------------------------------
+
+
+def test_planar_3r_self_motion_moves_the_joints_not_the_tip():
+    """n = 3 > m = 2: J_xy has a null vector; moving along it leaves the tip in place
+    (second order in the step)."""
+    robot = load("planar-3r")
+    assert np.allclose(robot.gravity_0, [0.0, -robot.g, 0.0])
+    for q in [robot.pose("home"), *(random_q(robot) for _ in range(4))]:
+        J = geometric_jacobian(robot, q)[:2]
+        assert np.linalg.matrix_rank(J, tol=1e-9) == 2
+        null = np.linalg.svd(J)[2][-1]
+        tip = frames(robot, q)[-1][:3, 3]
+        for h in (1e-3, 2e-3):
+            moved = frames(robot, q + h * null)[-1][:3, 3]
+            assert np.linalg.norm(moved - tip) < 2.0 * h**2
+        assert np.allclose(frames(robot, q)[-1][:3, 3][:2], [
+            sum(a * np.cos(np.sum(q[:i + 1])) for i, a in enumerate(lk.a for lk in robot.links)),
+            sum(a * np.sin(np.sum(q[:i + 1])) for i, a in enumerate(lk.a for lk in robot.links))])
 
 
 # -- tr-robot: seed 000 App. A ---------------------------------------------------
