@@ -174,8 +174,23 @@ def compose(steps: Sequence[Step | tuple]) -> Composition:
     into the current frame, F' = R_{k-1}^T F_k R_{k-1} (`change_of_coordinates`).
     ``steps`` are `Step`s or tuples (axis, angle [rad], about[, symbol]).
 
-    Seed 001 §2.1.3, "phi about y_0, then theta about the fixed z_0" equals
-    "theta about z_0, then phi about the current y_1":
+    Seed 001 §2.1.3, example with five rotations: theta about current x, phi
+    about current z, alpha about fixed z, beta about current y, delta about
+    fixed x gives R_5^0 = R_{x,delta} R_{z,alpha} R_{x,theta} R_{z,phi} R_{y,beta}:
+
+    >>> five = [("x", np.radians(30), "current", "θ"), ("z", np.radians(45), "current", "φ"),
+    ...         ("z", np.radians(60), "fixed", "α"), ("y", np.radians(-20), "current", "β"),
+    ...         ("x", np.radians(10), "fixed", "δ")]
+    >>> c = compose(five)
+    >>> c.formula, c.order
+    ('R = Rx(δ) Rz(α) Rx(θ) Rz(φ) Ry(β)', (4, 2, 0, 1, 3))
+    >>> (th, ph, al, be, de) = (s[1] for s in five)
+    >>> seed = rot_x(de) @ rot_z(al) @ rot_x(th) @ rot_z(ph) @ rot_y(be)
+    >>> bool(np.allclose(c.R, seed, atol=1e-15)), c.R[0].round(4).tolist()
+    (True, [-0.018, -0.8839, 0.4674])
+
+    "phi about y_0, then theta about the fixed z_0" equals "theta about z_0,
+    then phi about the current y_1":
 
     >>> a = compose([("y", 0.4, "current"), ("z", 1.1, "fixed")]).R
     >>> b = compose([("z", 1.1, "current"), ("y", 0.4, "current")]).R

@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from typing import Literal
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -46,6 +47,7 @@ __all__ = [
     "manipulability",
     "manipulability_gradient",
     "jacobian_derivative",
+    "generic_rank",
     "velocity_ellipsoid",
     "is_singular",
 ]
@@ -210,8 +212,15 @@ def joint_torques_from_wrench(
     return jacobian(robot, q).T @ wrench
 
 
+def _planar(robot: Robot) -> bool:
+    """Every joint revolute about an axis parallel to z_0 (sin alpha_i = 0)."""
+    return all(lk.kind == "R" and abs(math.sin(lk.alpha)) < 1e-12 for lk in robot.links)
+
+
 def _part(robot: Robot, J: np.ndarray, part: Part) -> np.ndarray:
     if part == "auto":
+        if _planar(robot):
+            return J[:2]          # v_x, v_y: a planar arm's other rows vanish at every q
         part = "full" if robot.n >= 6 else "linear"
     if part == "full":
         return J
@@ -229,10 +238,12 @@ def manipulability(
 
     ``part`` picks the rows of J: "full" (6 x n), "linear" (J_v, 3 x n),
     "angular" (J_omega), or "auto" = "full" for n >= 6 joints and "linear"
-    otherwise. w is the product of the singular values of that matrix, i.e.
-    the volume of the velocity ellipsoid up to a constant; for a square J it
-    is |det J|, and for fewer joints than rows (J J^T is then rank deficient)
-    it is sqrt(det(J^T J)), which vanishes exactly where J loses rank.
+    otherwise (for a planar arm: (v_x, v_y)). w is the product of the
+    singular values of that matrix, i.e. the volume of the velocity ellipsoid
+    up to a constant; for a square J it is |det J|, and for fewer joints than
+    rows (J J^T is then rank deficient) it is sqrt(det(J^T J)), which vanishes
+    exactly where J loses rank. For a planar arm (every joint axis parallel to
+    z_0) "auto" takes the rows (v_x, v_y): its v_z row is zero at every q.
 
     Planar elbow: w = a1 a2 |sin theta2| (seed 001 §1.4.3, det J = a1 a2 s2):
 
@@ -278,8 +289,9 @@ def is_singular(
 ) -> bool:
     """True where J (rows as in `manipulability`) loses rank (seed 001 §3.2.6).
 
-    The test is sigma_min / sigma_max < tol on the singular values of the
-    chosen part of J (a unit-free, scale-free rank test).
+    Seed 001 §3.2.6: q is singular where rank J(q) < max_q rank J(q)
+    (`generic_rank` g). The test is sigma_g / sigma_max < tol on the singular
+    values of the chosen part of J (a unit-free, scale-free rank test).
 
     >>> from app.arm.robot import Robot
     >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
@@ -287,7 +299,38 @@ def is_singular(
     (True, False)
     """
     sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
-    return bool(sigma[-1] < tol * sigma[0]) if sigma[0] > 0 else True
+    g = generic_rank(robot, part)
+    return bool(sigma[g - 1] < tol * sigma[0]) if sigma[0] > 0 else True
+
+
+# Robots are frozen and hash by identity: their generic ranks can be cached.
+_GENERIC_RANK: WeakKeyDictionary[Robot, dict[str, int]] = WeakKeyDictionary()
+
+
+def generic_rank(robot: Robot, part: Part = "auto") -> int:
+    """max over q of rank J(q) for the rows ``part`` (seed 001 §3.2.6), cached per robot.
+
+    Evaluated as the largest numerical rank (sigma_i > 1e-9 sigma_1) at 8
+    configurations drawn uniformly in the joint ranges (np.random.default_rng(0)),
+    which finds the generic rank unless the arm is singular on a set of positive
+    measure. It is min(rows, n) for most arms; a planar arm with three joints
+    has 2 for the linear rows (v_z = 0 at every q), the RPP arm 1 for the angular ones.
+
+    >>> from app.robots import load
+    >>> generic_rank(load("planar-3r"), "linear"), generic_rank(load("cylindrical-3"), "angular")
+    (2, 1)
+    """
+    cache = _GENERIC_RANK.setdefault(robot, {})
+    if part not in cache:
+        lo, hi = robot.q_limits
+        qs = np.random.default_rng(0).uniform(np.maximum(lo, -np.pi), np.minimum(hi, np.pi),
+                                              size=(8, robot.n))
+        ranks = []
+        for q in qs:
+            sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
+            ranks.append(int(np.sum(sigma > 1e-9 * sigma[0])) if sigma[0] > 0 else 0)
+        cache[part] = max(max(ranks), 1)
+    return cache[part]
 
 
 def jacobian_derivative(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:

@@ -25,6 +25,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -36,6 +37,7 @@ from app.arm.jacobian import (
     _part,
     _unknown_convention,
     angle_rate_matrix,
+    generic_rank,
     jacobian,
 )
 from app.arm.robot import Robot
@@ -130,17 +132,47 @@ def force_ellipsoid(
     return lengths, U[:, :sigma.size]
 
 
+# Robots are frozen and hash by identity: their reachable directions can be cached.
+_REACHABLE: WeakKeyDictionary[Robot, dict[str, tuple[np.ndarray, np.ndarray]]] = (
+    WeakKeyDictionary())
+
+
+def _reachable(robot: Robot, part: Part) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal bases (rows, r), (rows, rows - r) of the span of range J(q) over q and of
+    its complement, sampled at the configurations of `generic_rank`."""
+    cache = _REACHABLE.setdefault(robot, {})
+    if part not in cache:
+        lo, hi = robot.q_limits
+        qs = np.random.default_rng(0).uniform(np.maximum(lo, -np.pi), np.minimum(hi, np.pi),
+                                              size=(8, robot.n))
+        stacked = np.hstack([_part(robot, jacobian(robot, q), part) for q in qs])
+        U, sigma, _ = np.linalg.svd(stacked)
+        r = int(np.sum(sigma > 1e-9 * sigma[0])) if sigma[0] > 0 else 0
+        cache[part] = (U[:, :r], U[:, r:])
+    return cache[part]
+
+
+def _drawable(robot: Robot, part: Part) -> Part:
+    """"auto" as full rows for n >= 6 joints, else the linear rows (3-vectors in K_0)."""
+    if part == "auto":
+        return "full" if robot.n >= 6 else "linear"
+    return part
+
+
 @dataclass(frozen=True, eq=False)
 class SingularDirections:
     """The SVD J = U S V^T of the chosen rows of J at q (seed 001 §3.2.6, §3.3.3).
 
-    sigma:       (k,) singular values, descending, k = min(rows, n).
+    sigma:       singular values, descending (those of J inside the tool directions the
+                 arm moves along at some q; J has only zeros besides).
     U, V:        (rows, rows), (n, n) left (tool-velocity) and right (joint-rate) vectors.
     rank:        number of sigma_i > tol * sigma_1.
-    singular:    rank < k: a tool direction the arm can reach elsewhere is lost here.
-    u_min:       (rows,) U[:, k-1], the tool direction of sigma_min: the slowest one,
-                 the lost one at a singularity (sign arbitrary).
-    v_min:       (n,) V[:, k-1], the joint rates that produce u_min (at speed sigma_min).
+    singular:    rank < k, k = `app.arm.jacobian.generic_rank` (min(rows, n) unless a row
+                 is zero at every q): a tool direction the arm moves along elsewhere is
+                 lost here (seed 001 §3.2.6).
+    u_min:       (rows,) U[:, k-1], the tool direction of sigma_k: the slowest one the arm
+                 can move along, the lost one at a singularity (sign arbitrary).
+    v_min:       (n,) V[:, k-1], the joint rates that produce u_min (at speed sigma_k).
     lost:        (rows, rows - rank) tool directions no joint rate produces here
                  (with n < rows this includes the rows - n never reachable).
     self_motion: (n, n - rank) joint rates that do not move the tool (null space of J).
@@ -162,6 +194,9 @@ def singular_directions(
 ) -> SingularDirections:
     """SVD of J(q) (rows by ``part`` as in `app.arm.jacobian.manipulability`), read out.
 
+    ``part`` "auto" means [v; omega] for n >= 6 joints, else v (directions in K_0 to
+    draw, also for a planar arm, whose v_z is then never reachable).
+
     Seed 001 §3.2.6: at a singular configuration "certain direction of motion of
     the end-effector may be unattainable": that direction is u_min, the left
     singular vector of sigma_min; bounded tool velocities along it need
@@ -174,10 +209,15 @@ def singular_directions(
     >>> d.singular, d.rank, d.lost.shape, d.self_motion.shape
     (False, 2, (3, 1), (2, 0))
     """
+    part = _drawable(robot, part)
     J = _part(robot, jacobian(robot, q), part)
-    U, sigma, Vt = np.linalg.svd(J)
-    k = sigma.size
-    rank = int(np.sum(sigma > tol * sigma[0])) if sigma[0] > 0 else 0
+    # SVD inside the tool directions the arm moves along at some q (P), so that a
+    # direction it never reaches (v_z of a planar arm) is not taken for u_min
+    P, P_perp = _reachable(robot, part)
+    Up, sigma, Vt = np.linalg.svd(P.T @ J)
+    U = np.hstack([P @ Up, P_perp])
+    k = generic_rank(robot, part)
+    rank = int(np.sum(sigma > tol * sigma[0])) if sigma.size and sigma[0] > 0 else 0
     return SingularDirections(sigma=sigma, U=U, V=Vt.T, rank=rank, singular=rank < k,
                               u_min=U[:, k - 1].copy(), v_min=Vt[k - 1].copy(),
                               lost=U[:, rank:].copy(), self_motion=Vt[rank:].T.copy())
@@ -190,7 +230,7 @@ class SingularityKind:
     kinematic:      J itself loses rank (`singular_directions(...).singular`).
     representation: det B(alpha) = 0: the angle rates of ``convention`` are undefined
                     (no analytic Jacobian J_a), though J may have full rank.
-    sigma_min:      smallest singular value of J (rows as ``part``).
+    sigma_min:      sigma_k of J (rows as ``part``, k its generic rank).
     det_B:          det B(alpha) of the orientation of K_n.
     message:        what the page says.
     """
@@ -224,17 +264,20 @@ def singularity_kind(
     """
     if convention not in _FROM_MATRIX:
         raise _unknown_convention(convention)
+    part = _drawable(robot, part)
     d = singular_directions(robot, q, part, tol)
     angles = tuple(_FROM_MATRIX[convention](fkine(robot, q)[:3, :3]))
     det_B = float(np.linalg.det(angle_rate_matrix(angles, convention))) + 0.0
     rep = abs(det_B) < tol
     if d.singular:
-        msg = (f"kinematic singularity: rank J = {d.rank} < {d.sigma.size} "
-               f"(sigma_min = {d.sigma[-1]:.2e}); the tool cannot move along u_min")
+        msg = (f"kinematic singularity: rank J = {d.rank} < {generic_rank(robot, part)} "
+               f"(sigma_min = {d.sigma[generic_rank(robot, part) - 1]:.2e}); the tool cannot "
+               "move along u_min")
     elif rep:
         msg = (f"representation singularity of the {convention} angles (det B = {det_B:.2e}): "
                "J has full rank, only the angle rates are undefined")
     else:
         msg = "regular"
+    k = generic_rank(robot, part)
     return SingularityKind(kinematic=d.singular, representation=rep,
-                           sigma_min=float(d.sigma[-1]), det_B=det_B, message=msg)
+                           sigma_min=float(d.sigma[k - 1]), det_B=det_B, message=msg)

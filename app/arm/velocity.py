@@ -14,7 +14,7 @@ Planar elbow (a1 = 1, a2 = 0.5) at q = (0, 90 deg), tip velocity 0.1 m/s along y
 
 >>> from app.arm.robot import Robot
 >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
->>> jog_rates(elbow, [0.0, np.pi / 2], [0.0, 0.1, 0.0]).round(12).tolist()
+>>> jog_rates(elbow, [0.0, np.pi / 2], [0.0, 0.1]).round(12).tolist()
 [0.1, -0.1]
 """
 
@@ -27,11 +27,13 @@ from typing import Literal
 import numpy as np
 
 from app.arm.dh import fkine
-from app.arm.jacobian import Part, jacobian
+from app.arm.jacobian import Part, _planar, jacobian
 from app.arm.robot import Robot
 
 __all__ = [
     "SingularJacobianError",
+    "is_planar",
+    "task_rows",
     "JogStep",
     "JogTrajectory",
     "resolved_rate",
@@ -120,49 +122,88 @@ def resolved_rate(
 Frame = Literal["base", "tool"]
 
 
-def _rows(robot: Robot, part: Part) -> slice:
-    if part == "auto":
-        part = "full" if robot.n >= 6 else "linear"
-    rows = {"full": slice(0, 6), "linear": slice(0, 3), "angular": slice(3, 6)}
-    if part not in rows:
-        raise ValueError(f"part must be 'auto', 'full', 'linear' or 'angular', got {part!r}")
-    return rows[part]
+Rows = Part | Literal["planar"] | Sequence[int]
+
+_NAMED_ROWS = {"full": (0, 1, 2, 3, 4, 5), "linear": (0, 1, 2), "angular": (3, 4, 5),
+               "planar": (0, 1, 5)}
+
+
+def is_planar(robot: Robot) -> bool:
+    """True if every joint is revolute about an axis parallel to z_0 (all sin(alpha_i) = 0).
+
+    Such an arm moves its tool in the x_0-y_0 plane and turns it about z_0 only:
+    the rows v_z, omega_x, omega_y of J are zero at every q (seed 001 §1.4.3).
+
+    >>> from app.arm.robot import Robot
+    >>> is_planar(Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]]))
+    True
+    """
+    return _planar(robot)
+
+
+def task_rows(robot: Robot, part: Rows = "auto") -> tuple[int, ...]:
+    """Indices of the rows of [v; omega] a task uses.
+
+    "auto": (v_x, v_y) for a planar arm (`is_planar`), [v; omega] for n >= 6
+    joints, else v; "full", "linear", "angular"; "planar" = (v_x, v_y, omega_z);
+    or explicit indices (0-2: v, 3-5: omega).
+
+    >>> from app.robots import load
+    >>> task_rows(load("planar-2r")), task_rows(load("rrt")), task_rows(load("articulated-6r"))
+    ((0, 1), (0, 1, 2), (0, 1, 2, 3, 4, 5))
+    """
+    if isinstance(part, str):
+        if part == "auto":
+            if is_planar(robot):
+                return (0, 1)
+            part = "full" if robot.n >= 6 else "linear"
+        if part not in _NAMED_ROWS:
+            raise ValueError(f"part must be 'auto', 'full', 'linear', 'angular', 'planar' or "
+                             f"row indices, got {part!r}")
+        return _NAMED_ROWS[part]
+    rows = tuple(int(i) for i in part)
+    if not rows or len(set(rows)) != len(rows) or not all(0 <= i < 6 for i in rows):
+        raise ValueError(f"rows must be distinct indices 0..5 of [v; omega], got {part!r}")
+    return rows
 
 
 def _twist_in_base(robot: Robot, q: np.ndarray, xi: np.ndarray, frame: Frame,
-                   rows: slice) -> np.ndarray:
-    size = rows.stop - rows.start
+                   rows: tuple[int, ...]) -> np.ndarray:
     xi = np.asarray(xi, dtype=float).reshape(-1)
-    if xi.size != size:
-        raise ValueError(f"xi must have {size} entries for these task rows "
-                         f"({'[v; omega]' if size == 6 else 'v or omega'}), got {xi.size}")
+    if xi.size != len(rows):
+        names = ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
+        raise ValueError(f"xi must have {len(rows)} entries for the task rows "
+                         f"({', '.join(names[i] for i in rows)}), got {xi.size}")
     if frame == "base":
         return xi
     if frame != "tool":
         raise ValueError(f"frame must be 'base' (K_0) or 'tool' (K_W), got {frame!r}")
+    full = np.zeros(6)          # rows not commanded are 0 in K_W
+    full[list(rows)] = xi
     R = fkine(robot, q)[:3, :3]
-    return np.concatenate([R @ xi[:3], R @ xi[3:]]) if size == 6 else R @ xi
+    return np.concatenate([R @ full[:3], R @ full[3:]])[list(rows)]
 
 
 def jog_rates(
     robot: Robot, q: Sequence[float] | np.ndarray, xi: Sequence[float] | np.ndarray, *,
-    frame: Frame = "base", part: Part = "auto",
+    frame: Frame = "base", part: Rows = "auto",
 ) -> np.ndarray:
     """(n,) joint rates for a tool twist, qd = J^-1 xi or J^+ xi (seed 000 eq. (3.5)).
 
-    ``xi`` holds the rows chosen by ``part`` ("auto": [v; omega] (6,) for n >= 6
-    joints, else v (3,)), in K_0 (``frame="base"``) or in the tool frame K_W
-    (``frame="tool"``, turned into K_0 by blockdiag(R_0_W, R_0_W), seed 000 eq. (3.7)).
+    ``xi`` holds the rows chosen by ``part`` (`task_rows`; "auto": (v_x, v_y) for
+    a planar arm, [v; omega] (6,) for n >= 6 joints, else v (3,)), in K_0
+    (``frame="base"``) or in the tool frame K_W (``frame="tool"``, turned into
+    K_0 by blockdiag(R_0_W, R_0_W), seed 000 eq. (3.7)).
     Raises `SingularJacobianError` at a singularity.
 
     >>> from app.arm.robot import Robot
     >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
-    >>> jog_rates(elbow, [0.0, np.pi / 2], [0.1, 0.0, 0.0], frame="tool").round(12).tolist()
+    >>> jog_rates(elbow, [0.0, np.pi / 2], [0.1, 0.0], frame="tool").round(12).tolist()
     [0.1, -0.1]
     """
     q = np.asarray(q, dtype=float).reshape(-1)
-    rows = _rows(robot, part)
-    J = jacobian(robot, q)[rows]
+    rows = task_rows(robot, part)
+    J = jacobian(robot, q)[list(rows)]
     return resolved_rate(J, _twist_in_base(robot, q, xi, frame, rows))
 
 
@@ -194,7 +235,7 @@ def _qd_max(qd_max: float | Sequence[float] | np.ndarray, n: int) -> np.ndarray:
 def jog_step(
     robot: Robot, q: Sequence[float] | np.ndarray, xi: Sequence[float] | np.ndarray,
     dt: float, *, qd_max: float | Sequence[float] | np.ndarray, frame: Frame = "base",
-    part: Part = "auto",
+    part: Rows = "auto",
 ) -> JogStep:
     """One explicit Euler step q + dt qd of the resolved-rate jog (see `jog_rates`).
 
@@ -205,7 +246,7 @@ def jog_step(
 
     >>> from app.arm.robot import Robot
     >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
-    >>> s = jog_step(elbow, [0.0, 0.01], [0.05, 0.0, 0.0], 0.001, qd_max=np.pi)
+    >>> s = jog_step(elbow, [0.0, 0.01], [0.05, 0.0], 0.001, qd_max=np.pi)
     >>> s.stopped, s.message[:18]
     (True, 'singularity ahead:')
     """
@@ -213,8 +254,8 @@ def jog_step(
         raise ValueError(f"dt must be > 0 s, got {dt!r}")
     q = np.asarray(q, dtype=float).reshape(-1)
     lim = _qd_max(qd_max, robot.n)
-    rows = _rows(robot, part)
-    J = jacobian(robot, q)[rows]
+    rows = task_rows(robot, part)
+    J = jacobian(robot, q)[list(rows)]
     xi0 = _twist_in_base(robot, q, xi, frame, rows)
     try:
         qd = resolved_rate(J, xi0)
@@ -248,13 +289,13 @@ class JogTrajectory:
 def jog(
     robot: Robot, q0: Sequence[float] | np.ndarray, xi: Sequence[float] | np.ndarray,
     dt: float, t_end: float, *, qd_max: float | Sequence[float] | np.ndarray,
-    frame: Frame = "base", part: Part = "auto",
+    frame: Frame = "base", part: Rows = "auto",
 ) -> JogTrajectory:
     """The constant-twist jog `jog_step` by `jog_step` from q0 until t_end [s] or a stop.
 
     >>> from app.arm.robot import Robot
     >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
-    >>> tr = jog(elbow, [0.0, 0.5], [0.05, 0.0, 0.0], 0.01, 10.0, qd_max=np.pi)
+    >>> tr = jog(elbow, [0.0, 0.5], [0.05, 0.0], 0.01, 10.0, qd_max=np.pi)
     >>> tr.stopped, bool(0 < tr.q[-1, 1] < 0.1)
     (True, True)
     """

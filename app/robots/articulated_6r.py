@@ -153,6 +153,9 @@ def make() -> Robot:
         "ready": np.radians([20.0, 60.0, -100.0, 30.0, -50.0, 10.0]),
         # arm straight up: elbow, shoulder and wrist singular at once
         "stretched": np.radians([0.0, 90.0, 0.0, 0.0, 0.0, 0.0]),
+        # shoulder singularity only: wrist centre on z_0 (a2 cos q2 + d4 cos(q2 + q3) = 0
+        # with a2 = d4), elbow and wrist bent (seed 001 §2.3.2 figure)
+        "shoulder": np.radians([0.0, 120.0, -60.0, 0.0, -60.0, 0.0]),
     }
     return Robot(
         name="articulated-6r",

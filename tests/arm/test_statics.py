@@ -16,6 +16,7 @@ from app.arm.jacobian import (
     RepresentationSingularityError,
     analytic_jacobian,
     angle_rate_matrix,
+    generic_rank,
     is_singular,
     jacobian,
     jacobian_derivative,
@@ -244,3 +245,24 @@ def test_planar_elbow_manipulability_gradient_is_a1_a2_cos_q2(catalogue, rng):
     for q in rng.uniform(0.1, 3.0, (5, 2)):
         np.testing.assert_allclose(manipulability_gradient(robot, q), [0, 0.2 * np.cos(q[1])],
                                    atol=1e-14)
+
+
+def test_planar_3r_is_singular_only_where_its_in_plane_rank_drops(catalogue, rng):
+    """Seed 001 §3.2.6: singular where rank J < max_q rank J. The 3R's v_z row is zero at
+    every q (generic rank 2 of J_v), so only the stretched or folded arm is singular."""
+    arm = catalogue("planar-3r")
+    assert generic_rank(arm, "linear") == 2 and generic_rank(arm, "auto") == 2
+    home = arm.pose("home")
+    J_xy = jacobian(arm, home)[:2]
+    assert not is_singular(arm, home) and not singular_directions(arm, home).singular
+    assert manipulability(arm, home) == pytest.approx(np.sqrt(np.linalg.det(J_xy @ J_xy.T)))
+    assert manipulability(arm, home, part="linear") == pytest.approx(0.0, abs=1e-15)
+    d = singular_directions(arm, home)
+    assert d.rank == 2 and abs(d.lost[2, 0]) == pytest.approx(1.0)   # v_z: never reachable
+    stretched = arm.pose("stretched")
+    assert is_singular(arm, stretched) and singular_directions(arm, stretched).singular
+    assert abs(singular_directions(arm, stretched).u_min[0]) == pytest.approx(1.0)
+    for q in rng.uniform(-2.5, 2.5, (5, 3)):
+        w = manipulability(arm, q)
+        J = jacobian(arm, q)[:2]
+        assert w == pytest.approx(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)), abs=1e-12)

@@ -71,6 +71,24 @@ def test_clik_error_decays_exponentially_at_every_instant(catalogue):
     assert slope == pytest.approx(-5.0, rel=1e-3)
 
 
+@pytest.mark.parametrize("orientation", ["axis-angle", "abc", None])
+def test_planar_3r_task_rows_are_x_y_and_the_yaw(orientation, catalogue):
+    """For a planar arm the zero rows (v_z, omega_x, omega_y) are left out: with an
+    orientation the 3R's task (x, y, yaw) is square and regular, e falls as e^-Kt."""
+    arm = catalogue("planar-3r")
+    q_goal = arm.pose("home")
+    T = fkine(arm, q_goal)
+    goal = Hold(T[:3, 3], T[:3, :3] if orientation else None)
+    qs, rates = run(arm, q_goal + np.radians([4.0, -3.0, 5.0]), goal, 0.2, K=5.0,
+                    orientation=orientation)
+    m = 2 if orientation is None else 3
+    assert rates[0].e.shape == (m,) and rates[0].lam == 0.0
+    e1 = np.linalg.norm(clik_rate(arm, qs[-1], goal(0.2), K=5.0, orientation=orientation).e)
+    assert e1 / np.linalg.norm(rates[0].e) == pytest.approx(np.exp(-1.0), rel=0.03)
+    with pytest.raises(ValueError, match="rows must be distinct"):
+        clik_rate(arm, q_goal, goal(0.0), K=5.0, orientation=orientation, rows=(0, 7))
+
+
 # -- path following: drift without feedback ---------------------------------------------
 
 
@@ -118,6 +136,21 @@ def test_null_space_moves_the_joints_while_the_tcp_stands_still(catalogue):
         assert np.linalg.norm(jacobian(arm, q)[:3] @ r.qd) < 1e-6
     still, _ = run(arm, ready, goal, 0.1, K=5.0, orientation=None)
     np.testing.assert_allclose(still[-1], ready, atol=1e-12)   # without k0: no self-motion
+
+
+def test_planar_3r_elbow_moves_while_the_tip_stays(catalogue):
+    """The redundant planar arm (3 joints, tip position in the plane): k0 > 0 moves the
+    joints along the self-motion toward mid-range; the tip stays at the target."""
+    arm = catalogue("planar-3r")
+    q0 = np.radians([-20.0, 130.0, -110.0])
+    goal = Hold(fkine(arm, q0)[:3, 3])
+    qs, rates = run(arm, q0, goal, 1.0, K=5.0, orientation=None, k0=10.0,
+                    objective=joint_limit_distance, method="midpoint")
+    assert np.degrees(np.abs(qs[-1] - q0).max()) > 4.0
+    assert all(r.e.shape == (2,) and r.lam == 0.0 for r in rates)   # the task is (x, y)
+    assert max(np.linalg.norm(jacobian(arm, q)[:3] @ r.qd) for q, r in
+               zip(qs, rates, strict=False)) < 1e-8
+    np.testing.assert_allclose(fkine(arm, qs[-1])[:3, 3], goal.p, atol=1e-10)
 
 
 def test_manipulability_in_the_null_space_raises_w(catalogue):

@@ -80,7 +80,7 @@ def test_radial_jog_at_theta2_0_1_rad_needs_theta2_dot_minus_2_251(catalogue):
     robot = catalogue("planar-2r")
     q = np.array([0.3, 0.1])
     p = fkine(robot, q)[:3, 3]
-    qd = jog_rates(robot, q, 0.05 * p / np.linalg.norm(p))
+    qd = jog_rates(robot, q, (0.05 * p / np.linalg.norm(p))[:2])   # (v_x, v_y)
     ref, r = radial_rate_closed_form(0.5, 0.4, 0.1, 0.05)
     assert r == pytest.approx(0.8989, abs=5e-5) and ref == pytest.approx(-2.251, abs=5e-4)
     assert qd[1] == pytest.approx(-2.251, rel=0.01)
@@ -96,7 +96,7 @@ def test_radial_jog_formula_holds_over_the_annulus(catalogue, rng):
     for q1, q2 in zip(rng.uniform(-np.pi, np.pi, 20), rng.uniform(0.05, 3.0, 20), strict=True):
         p = fkine(robot, [q1, q2])[:3, 3]
         for r_dot in (0.05, -0.1):
-            qd = jog_rates(robot, [q1, q2], r_dot * p / np.linalg.norm(p))
+            qd = jog_rates(robot, [q1, q2], (r_dot * p / np.linalg.norm(p))[:2])
             assert qd[1] == pytest.approx(radial_rate_closed_form(0.5, 0.4, q2, r_dot)[0],
                                           rel=1e-10)
 
@@ -107,7 +107,7 @@ def test_radial_jog_stops_with_singularity_ahead_where_qd_reaches_qd_max(catalog
     robot = catalogue("planar-2r")
     q0 = np.array([0.2, 0.5])
     p = fkine(robot, q0)[:3, 3]
-    xi, qd_max, dt = 0.05 * p / np.linalg.norm(p), np.radians(180.0), 1e-3
+    xi, qd_max, dt = (0.05 * p / np.linalg.norm(p))[:2], np.radians(180.0), 1e-3
     tr = jog(robot, q0, xi, dt, 20.0, qd_max=qd_max)
     assert tr.stopped and tr.message.startswith("singularity ahead: |qd2|")
     # the predicted stop lies within the last step (theta2 moves ~3 mrad per step there)
@@ -127,6 +127,24 @@ def test_radial_jog_stops_with_singularity_ahead_where_qd_reaches_qd_max(catalog
     assert (tips[-1] - tips[0]) @ u / tr.t[-1] == pytest.approx(0.05, rel=3e-3)
 
 
+def test_planar_arms_jog_in_their_plane_and_the_3r_with_its_yaw(catalogue):
+    """A planar arm's J has zero v_z, omega_x, omega_y rows: "auto" takes (v_x, v_y); the 3R
+    with (v_x, v_y, omega_z) is square, and the tip follows the command exactly."""
+    arm = catalogue("planar-3r")
+    q = arm.pose("home")
+    J = jacobian(arm, q)
+    np.testing.assert_allclose(J[[2, 3, 4]], 0.0, atol=1e-15)
+    xi = np.array([0.05, -0.02, 0.3])
+    qd = jog_rates(arm, q, xi, part="planar")
+    np.testing.assert_allclose(qd, np.linalg.solve(J[[0, 1, 5]], xi), atol=1e-12)
+    qd2 = jog_rates(arm, q, xi[:2])            # "auto": the minimum-norm in-plane rates
+    np.testing.assert_allclose(J[:2] @ qd2, xi[:2], atol=1e-12)
+    np.testing.assert_allclose(qd2, np.linalg.pinv(J[:2]) @ xi[:2], atol=1e-12)
+    tool = jog_rates(arm, q, xi, part="planar", frame="tool")
+    R = fkine(arm, q)[:3, :3]
+    np.testing.assert_allclose(J[[0, 1, 5]] @ tool, [*(R[:2, :2] @ xi[:2]), xi[2]], atol=1e-12)
+
+
 def test_tool_frame_jog_is_the_base_jog_with_blockdiag_R(catalogue, rng):
     """Seed 000 eq. (3.7): xi^(0) = blockdiag(R_0_W, R_0_W) xi^(W)."""
     robot = catalogue("articulated-6r")
@@ -143,13 +161,17 @@ def test_tool_frame_jog_is_the_base_jog_with_blockdiag_R(catalogue, rng):
 
 def test_jog_step_at_an_exact_singularity_stops_and_bad_input_is_refused(catalogue):
     robot = catalogue("planar-2r")
-    s = jog_step(robot, [0.0, 0.0], [0.05, 0.0, 0.0], 1e-3, qd_max=np.pi)
+    s = jog_step(robot, [0.0, 0.0], [0.05, 0.0], 1e-3, qd_max=np.pi)
     assert s.stopped and "singularity ahead" in s.message and np.all(s.q == [0.0, 0.0])
-    with pytest.raises(ValueError, match="xi must have 3 entries"):
-        jog_rates(robot, [0.0, 1.0], [0.05, 0.0])
+    with pytest.raises(ValueError, match=r"xi must have 2 entries for the task rows \(v_x, v_y\)"):
+        jog_rates(robot, [0.0, 1.0], [0.05, 0.0, 0.0])
     with pytest.raises(ValueError, match="frame must be"):
-        jog_rates(robot, [0.0, 1.0], [0.05, 0.0, 0.0], frame="world")
+        jog_rates(robot, [0.0, 1.0], [0.05, 0.0], frame="world")
     with pytest.raises(ValueError, match="qd_max must be > 0"):
-        jog_step(robot, [0.0, 1.0], [0.05, 0.0, 0.0], 1e-3, qd_max=0.0)
+        jog_step(robot, [0.0, 1.0], [0.05, 0.0], 1e-3, qd_max=0.0)
     with pytest.raises(ValueError, match="dt must be > 0"):
-        jog_step(robot, [0.0, 1.0], [0.05, 0.0, 0.0], 0.0, qd_max=1.0)
+        jog_step(robot, [0.0, 1.0], [0.05, 0.0], 0.0, qd_max=1.0)
+    with pytest.raises(ValueError, match="rows must be distinct indices"):
+        jog_rates(robot, [0.0, 1.0], [0.05, 0.0], part=(0, 0))
+    with pytest.raises(ValueError, match="part must be"):
+        jog_rates(robot, [0.0, 1.0], [0.05, 0.0], part="xy")

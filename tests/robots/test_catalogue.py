@@ -368,6 +368,11 @@ def test_articulated_6r_named_poses_singular_or_not_as_documented():
     assert dets["stretched"] < 1e-12
     T_home = frames(robot, robot.pose("home"))[-1]
     assert np.allclose(T_home[:3, 2], [0.0, 0.0, -1.0])        # tool points down
+    # "shoulder": the wrist centre on z_0 (x_c = y_c = 0), elbow and wrist bent, rank 5
+    shoulder = robot.pose("shoulder")
+    assert np.allclose(frames(robot, shoulder)[4][:2, 3], 0.0, atol=1e-12)
+    assert shoulder[2] != 0.0 and shoulder[4] != 0.0
+    assert np.linalg.matrix_rank(geometric_jacobian(robot, shoulder), tol=1e-9) == 5
 
 
 def test_rv6_speed_matrix_is_inverse_transpose_and_matches_the_print():

@@ -44,7 +44,7 @@ the tip heads for it at 0.5 m/s:
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -62,7 +62,7 @@ from app.arm.jacobian import (
     jacobian,
 )
 from app.arm.robot import Robot
-from app.arm.velocity import resolved_rate
+from app.arm.velocity import is_planar, resolved_rate
 
 __all__ = ["CLIKRate", "clik_rate", "clik_step"]
 
@@ -74,7 +74,8 @@ class CLIKRate:
     """The CLIK law at one instant (`clik_rate`).
 
     qd:        (n,) joint rates [rad/s or m/s].
-    e:         (m,) task error X_d - f(q): position [m], then orientation [rad] (as chosen).
+    e:         (m,) task error X_d - f(q) of the task rows: position [m], then orientation
+               [rad] (as chosen).
     e_pos:     ||p_d - p(q)|| [m].
     e_rot:     rotation angle of R_d R(q)^T [rad] (nan for a position-only task).
     sigma_min: smallest singular value of the task Jacobian.
@@ -121,6 +122,18 @@ def _task(robot: Robot, q: np.ndarray, x: TaskSample, orientation: Orientation
     return J_a, e, np.r_[v, np.linalg.solve(B_d, w_d)], e_rot
 
 
+def _rows(robot: Robot, m: int, orientation: Orientation,
+          rows: Sequence[int] | None) -> list[int]:
+    if rows is None:
+        if not is_planar(robot):
+            return list(range(m))
+        return [0, 1] if m == 3 else [0, 1, 5 if orientation == "axis-angle" else 3]
+    keep = [int(i) for i in rows]
+    if not keep or len(set(keep)) != len(keep) or not all(0 <= i < m for i in keep):
+        raise ValueError(f"rows must be distinct task-row indices 0..{m - 1}, got {rows!r}")
+    return keep
+
+
 def clik_rate(
     robot: Robot,
     q: np.ndarray,
@@ -132,6 +145,7 @@ def clik_rate(
     sigma_threshold: float = 0.05,
     k0: float = 0.0,
     objective: Callable[[Robot, np.ndarray], Objective] | None = None,
+    rows: Sequence[int] | None = None,
 ) -> CLIKRate:
     """qd = J_a^-1 (Xd_dot + K e) (+ null-space term), seed 001 §3.3.2; see the module doc.
 
@@ -141,7 +155,11 @@ def clik_rate(
     exact inverse, which raises `app.arm.velocity.SingularJacobianError` at a
     singularity); k0 [1/s] >= 0 scales the gradient of ``objective`` (e.g.
     `app.arm.ik.nullspace.joint_limit_distance`) in the null space of a
-    redundant task.
+    redundant task. rows: the task rows to keep (0-2 position, 3-5 orientation
+    coordinates); None: all of them, except for a planar arm
+    (`app.arm.velocity.is_planar`), whose task is (x, y) and, with an orientation,
+    the turn about z_0 (omega_z for "axis-angle", the first angle for "abc" / "rpy"):
+    its other rows are zero at every q and would read as a singularity.
     """
     q = np.asarray(q, dtype=float).reshape(-1)
     if q.size != robot.n:
@@ -157,6 +175,9 @@ def clik_rate(
         raise ValueError(f"orientation must be None, 'abc', 'zyz', 'rpy' or 'axis-angle', "
                          f"got {orientation!r}")
     J, e, xd_dot, e_rot = _task(robot, q, x, orientation)
+    e_pos = float(np.linalg.norm(e[:3]))
+    keep = _rows(robot, J.shape[0], orientation, rows)
+    J, e, xd_dot = J[keep], e[keep], xd_dot[keep]
     u = xd_dot + K * e
     m, n = J.shape
     sigma = np.linalg.svd(J, compute_uv=False)
@@ -175,7 +196,7 @@ def clik_rate(
         else:
             qd_task = np.linalg.solve(J.T @ J + lam2 * np.eye(n), J.T @ u)
         qd = qd_task if b is None else qd_task + (np.eye(n) - np.linalg.pinv(J) @ J) @ b
-    return CLIKRate(qd=qd, e=e, e_pos=float(np.linalg.norm(e[:3])), e_rot=e_rot,
+    return CLIKRate(qd=qd, e=e, e_pos=e_pos, e_rot=e_rot,
                     sigma_min=sigma_min, lam=float(np.sqrt(lam2)), v_null=qd - qd_task)
 
 
