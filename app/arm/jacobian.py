@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from typing import Literal
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -44,6 +45,9 @@ __all__ = [
     "angle_rate_matrix",
     "joint_torques_from_wrench",
     "manipulability",
+    "manipulability_gradient",
+    "jacobian_derivative",
+    "generic_rank",
     "velocity_ellipsoid",
     "is_singular",
 ]
@@ -208,8 +212,15 @@ def joint_torques_from_wrench(
     return jacobian(robot, q).T @ wrench
 
 
+def _planar(robot: Robot) -> bool:
+    """Every joint revolute about an axis parallel to z_0 (sin alpha_i = 0)."""
+    return all(lk.kind == "R" and abs(math.sin(lk.alpha)) < 1e-12 for lk in robot.links)
+
+
 def _part(robot: Robot, J: np.ndarray, part: Part) -> np.ndarray:
     if part == "auto":
+        if _planar(robot):
+            return J[:2]          # v_x, v_y: a planar arm's other rows vanish at every q
         part = "full" if robot.n >= 6 else "linear"
     if part == "full":
         return J
@@ -227,10 +238,12 @@ def manipulability(
 
     ``part`` picks the rows of J: "full" (6 x n), "linear" (J_v, 3 x n),
     "angular" (J_omega), or "auto" = "full" for n >= 6 joints and "linear"
-    otherwise. w is the product of the singular values of that matrix, i.e.
-    the volume of the velocity ellipsoid up to a constant; for a square J it
-    is |det J|, and for fewer joints than rows (J J^T is then rank deficient)
-    it is sqrt(det(J^T J)), which vanishes exactly where J loses rank.
+    otherwise (for a planar arm: (v_x, v_y)). w is the product of the
+    singular values of that matrix, i.e. the volume of the velocity ellipsoid
+    up to a constant; for a square J it is |det J|, and for fewer joints than
+    rows (J J^T is then rank deficient) it is sqrt(det(J^T J)), which vanishes
+    exactly where J loses rank. For a planar arm (every joint axis parallel to
+    z_0) "auto" takes the rows (v_x, v_y): its v_z row is zero at every q.
 
     Planar elbow: w = a1 a2 |sin theta2| (seed 001 §1.4.3, det J = a1 a2 s2):
 
@@ -276,8 +289,9 @@ def is_singular(
 ) -> bool:
     """True where J (rows as in `manipulability`) loses rank (seed 001 §3.2.6).
 
-    The test is sigma_min / sigma_max < tol on the singular values of the
-    chosen part of J (a unit-free, scale-free rank test).
+    Seed 001 §3.2.6: q is singular where rank J(q) < max_q rank J(q)
+    (`generic_rank` g). The test is sigma_g / sigma_max < tol on the singular
+    values of the chosen part of J (a unit-free, scale-free rank test).
 
     >>> from app.arm.robot import Robot
     >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
@@ -285,4 +299,102 @@ def is_singular(
     (True, False)
     """
     sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
-    return bool(sigma[-1] < tol * sigma[0]) if sigma[0] > 0 else True
+    g = generic_rank(robot, part)
+    return bool(sigma[g - 1] < tol * sigma[0]) if sigma[0] > 0 else True
+
+
+# Robots are frozen and hash by identity: their generic ranks can be cached.
+_GENERIC_RANK: WeakKeyDictionary[Robot, dict[str, int]] = WeakKeyDictionary()
+
+
+def generic_rank(robot: Robot, part: Part = "auto") -> int:
+    """max over q of rank J(q) for the rows ``part`` (seed 001 §3.2.6), cached per robot.
+
+    Evaluated as the largest numerical rank (sigma_i > 1e-9 sigma_1) at 8
+    configurations drawn uniformly in the joint ranges (np.random.default_rng(0)),
+    which finds the generic rank unless the arm is singular on a set of positive
+    measure. It is min(rows, n) for most arms; a planar arm with three joints
+    has 2 for the linear rows (v_z = 0 at every q), the RPP arm 1 for the angular ones.
+
+    >>> from app.robots import load
+    >>> generic_rank(load("planar-3r"), "linear"), generic_rank(load("cylindrical-3"), "angular")
+    (2, 1)
+    """
+    cache = _GENERIC_RANK.setdefault(robot, {})
+    if part not in cache:
+        lo, hi = robot.q_limits
+        qs = np.random.default_rng(0).uniform(np.maximum(lo, -np.pi), np.minimum(hi, np.pi),
+                                              size=(8, robot.n))
+        ranks = []
+        for q in qs:
+            sigma = np.linalg.svd(_part(robot, jacobian(robot, q), part), compute_uv=False)
+            ranks.append(int(np.sum(sigma > 1e-9 * sigma[0])) if sigma[0] > 0 else 0)
+        cache[part] = max(max(ranks), 1)
+    return cache[part]
+
+
+def jacobian_derivative(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(n, 6, n) the derivatives dJ/dq_k of the geometric Jacobian (seed 001 §3.2.3-3.2.4).
+
+    Differentiating the columns [z_{i-1} x (o_n - o_{i-1}); z_{i-1}] (revolute) and
+    [z_{i-1}; 0] (prismatic) with the rates of the frames: joint k moves frame
+    j >= k by dz_j = z_{k-1} x z_j (revolute k; 0 for prismatic) and
+    do_j = z_{k-1} x (o_j - o_{k-1}) (revolute) or z_{k-1} (prismatic), and
+    leaves the frames j < k alone (seed 001 §3.1.5, v = omega x r).
+
+    Planar elbow: dJ/dq2 of the column of joint 2 is the velocity turned by 90 deg,
+    -a2 (c12, s12):
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> jacobian_derivative(elbow, [0.0, 0.0])[1][:2, 1].round(12).tolist()
+    [-0.5, 0.0]
+    """
+    F = np.array(_walk(robot, q, keep=True))
+    z, o = F[:, 6:9], F[:, 9:12]               # (n+1, 3) z_0 .. z_n, o_0 .. o_n in K_0
+    n = robot.n
+    revolute = np.array([lk.kind == "R" for lk in robot.links])
+    later = np.arange(n + 1)[:, None]          # frame index j, as a column
+    H = np.zeros((n, 6, n))
+    for k in range(n):   # derivative with respect to q_{k+1}: axis z_k through o_k
+        moved = later > k                      # frames j > k move with joint k+1
+        if revolute[k]:
+            dz = np.where(moved, np.cross(z[k], z), 0.0)
+            do = np.where(moved, np.cross(z[k], o - o[k]), 0.0)
+        else:
+            dz = np.zeros_like(z)
+            do = np.where(moved, z[k], 0.0)
+        # revolute columns i: d[z_i x (o_n - o_i)]; prismatic columns: d z_i
+        lin = np.cross(dz[:n], o[n] - o[:n]) + np.cross(z[:n], do[n] - do[:n])
+        H[k, :3] = np.where(revolute[:, None], lin, dz[:n]).T
+        H[k, 3:] = np.where(revolute[:, None], dz[:n], 0.0).T
+    return H
+
+
+def manipulability_gradient(
+    robot: Robot, q: Sequence[float] | np.ndarray, part: Part = "auto"
+) -> np.ndarray:
+    """(n,) the gradient dw/dq of the manipulability w = sigma_1 ... sigma_k (seed 001 §3.3.3).
+
+    With the SVD J = U S V^T of the chosen rows (as in `manipulability`),
+    d sigma_i = u_i^T dJ v_i, so dw/dq_k = sum_i (prod_{j != i} sigma_j) u_i^T (dJ/dq_k) v_i
+    (`jacobian_derivative`); the product form stays finite where one sigma_i = 0
+    (there w has a kink and this is the one-sided derivative of sigma_i >= 0).
+    The null-space objective of seed 001 §3.3.1 that steers away from singularities.
+
+    Planar elbow: w = a1 a2 sin q2, so dw/dq = (0, a1 a2 cos q2):
+
+    >>> from app.arm.robot import Robot
+    >>> elbow = Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 0.5, 0]])
+    >>> manipulability_gradient(elbow, [0.3, 1.0]).round(12).tolist() == [0.0, round(
+    ...     0.5 * np.cos(1.0), 12)]
+    True
+    """
+    J = _part(robot, jacobian(robot, q), part)
+    dJ = np.array([_part(robot, Hk, part) for Hk in jacobian_derivative(robot, q)])
+    U, sigma, Vt = np.linalg.svd(J)
+    k = sigma.size
+    others = np.array([np.prod(np.delete(sigma, i)) for i in range(k)])
+    # dsigma[k, i] = u_i^T dJ_k v_i
+    dsigma = np.einsum("mi,kmn,in->ki", U[:, :k], dJ, Vt[:k])
+    return dsigma @ others
