@@ -145,7 +145,7 @@ def _planar_2r() -> list[Part]:
         Part("link1", 1, BLUE, tapered((-H1, 0.0, 0.0), 0.045, (0.0, 0.0, 0.0), 0.035)),
         Part("joint1", 1, DARK, cylinder("z", 0.055, -0.03, 0.03, at=(-H1, 0.0, 0.0))),
         Part("link2", 2, BLUE, tapered((-H2, 0.0, 0.0), 0.032, (0.0, 0.0, 0.0), 0.022)
-             .apply_translation((0.0, 0.0, 0.05))),
+             .apply_translation((0.0, 0.0, 0.04))),
         Part("joint2", 2, DARK, cylinder("z", 0.042, -0.03, 0.08, at=(-H2, 0.0, 0.0))),
     ]
 
@@ -203,7 +203,40 @@ def _tr_robot() -> list[Part]:
     ]
 
 
+def _rr_sphere() -> list[Part]:
+    from app.robots.rr_sphere import A2, D1
+
+    # K_1 at the shoulder, the crossing of z_0 and z_1 (y_1 up, the column below it);
+    # K_2 at the TCP on the sphere, the arm running back along -x_2.
+    return [
+        Part("base", 0, GREY, cylinder("z", 0.15, 0.0, 0.05)),
+        Part("motor1", 0, DARK, cylinder("z", 0.05, 0.05, 0.20, at=(-0.15, 0.0, 0.0))),
+        Part("column", 1, ORANGE, cylinder("y", 0.06, 0.04 - D1, -0.05)),
+        Part("shoulder", 1, ORANGE, cylinder("z", 0.08, -0.08, 0.08)),
+        Part("motor2", 1, DARK, cylinder("z", 0.055, 0.08, 0.17)),
+        Part("arm", 2, BLUE, tapered((-A2, 0.0, 0.0), 0.045, (0.0, 0.0, 0.0), 0.03)),
+    ]
+
+
+def _planar_3r() -> list[Part]:
+    from app.robots.planar_3r import LENGTHS
+
+    a1, a2, a3 = LENGTHS
+    return [  # as planar-2r, one more link, each link a layer further out along z
+        *[p for p in _planar_2r() if p.name == "base"],
+        Part("link1", 1, BLUE, tapered((-a1, 0.0, 0.0), 0.04, (0.0, 0.0, 0.0), 0.032)),
+        Part("joint1", 1, DARK, cylinder("z", 0.05, -0.03, 0.03, at=(-a1, 0.0, 0.0))),
+        Part("link2", 2, BLUE, tapered((-a2, 0.0, 0.0), 0.03, (0.0, 0.0, 0.0), 0.024)
+             .apply_translation((0.0, 0.0, 0.03))),
+        Part("joint2", 2, DARK, cylinder("z", 0.04, -0.03, 0.06, at=(-a2, 0.0, 0.0))),
+        Part("link3", 3, BLUE, tapered((-a3, 0.0, 0.0), 0.022, (0.0, 0.0, 0.0), 0.016)
+             .apply_translation((0.0, 0.0, 0.04))),
+        Part("joint3", 3, DARK, cylinder("z", 0.03, 0.0, 0.08, at=(-a3, 0.0, 0.0))),
+    ]
+
+
 _BUILDERS = {"articulated-6r": _articulated_6r, "planar-2r": _planar_2r,
+             "rr-sphere": _rr_sphere, "planar-3r": _planar_3r,
              "cylindrical-3": _cylindrical_3, "rrt": _rrt, "tr-robot": _tr_robot}
 
 

@@ -11,7 +11,8 @@ from app.lab.scene import ArmScene
 from app.robots import meshes, shared
 from app.robots.visuals import ASSETS, mesh_path, visuals
 
-MESHED = ["articulated-6r", "planar-2r", "cylindrical-3", "rrt", "tr-robot"]
+MESHED = ["articulated-6r", "planar-2r", "cylindrical-3", "rrt", "tr-robot", "rr-sphere",
+          "planar-3r"]
 
 
 @pytest.mark.parametrize("name", MESHED)
