@@ -22,8 +22,9 @@ The presets (designed and checked in tests/arm/test_planning_claims.py):
   (reached by link 2 only: a diagonal streak across the corridor between the
   bands); from (0, 90) deg to (0, -90) deg the only way leads over the folded
   arm (theta_2 = 180 deg) through two gaps between the bands and the curved
-  C-obstacles of link 2 (Q_free eroded by 13 deg separates them). Over seeds
-  0..19 PRM succeeds 20/20 at N = 1000 and fewer than half at N = 50 (claim 4).
+  C-obstacles of link 2. The two pockets are about 50 deg across; shrinking
+  Q_free by 18 deg (Chebyshev) separates them. Over seeds 0..19 PRM
+  succeeds 20/20 at N = 1000 and 5/20 at N = 50 (claim 4).
 - "wrap-around (torus)": no obstacle, (170, 0) -> (-170, 0) deg: 20 deg with
   the torus metric, 340 deg with the flat one (claim 2).
 """
