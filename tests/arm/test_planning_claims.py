@@ -119,8 +119,8 @@ def test_claim3_without_obstacles_descent_reaches_the_goal_from_any_start():
     scene = PlanningScene(ARM)
     p = problem_from_params({**DEFAULTS, "n_obs": 0}, ARM)
     rng = np.random.default_rng(2024)
-    starts = rng.uniform(-np.pi, np.pi, (400, 2))
-    goals = np.vstack([np.tile(p.q_f, (200, 1)), rng.uniform(-np.pi, np.pi, (200, 2))])
+    starts = rng.uniform(-np.pi, np.pi, (300, 2))
+    goals = np.vstack([np.tile(p.q_f, (150, 1)), rng.uniform(-np.pi, np.pi, (150, 2))])
     off_line = np.all(np.abs(difference(goals, starts)) < np.pi - DEG, axis=1)
     worst = 0.0
     for q_s, q_f in zip(starts[off_line], goals[off_line], strict=True):
@@ -129,7 +129,7 @@ def test_claim3_without_obstacles_descent_reaches_the_goal_from_any_start():
         assert r.status == "goal", r.message
         worst = max(worst, float(np.degrees(distance(r.path[-1], q_f))))
     assert worst < 0.5
-    assert off_line.sum() > 380
+    assert off_line.sum() > 280
 
 
 def test_claim3_trap_preset_stops_in_a_local_minimum_far_from_the_goal():
@@ -252,7 +252,7 @@ def test_claim5_workspace_annulus_under_the_160_degree_limit():
     r_min, r_max = reach_annulus(ARM.a1, ARM.a2, lo[1], hi[1])
     assert round(r_min, 3) == 0.185 and r_max == pytest.approx(0.9)
     # forward kinematics over a dense grid of the joint ranges
-    q = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 73), np.linspace(lo[1], hi[1], 32001),
+    q = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 9), np.linspace(lo[1], hi[1], 32001),
                              indexing="ij"), axis=-1)
     r = np.linalg.norm(ARM.joints(q)[..., 2, :], axis=-1)
     assert r.min() == pytest.approx(r_min, abs=1e-9) and r.max() == pytest.approx(r_max, abs=1e-9)

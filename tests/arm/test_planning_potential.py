@@ -27,7 +27,7 @@ def _fd_gradient(f, q: np.ndarray, h: float = 1e-7) -> np.ndarray:
     return np.stack([(f(q + h * e) - f(q - h * e)) / (2 * h) for e in np.eye(2)], axis=-1)
 
 
-def test_attractive_is_parabolic_then_conic_and_continuously_differentiable():
+def test_seed_gap_4_2_1_attractive_term_is_spongs_parabolic_then_conic_and_c1():
     q_f = np.radians([120.0, -60.0])
     zeta, d_star = 2.0, np.radians(60.0)
     direction = np.array([0.6, -0.8])
@@ -54,7 +54,7 @@ def test_attractive_gradient_equals_finite_differences(metric):
                                atol=1e-6)
 
 
-def test_repulsive_term_is_zero_beyond_rho0_and_grows_as_rho_shrinks():
+def test_seed_gap_4_2_1_repulsive_term_is_spongs_inverse_distance_within_rho0():
     rho = np.array([0.3, 0.1, 0.05, 0.01, 0.001])
     U = repulsive(rho, eta=0.001, rho0=0.1)
     np.testing.assert_allclose(U, [0.0, 0.0, 0.5 * 0.001 * 10.0**2, 0.5 * 0.001 * 90.0**2,

@@ -21,6 +21,7 @@ from app.arm.planning.metric import (
 )
 from app.arm.planning.prm import build_roadmap, enhance, plan_prm, query
 from app.arm.planning.scene import CollisionError, PlanningScene
+from app.arm.trajectories import via_points
 
 DEG = np.pi / 180
 RNG = np.random.default_rng(3)
@@ -57,15 +58,31 @@ def test_edge_check_resolution_bounds_every_joint_step():
     assert np.all(biggest / n <= 2 * DEG + 1e-12) and np.all(biggest / (n - 1) > 2 * DEG)
 
 
-def test_edges_free_agrees_with_checking_the_points_one_by_one():
-    qa = RNG.uniform(-np.pi, np.pi, (60, 2))
-    qb = qa + RNG.uniform(-0.8, 0.8, (60, 2))
+def test_accepted_edges_are_free_along_their_whole_length():
+    qa = RNG.uniform(-np.pi, np.pi, (80, 2))
+    qb = qa + RNG.uniform(-0.8, 0.8, (80, 2))
     ok = edges_free(SCENE, qa, qb, DEG)
-    for a, b, good in zip(qa, qb, ok, strict=True):
-        n = int(np.ceil(np.abs(difference(a, b)).max() / DEG - 1e-9))
-        pts = a + np.linspace(0, 1, n + 1)[:, None] * difference(a, b)
-        assert good == (not SCENE.in_collision(pts).any())
     assert ok.any() and not ok.all()
+    for a, b, good in zip(qa, qb, ok, strict=True):
+        delta = difference(a, b)
+        n = int(np.ceil(np.abs(delta).max() / DEG - 1e-9))
+        pts = a + np.linspace(0, 1, n + 1)[:, None] * delta
+        rho = SCENE.clearance(pts)
+        # the rule, written out per edge: every checked point free, and the clearances at
+        # the ends of each interval exceed the arm's largest travel a1|d1| + a2|d1 + d2|
+        d = delta / n
+        travel = 0.5 * abs(d[0]) + 0.4 * abs(d[0] + d[1])
+        assert good == bool(np.all(rho > 0) and np.all(rho[:-1] + rho[1:] > travel))
+        if good:   # and then the continuous line is free: sample it 50 times finer
+            fine = a + np.linspace(0, 1, 50 * n + 1)[:, None] * delta
+            assert not SCENE.in_collision(fine).any()
+
+
+def test_a_finer_resolution_gets_through_tighter_places():
+    qa = RNG.uniform(-np.pi, np.pi, (400, 2))
+    qb = qa + RNG.uniform(-0.8, 0.8, (400, 2))
+    coarse, fine = edges_free(SCENE, qa, qb, 4 * DEG), edges_free(SCENE, qa, qb, DEG / 4)
+    assert fine.sum() > coarse.sum()
 
 
 def test_roadmap_nodes_are_free_and_edges_are_k_nearest_within_eps():
@@ -187,3 +204,17 @@ def test_start_or_goal_in_collision_is_refused_before_sampling():
 def test_bad_prm_parameters_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         build_roadmap(SCENE, **kwargs)
+
+
+def test_a_planned_path_handed_to_via_points_stays_on_its_checked_segments():
+    plan = plan_prm(SCENE, np.radians([-60.0, 90.0]), np.radians([120.0, -60.0]))
+    qs = unwrap_path(plan.path)                      # continuous angles through +-180 deg
+    ts = np.arange(len(qs)) * 1.0                    # t_f = 1 s per segment
+    t = np.linspace(0.0, ts[-1], 200 * len(qs))
+    q, _, _ = via_points(qs, ts, t, vs=np.zeros_like(qs))
+    assert not SCENE.in_collision(wrap(q)).any()
+    # each sample lies on the straight segment between its two via points
+    seg = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(qs) - 2)
+    a, b = qs[seg], qs[seg + 1]
+    s = np.einsum("ij,ij->i", q - a, b - a) / np.einsum("ij,ij->i", b - a, b - a)
+    np.testing.assert_allclose(q, a + s[:, None] * (b - a), atol=1e-9)

@@ -37,7 +37,8 @@ from app.arm.planning.scene import PlanningScene
 
 __all__ = ["cell_size", "cell_centres", "grid_configurations", "cell_index", "occupancy_grid"]
 
-MAX_CELLS = 4096  # per axis; 4096^2 configurations is the most a raster may cost
+MAX_CELLS = 2048  # per axis
+CHUNK = 65_536   # configurations per numpy call (bounds the memory of a large raster)
 
 
 def _check_n(n: int) -> int:
@@ -81,9 +82,12 @@ def cell_index(q: np.ndarray, n: int) -> np.ndarray:
 
 
 def occupancy_grid(scene: PlanningScene, n: int = 360) -> np.ndarray:
-    """(n, n) bool raster of QO: [i, j] True when the centre of cell (i, j) is in collision.
+    """(n, n) bool raster of QO (seed 001 §4.1.2): [i, j] True when the centre of cell (i, j)
+    is in collision.
 
     ``n`` cells per axis (resolution 2 pi / n); rows are theta_1, columns theta_2
     (see the module's cell convention).
     """
-    return scene.in_collision(grid_configurations(_check_n(n)))
+    Q = grid_configurations(_check_n(n))
+    rows = max(1, CHUNK // n)
+    return np.concatenate([scene.in_collision(Q[i:i + rows]) for i in range(0, n, rows)])

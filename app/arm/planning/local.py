@@ -5,9 +5,23 @@ connecting points along a straight line" without violating the requirements.
 The line from q_a to q_b is q_a + t Delta, t in [0, 1], with Delta the
 metric's `difference` (on the torus it may cross +-180 deg). It is checked at
 a resolution ``res``: at n + 1 equally spaced points, n = ceil(max_j |Delta_j| / res),
-so no joint moves more than res between two checked configurations. A
-C-obstacle thinner than res in both joints can slip between the checks; the
-tests re-check every accepted edge at res / 4.
+so no joint moves more than res between two checked configurations.
+
+Sampled points alone can miss a corner of QO between two of them. So each
+interval [q_j, q_j+1] between checked points, a joint step delta = Delta / n,
+is accepted only when the clearances at its ends satisfy
+
+    rho(q_j) + rho(q_j+1) > a_1 |delta_1| + a_2 |delta_1 + delta_2|,
+
+the farthest any point of the arm can travel along the interval (a point of
+link 2 moves by at most a_1 |delta_1| + s |delta_1 + delta_2|, s <= a_2, since
+|u(x) - u(y)| <= |x - y|). Every configuration of the interval then lies
+within that travel of an end with more clearance than the travel: the whole
+straight line is collision-free, not only its samples, and a coarser res is
+more cautious (it refuses passages tighter than the travel), never less safe.
+The tests re-check every accepted edge by plain sampling at res / 4.
+(Joint limits are checked at the points; their forbidden gaps are far wider
+than any res.)
 
 Angles in rad; q arrays of shape (E, 2) for E edges.
 
@@ -54,7 +68,8 @@ def edge_steps(qa: np.ndarray, qb: np.ndarray, res: float, metric: str = "torus"
 
 def edges_free(scene: PlanningScene, qa: np.ndarray, qb: np.ndarray, res: float,
                metric: str = "torus") -> np.ndarray:
-    """(E,) True where the straight line from qa[e] to qb[e] (E, 2) stays in Q_free.
+    """(E,) True where the straight line from qa[e] to qb[e] (E, 2) stays in Q_free
+    (seed 001 §4.2.2's "connecting points along a straight line").
 
     Both end points and every point at the resolution ``res`` [rad] are checked
     (see the module docstring); all edges at once, in chunks of `CHUNK` points.
@@ -72,10 +87,16 @@ def edges_free(scene: PlanningScene, qa: np.ndarray, qb: np.ndarray, res: float,
     first = np.concatenate([[0], np.cumsum(n + 1)[:-1]])
     t = (np.arange(owner.size) - first[owner]) / n[owner]
     points = wrap(qa[owner] + t[:, None] * delta[owner])
-    hit = np.zeros(owner.size, dtype=bool)
+    rho = np.empty(owner.size)
     for lo in range(0, owner.size, CHUNK):
-        hit[lo:lo + CHUNK] = scene.in_collision(points[lo:lo + CHUNK])
-    return ~np.logical_or.reduceat(hit, first)
+        rho[lo:lo + CHUNK] = scene.clearance(points[lo:lo + CHUNK])
+    bad = (rho <= 0.0) | ~scene.arm.in_limits(points)
+    step = delta / n[:, None]                                     # joint step per interval
+    travel = (scene.arm.a1 * np.abs(step[:, 0])
+              + scene.arm.a2 * np.abs(step[:, 0] + step[:, 1]))   # (E,) [m]
+    inner = owner[:-1] == owner[1:]                               # (q_j, q_j+1) of one edge
+    bad[:-1] |= inner & ~(rho[:-1] + rho[1:] > travel[owner[:-1]])
+    return ~np.logical_or.reduceat(bad, first)
 
 
 def smooth_path(scene: PlanningScene, path: np.ndarray, res: float,

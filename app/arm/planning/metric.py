@@ -89,7 +89,9 @@ def unwrap_path(path: np.ndarray, metric: str = "torus") -> np.ndarray:
     Consecutive points differ by the metric's `difference`, so a torus path
     through +-180 deg continues past it (e.g. 170 -> 190 deg) instead of
     jumping by 360 deg: what a time parametrisation (`trajectories.via_points`)
-    and the joints need.
+    and the joints need. Handing it to `trajectories.via_points` with zero via
+    velocities (``vs=0``) keeps every segment the straight line that was
+    collision-checked (both joints then share one time scaling per segment).
 
     >>> np.degrees(unwrap_path(np.radians([[170.0, 0.0], [-170.0, 0.0]]))).round(9).tolist()
     [[170.0, 0.0], [190.0, 0.0]]

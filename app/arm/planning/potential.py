@@ -68,7 +68,8 @@ def _positive(name: str, v: float, unit: str, *, zero_ok: bool = False) -> float
 
 def attractive(q: np.ndarray, q_f: np.ndarray, zeta: float, d_star: float,
                metric: str = "torus") -> np.ndarray:
-    """(...,) U_att(q): parabolic up to d*, conic beyond (Spong et al. 2006 §5.2.1).
+    """(...,) U_att(q) of seed 001 §4.2.1: parabolic up to d*, conic beyond (Spong et al.
+    2006 §5.2.1, the seed's source; the seed prints no term).
 
     q (..., 2), q_f (2,), d_star [rad]; zeta [1/rad^2].
 
@@ -95,7 +96,7 @@ def repulsive(rho: np.ndarray, eta: float, rho0: float) -> np.ndarray:
     """U_rep,i = 1/2 eta (1/rho_i - 1/rho_0)^2 for rho_i <= rho_0, else 0; +inf at rho_i = 0.
 
     rho (...) [m] (any shape, e.g. (..., N) for all obstacles), eta [m^2], rho0 [m]
-    (Spong et al. 2006 §5.2.2).
+    (seed 001 §4.2.1's U_rep^(i); the term is Spong et al. 2006 §5.2.2's).
 
     >>> repulsive(np.array([0.05, 0.1, 0.2, 0.0]), eta=0.001, rho0=0.1).tolist()
     [0.05, 0.0, 0.0, inf]
@@ -198,7 +199,8 @@ class DescentResult:
 def descend(field: PotentialField, q_s: np.ndarray, *, alpha: float = float(np.radians(1.0)),
             goal_tol: float = float(np.radians(0.5)), grad_tol: float = 1e-4,
             min_step: float = 1e-10, max_iterations: int = 5000) -> DescentResult:
-    """Gradient descent on U from q_s (Spong et al. 2006 §5.2.3).
+    """Gradient descent on U from q_s: the particle of seed 001 §4.2.1 moving under the
+    field (Spong et al. 2006 §5.2.3).
 
     q_{i+1} = wrap(q_i - s_i grad U(q_i) / |grad U(q_i)|): the step length s_i
     starts at min(alpha, 2 s_{i-1}) and is halved until U(q_{i+1}) < U(q_i)

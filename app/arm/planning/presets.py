@@ -24,7 +24,7 @@ The presets (designed and checked in tests/arm/test_planning_claims.py):
   arm (theta_2 = 180 deg) through two gaps between the bands and the curved
   C-obstacles of link 2. The two pockets are about 50 deg across; shrinking
   Q_free by 18 deg (Chebyshev) separates them. Over seeds 0..19 PRM
-  succeeds 20/20 at N = 1000 and 5/20 at N = 50 (claim 4).
+  succeeds 20/20 at N = 1000 and 4/20 at N = 50 (claim 4).
 - "wrap-around (torus)": no obstacle, (170, 0) -> (-170, 0) deg: 20 deg with
   the torus metric, 340 deg with the flat one (claim 2).
 """

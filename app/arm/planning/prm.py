@@ -127,6 +127,8 @@ def sample_free(scene: PlanningScene, n: int, rng: np.random.Generator,
                 max_attempts: int | None = None) -> tuple[np.ndarray, int]:
     """(n', 2) collision-free samples, uniform on [-pi, pi)^2, and the samples drawn.
 
+    Step 1 of seed 001 §4.2.2: sample Q at random, disregard the samples in QO.
+
     Draws in batches until n are free or ``max_attempts`` (default 50 n) have
     been drawn, so a nearly blocked C-space costs bounded time (then n' < n).
     """
@@ -245,7 +247,7 @@ def query(scene: PlanningScene, roadmap: Roadmap, q_s: np.ndarray, q_f: np.ndarr
     N = len(roadmap.nodes)
     nodes = np.concatenate([roadmap.nodes, [q_s, q_f]])
     s, f = N, N + 1
-    pairs = _neighbour_pairs(nodes[:N + 2], np.array([s, f]), k, None, roadmap.metric)
+    pairs = _neighbour_pairs(nodes, np.array([s, f]), k, None, roadmap.metric)
     pairs = np.unique(np.concatenate([pairs, [[s, f]]]), axis=0)
     new_edges, new_lengths = _connect(scene, nodes, pairs, roadmap.res, roadmap.metric)
     edges = np.concatenate([roadmap.edges, new_edges])

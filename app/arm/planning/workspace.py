@@ -28,7 +28,11 @@ __all__ = ["tip_radius", "reach_annulus"]
 
 
 def tip_radius(a1: float, a2: float, q2: np.ndarray | float) -> np.ndarray:
-    """(...,) r = sqrt(a1^2 + a2^2 + 2 a1 a2 cos q2) [m] for q2 (...) [rad]."""
+    """(...,) r = sqrt(a1^2 + a2^2 + 2 a1 a2 cos q2) [m] for q2 (...) [rad] (seed 001 §1.4.2).
+
+    >>> round(float(tip_radius(0.5, 0.4, np.pi / 2)), 6)
+    0.640312
+    """
     return np.sqrt(a1**2 + a2**2 + 2.0 * a1 * a2 * np.cos(q2))
 
 
