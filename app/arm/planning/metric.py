@@ -86,6 +86,9 @@ def path_length(path: np.ndarray, metric: str = "torus") -> float:
 def unwrap_path(path: np.ndarray, metric: str = "torus") -> np.ndarray:
     """(m, 2) the path as continuous joint angles [rad], starting at path[0].
 
+    Seed 001 §4.3.1 turns a path into a trajectory through its snap-shots
+    q_s, q_1, ..., q_f; these are they, ready for a time parametrisation.
+
     Consecutive points differ by the metric's `difference`, so a torus path
     through +-180 deg continues past it (e.g. 170 -> 190 deg) instead of
     jumping by 360 deg: what a time parametrisation (`trajectories.via_points`)

@@ -122,7 +122,7 @@ def repulsive_gradient(rho: np.ndarray, grad_rho: np.ndarray, eta: float,
     return k[..., None] * np.asarray(grad_rho, dtype=float)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PotentialField:
     """U = U_att + sum_i U_rep,i of a planning scene and a goal (seed 001 §4.2.1).
 
@@ -170,7 +170,7 @@ class PotentialField:
         return g
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DescentResult:
     """The iterates of `descend` and why it stopped.
 

@@ -148,7 +148,7 @@ def obstacles_from_params(params: Mapping[str, Any]) -> tuple[Obstacle, ...]:
     return tuple(out)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PlanningProblem:
     """One planning query in SI units, built by `problem_from_params`.
 

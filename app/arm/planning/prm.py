@@ -48,7 +48,7 @@ MAX_NODES = 20_000
 DEG = np.pi / 180.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Roadmap:
     """A PRM roadmap.
 
@@ -88,7 +88,7 @@ class Roadmap:
         return np.stack([a, a + difference(a, b, self.metric)], axis=1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PRMPlan:
     """The answer of a PRM query.
 
