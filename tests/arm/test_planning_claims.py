@@ -125,10 +125,12 @@ def test_claim3_without_obstacles_descent_reaches_the_goal_from_any_start():
     worst = 0.0
     for q_s, q_f in zip(starts[off_line], goals[off_line], strict=True):
         field = PotentialField(scene, q_f, **p.field_params)
-        r = descend(field, q_s, alpha=p.alpha)
+        # a goal tolerance 10x tighter than the lab's 0.5 deg: the descent converges,
+        # it does not merely stop at the first entry into the 0.5 deg ball
+        r = descend(field, q_s, alpha=p.alpha, goal_tol=0.05 * DEG)
         assert r.status == "goal", r.message
         worst = max(worst, float(np.degrees(distance(r.path[-1], q_f))))
-    assert worst < 0.5
+    assert worst < 0.05
     assert off_line.sum() > 280
 
 
