@@ -30,6 +30,7 @@ import numpy as np
 import trimesh
 
 from app.lab.spec import SceneNode
+from app.robots.visuals import mesh_path
 from app.web import posepack
 
 __all__ = ["ARROW_DASHES", "Frame", "GHOST_MIN_OPACITY", "Group", "HIGHLIGHT_OPACITY",
@@ -115,9 +116,13 @@ _MESHES: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere, cube or cone."""
+    """Vertices (V, 3) and faces (F, 3) of the unit cylinder, sphere, cube or cone, or of
+    a mesh part's file (``mesh:<path under assets/>``, `app.robots.visuals`), loaded once."""
     if not _MESHES:
         _MESHES.update(_unit_meshes())
+    if shape not in _MESHES and shape.startswith("mesh:"):
+        m = trimesh.load(mesh_path(shape[5:]), force="mesh")
+        _MESHES[shape] = (np.asarray(m.vertices, np.float32), np.asarray(m.faces, np.uint32))
     return _MESHES[shape]
 
 
@@ -125,7 +130,8 @@ def unit_mesh(shape: str) -> tuple[np.ndarray, np.ndarray]:
 class Group:
     """One instanced geometry node: which scene nodes feed it and how.
 
-    shape:  "cylinder", "sphere", "cube", "cone" (unit mesh) or "axes" (frames).
+    shape:  "cylinder", "sphere", "cube", "cone" (unit mesh), "mesh:<file>" (a mesh
+            part) or "axes" (frames).
     nodes:  index of the feeding SceneNode per instance (N,).
     role:   per instance, how its pose is derived: "body" (the node's pose),
             "cap0"/"cap1" (capsule end spheres), "ellipsoid", "shaft", "head",
@@ -177,7 +183,9 @@ class SceneLayout:
         groups: dict[str, Group] = {}
 
         def group(shape: str, translucent: bool, kind: str = "") -> Group:
-            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{kind}{shape}"
+            tag = shape if not shape.startswith("mesh:") else \
+                "mesh_" + shape[5:].removesuffix(".glb").replace("/", "_")
+            key = f"{self.prefix}/{'ghost' if translucent else 'solid'}_{kind}{tag}"
             if shape == "axes":
                 key = f"{self.prefix}/frames"
             if key not in groups:
@@ -219,6 +227,8 @@ class SceneLayout:
             elif n.kind == "plane":
                 w, h = (size * 2)[:2] if len(size) < 2 else size[:2]
                 add(group("cube", ghost), "body", (w, h, PLANE_THICKNESS_M))
+            elif n.kind == "mesh":  # one group per mesh file: ghosts share it, batched
+                add(group(f"mesh:{n.mesh}", ghost), "body", (size[0],) * 3)
             elif n.kind == "ellipsoid":
                 add(group("sphere", ghost, "ellipsoid_"), "ellipsoid", (1.0,) * 3)
             elif n.kind == "arrow":
