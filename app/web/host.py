@@ -351,6 +351,10 @@ class HostedSession:
         self.mark_changed()
         return out
 
+    def gui_redraw(self) -> None:
+        """Send the tabs a frame now (a gizmo snaps back after a refused drag)."""
+        self.mark_changed()
+
     def gui_action(self, name: str) -> None:
         with self.lock:
             self.s.act(name)

@@ -99,7 +99,7 @@ def numbers_html(signals: Sequence[Signal], state: Mapping[str, Any]) -> str:
     if not rows:
         return ""
     style = ("<style>.ln{font:12px monospace;border-collapse:collapse;display:block;"
-             "overflow-x:auto;max-width:100%}"
+             "overflow-x:auto;max-width:100%;padding:0 8px}"
              ".ln th{text-align:left;padding:2px 6px 2px 0;font-weight:600;vertical-align:top}"
              ".ln .m td{padding:0 5px;text-align:right}</style>")
     return style + '<table class="ln">' + "".join(rows) + "</table>"

@@ -32,8 +32,10 @@ TRANSPORT = ("Play", "Pause", "Reset", "Step")
 SETTLE_S = 0.6  # a widget the student just moved is not overwritten for this long
 NO_PRESET = "(choose a preset)"
 LOG_STEPS = 200  # a log slider's steps over its whole range
-ORDER_PARAMS = 100.0  # the parameter folders' place in the panel (kept when rebuilt)
-ORDER_LINKS = 1000.0
+#: places in the panel (viser orders widgets by an app-wide counter unless told; the
+#: parameter folders keep their place when rebuilt)
+ORDER_HEAD, ORDER_PRESET, ORDER_ACTIONS, ORDER_TASKS = 0.0, 10.0, 20.0, 50.0
+ORDER_PARAMS, ORDER_LINKS = 100.0, 1000.0
 
 
 class PanelHost(Protocol):
@@ -43,6 +45,7 @@ class PanelHost(Protocol):
     def gui_transport(self, command: str) -> None: ...
     def gui_action(self, name: str) -> None: ...
     def gui_preset(self, name: str) -> Mapping[str, Any]: ...
+    def gui_redraw(self) -> None: ...
 
 
 def param_label(p: Param) -> str:
@@ -112,21 +115,21 @@ class Panel:
     # ----------------------------------------------------------------- build
     def _build(self, params: Mapping[str, Any], csv_url: str) -> None:
         gui, spec = self.gui, self.spec
-        gui.add_markdown(f"**{spec.title}**  \n*{spec.section}*")
-        self.status = gui.add_html(_status_html(0.0, True, False, 1.0))
-        transport = gui.add_button_group("Simulation", TRANSPORT,
+        gui.add_markdown(f"**{spec.title}**  \n*{spec.section}*", order=ORDER_HEAD)
+        self.status = gui.add_html(_status_html(0.0, True, False, 1.0), order=ORDER_HEAD + 1)
+        transport = gui.add_button_group("Simulation", TRANSPORT, order=ORDER_HEAD + 2,
                                          hint="Run in real time, hold, restart at t = 0, "
                                               "or advance 0.1 s while held.")
         transport.on_click(lambda ev: self._guard(self.host.gui_transport, ev.target.value)
                            if ev.client is not None else None)
         if spec.presets:
             self._preset_box()
-        for a in spec.actions:
-            button = gui.add_button(a.label, hint=a.doc or None)
+        for k, a in enumerate(spec.actions):
+            button = gui.add_button(a.label, hint=a.doc or None, order=ORDER_ACTIONS + k)
             button.on_click(lambda ev, name=a.name: self._guard(self.host.gui_action, name)
                             if ev.client is not None else None)
         if spec.tasks:
-            with gui.add_folder("Try this"):
+            with gui.add_folder("Try this", order=ORDER_TASKS):
                 gui.add_markdown("\n".join(f"- {t}" for t in spec.tasks))
         self._params(params)
         gui.add_markdown(f"[Download the whole run since the last reset (CSV)]({csv_url}) · "
@@ -136,11 +139,12 @@ class Panel:
         gui = self.gui
         names = (NO_PRESET, *(p.name for p in self.spec.presets))
         self.preset = gui.add_dropdown(
-            "Preset", names, initial_value=NO_PRESET,
+            "Preset", names, initial_value=NO_PRESET, order=ORDER_PRESET,
             hint="A situation from the lecture: every parameter at its default except the "
                  "preset's own values, then t = 0.")
-        self.preset_note = gui.add_html("")
+        self.preset_note = gui.add_html("", order=ORDER_PRESET + 1)
         self.reload = gui.add_button("Load the preset again", visible=False,
+                                     order=ORDER_PRESET + 2,
                                      hint="Back to the preset's values and t = 0.")
 
         def on_preset(ev) -> None:

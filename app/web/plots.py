@@ -20,7 +20,7 @@ from app.lab.spec import Plot
 __all__ = ["PALETTE", "PLOT_HEIGHT_PX", "history_arrays", "plot_arrays", "plot_signals",
            "uplot_config"]
 
-PLOT_HEIGHT_PX = 165  # a time plot in the experiment panel: several fit beside the scene
+PLOT_HEIGHT_PX = 190  # a time plot in the experiment panel: several fit beside the scene
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
            "#5c7cfa")
 

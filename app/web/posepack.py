@@ -18,7 +18,8 @@ position lifted 2 cm, gathered into the layout's entry order
     w = 0).
 ``pack(T, inst, cap, labels, lift, gather) -> (K,) float32``
     flat = (positions T[inst, :3, 3] + cap T[inst, :3, 2] (M, 3), wxyz(T[inst, :3, :3])
-    (M, 4), label positions T[labels, :3, 3] + lift (L, 3)), raveled, then flat[gather].
+    (M, 4), label positions T[labels, :3, 3] + (0, 0, lift) (L, 3)), raveled, then
+    flat[gather].
 ``moved(data, last, starts, tol) -> (k,) int``
     The entries (entry e spans data[starts[e]:starts[e + 1]], the last one to the end)
     in which some |data - last| > tol: what a tab has to be sent.
@@ -104,7 +105,7 @@ def pack(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray, l
     for j in range(n_labels):
         k = labels[j]
         for a in range(3):
-            flat[7 * m + 3 * j + a] = T[k, a, 3] + lift
+            flat[7 * m + 3 * j + a] = T[k, a, 3] + (lift if a == 2 else 0.0)
     out = np.empty(gather.shape[0], dtype=np.float32)
     for g in range(gather.shape[0]):
         out[g] = flat[gather[g]]

@@ -347,8 +347,11 @@ class SceneLayout:
                 for i, L in local.items():
                     T[i] = T[i] @ L
         # positions (capsule caps along z), quaternions, labels lifted 2 cm: one call
-        data = posepack.pack(T, self._inst, self._inst_cap, self._label_nodes, LABEL_LIFT_M,
-                             self._gather)
+        if len(self._inst) or len(self._label_nodes):
+            data = posepack.pack(T, self._inst, self._inst_cap, self._label_nodes,
+                                 LABEL_LIFT_M, self._gather)
+        else:  # only per-frame scaled groups (ellipsoids, arrows): packed below
+            data = np.zeros(len(self._gather), dtype=np.float32)
         for g, props in self._dynamic:
             self._pack_dynamic(g, props, T, data)
         leaders = None

@@ -9,7 +9,9 @@ points, a label's text) when they change.
 
 Labels that coincide (`Frame.leaders`) are shown as one: the first carries every
 text ("K5, K6, TCP"), the others are hidden; when the arm moves them apart they
-are shown one by one again.
+are shown one by one again. The labels shown sit alternately above-right and
+below-left of their points (`LABEL_ANCHORS`), so two frames close together (a
+wrist centre and the flange a few centimetres on) do not print over each other.
 
 A gizmo drag goes to ``drag(node, local pose)`` (the view validates it as a
 `Session.set` of the bound parameters); while this tab drags, its gizmo pose is
@@ -30,7 +32,9 @@ from app.web import posepack
 from app.web.fastpath import set_pose, update_scene_node
 from app.web.scene import Frame, SceneLayout, unit_mesh
 
-__all__ = ["SceneView", "polyline_segments"]
+__all__ = ["LABEL_ANCHORS", "SceneView", "polyline_segments"]
+
+LABEL_ANCHORS = ("bottom-left", "top-right")  # the k-th label shown: text above-right, ...
 
 
 def polyline_segments(points: Any) -> np.ndarray:
@@ -57,12 +61,14 @@ def _cloud(points: Any) -> np.ndarray:
 class SceneView:
     """The nodes of one layout in one client's scene, and their incremental updates.
 
-    drag: ``drag(node, local)`` for a gizmo moved in this tab (``local`` (4, 4): the
-          gizmo's pose in its node's frame); returns False if the value was refused.
+    drag: ``drag(node, local, phase)`` for a gizmo moved in this tab (``local`` (4, 4):
+          the gizmo's pose in its node's frame; ``phase`` "update" or "end"); returns
+          False if the value was refused (then, and after the drag, the caller has the
+          tab sent a frame: the gizmo goes back to the parameters' pose).
     """
 
     def __init__(self, scene, layout: SceneLayout,
-                 drag: Callable[[SceneNode, np.ndarray], bool] | None = None) -> None:
+                 drag: Callable[[SceneNode, np.ndarray, str], bool] | None = None) -> None:
         self.scene = scene
         self.layout = layout
         self.sent: Frame | None = None
@@ -70,7 +76,7 @@ class SceneView:
         self._drag = drag
         self._labels: list = []  # label handles, in layout.labels order
         self._texts = [text for _, text in layout.labels]
-        self._shown: list[tuple[str, bool]] = []  # (text, visible) per label as sent
+        self._shown: list[tuple[str, bool, str]] = []  # (text, visible, anchor) as sent
         self._data: dict[str, Any] = {}  # scene_data last sent, by node name
         self._dragging: set[int] = set()  # gizmo nodes this tab is dragging
         self._resend: set[int] = set()  # gizmo nodes to send again (drag ended, refused)
@@ -104,10 +110,10 @@ class SceneView:
             arr = frame[lay.single_name(i)]
             self.handles.append(self._single(i, arr["position"], arr["wxyz"]))
         shown = self._label_texts(frame.leaders)
-        for (i, _), (text, visible) in zip(lay.labels, shown, strict=True):
+        for (i, _), (text, visible, anchor) in zip(lay.labels, shown, strict=True):
             name = lay.label_name(i)
             h = self.scene.add_label(name, text or " ", position=frame[name]["position"],
-                                     font_screen_scale=0.8, visible=visible)
+                                     font_screen_scale=0.8, visible=visible, anchor=anchor)
             self._labels.append(h)
             self.handles.append(h)
         self._shown = shown
@@ -139,18 +145,19 @@ class SceneView:
         return h
 
     # ------------------------------------------------------------------ labels
-    def _label_texts(self, leaders: np.ndarray | None) -> list[tuple[str, bool]]:
-        """(text, visible) per label: a leader shows every text at its place."""
-        if leaders is None:
-            return [(t, bool(t)) for t in self._texts]
-        out = []
-        for k, lead in enumerate(leaders):
-            if lead != k:
-                out.append((self._texts[k], False))
+    def _label_texts(self, leaders: np.ndarray | None) -> list[tuple[str, bool, str]]:
+        """(text, visible, anchor) per label: a leader shows every text at its place, the
+        labels shown take the anchors in turn."""
+        out: list[tuple[str, bool, str]] = []
+        turn = 0
+        for k in range(len(self._texts)):
+            if leaders is not None and leaders[k] != k:
+                out.append((self._texts[k], False, LABEL_ANCHORS[0]))
                 continue
-            texts = [self._texts[j] for j in range(len(leaders)) if leaders[j] == k
-                     and self._texts[j]]
-            out.append((", ".join(texts), bool(texts)))
+            texts = [self._texts[j] for j in range(len(self._texts))
+                     if (j == k if leaders is None else leaders[j] == k) and self._texts[j]]
+            out.append((", ".join(texts), bool(texts), LABEL_ANCHORS[turn % len(LABEL_ANCHORS)]))
+            turn += bool(texts)
         return out
 
     def _relabel(self, leaders: np.ndarray | None) -> None:
@@ -160,6 +167,8 @@ class SceneView:
                 h.text = new[0]
             if new[1] != old[1]:
                 h.visible = new[1]
+            if new[2] != old[2]:
+                h.anchor = new[2]
         self._shown = shown
 
     # ------------------------------------------------------------------ gizmos
@@ -169,6 +178,9 @@ class SceneView:
         if phase == "start":
             self._dragging.add(i)
             return
+        if phase == "end":  # the stream may move it again, to the parameters' pose
+            self._dragging.discard(i)
+            self._resend.add(i)
         parents = self._parents
         target = ev.target
         if self._drag is not None and parents is not None:
@@ -178,11 +190,8 @@ class SceneView:
             world[:3, :3] = _matrix_of(w, x, y, z)
             world[:3, 3] = np.asarray(target.position, dtype=float)
             local = np.linalg.solve(parents[k], world)
-            if not self._drag(self.layout.nodes[i], local):
+            if not self._drag(self.layout.nodes[i], local, phase):
                 self._resend.add(i)
-        if phase == "end":
-            self._dragging.discard(i)
-            self._resend.add(i)
 
     # ------------------------------------------------------------------ frames
     def update(self, frame: Frame, labels: bool = True, stream: Any = None) -> int:
@@ -200,7 +209,7 @@ class SceneView:
                     a = self.layout.starts[k]
                     b = self.layout.starts[k + 1] if k + 1 < len(self.layout.starts) \
                         else len(self.sent.data)
-                    self.sent.data[a:b] = np.nan  # differs from anything: sent again
+                    self.sent.data[a:b] = np.inf  # differs from any pose: sent again
         self._parents = frame.parents
         if labels and self._labels and not _same(frame.leaders, self.sent.leaders
                                                  if self.sent is not None else None):

@@ -116,14 +116,19 @@ class LabView:
         if self.stream is not None:
             self.stream.hold()
 
-    def _drag(self, node: SceneNode, local: np.ndarray) -> bool:
-        """A gizmo dragged in this tab: a validated set of its bound parameters."""
+    def _drag(self, node: SceneNode, local: np.ndarray, phase: str) -> bool:
+        """A gizmo dragged in this tab: a validated set of its bound parameters. A refused
+        value, and the end of the drag, redraw the scene: the gizmo goes back to the
+        parameters' pose."""
         try:
             values = bound_values(node.binds, local, {p.name: p for p in self.spec.params})
             self.host.gui_set(values)
         except ValueError as exc:  # refused: the gizmo snaps back to the parameters
             self.notify("Not applied", str(exc), "red")
+            self.host.gui_redraw()
             return False
+        if phase == "end":
+            self.host.gui_redraw()
         return True
 
     def frame(self, packed: Frame, flush: bool = False) -> int:

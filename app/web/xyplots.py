@@ -6,13 +6,17 @@ static curve with a live marker. uPlot's mode 2 takes one (xs, ys) pair per
 series; viser's chart widget reads the x range of its first column, so that
 column carries the x extent of the data (two numbers).
 
-Per `XYSeries` kind: "line" a connected curve, "points" markers only (the line
-is transparent), "marker" big markers with a dark rim (the live point: the last
-sample of a history pick, or every number of a state pick: the current poles).
-``equal`` plots have the same length per unit on both axes (x spans `EQUAL_RATIO`
-times the y span, as the plot area is wider than high), the ranges chosen from a
-few rounded sizes so they change only when the data leaves them (a changed range
-is a new chart options message; viser then redraws the chart).
+Per `XYSeries` kind: "line" a connected curve, "points" small rings, "marker"
+big rings (the live point: the last sample of a history pick, or every number of
+a state pick: the current poles). uPlot's scatter mode draws no point markers
+without a JavaScript path builder (it has no index window in mode 2), so a ring
+is a short closed polyline sized in pixels of the chart (`MARKER_PX`, `POINT_PX`),
+the rings of a series separated by gaps (null: those columns go as plain lists).
+Both axis ranges are set here (so a ring's size in data units is known): rounded
+outward to a few steps of the data's extent, they change only when the data
+leaves them (a changed range is a new chart options message: viser redraws the
+chart). ``equal`` plots have the same length per unit on both axes (x spans
+`EQUAL_RATIO` times the y span, as the plot area is wider than high).
 """
 
 from __future__ import annotations
@@ -31,10 +35,12 @@ __all__ = ["EQUAL_RATIO", "XY_HEIGHT_PX", "xy_blank", "xy_config", "xy_data", "x
 
 _FACETS = [{"scale": "x", "auto": True}, {"scale": "y", "auto": True}]
 XY_HEIGHT_PX = 300
-#: x span / y span of an equal plot: its plot area in the experiment panel (about 330 x 250
-#: px inside the axes at the panel's width), so a unit is as long on both axes
-EQUAL_RATIO = 1.3
-_CLEAR = "rgba(0,0,0,0)"
+MARKER_PX, POINT_PX = 7.0, 3.0  # ring radii [px]
+#: a chart's plot area inside its axes in the experiment panel [px] (uPlot's bbox at the
+#: panel's width and XY_HEIGHT_PX, measured in Chromium)
+AREA_PX = (318.0, 220.0)
+#: x span / y span of an equal plot, so a unit is as long on both axes
+EQUAL_RATIO = AREA_PX[0] / AREA_PX[1]
 
 
 def xy_signals(plot: XYPlot, source: str) -> list[str]:
@@ -57,16 +63,10 @@ def xy_config(plot: XYPlot) -> dict[str, Any]:
     for k, s in enumerate(plot.series):
         color = PALETTE[k % len(PALETTE)]
         cfg: dict[str, Any] = {"label": s.label or s.y.signal, "facets": _FACETS}
-        if s.kind == "line":
-            cfg.update(stroke=color, width=1.5, points={"show": False})
-            if s.dashed:
-                cfg["dash"] = [6, 4]
-        elif s.kind == "points":
-            cfg.update(stroke=_CLEAR, width=1, points={"show": True, "size": 5, "fill": color,
-                                                       "stroke": color, "width": 1})
-        else:  # marker
-            cfg.update(stroke=_CLEAR, width=1, points={"show": True, "size": 12, "fill": color,
-                                                       "stroke": "#212529", "width": 1.5})
+        width = {"line": 1.5, "points": 1.5, "marker": 3.0}[s.kind]
+        cfg.update(stroke=color, width=width, points={"show": False}, spanGaps=False)
+        if s.dashed:
+            cfg["dash"] = [6, 4]
         series.append(cfg)
     return {
         "series": tuple(series),
@@ -107,8 +107,9 @@ def _take(pick: Pick, state: Mapping[str, Any], history: Mapping[str, np.ndarray
 
 def xy_data(plot: XYPlot, state: Mapping[str, Any], history: Mapping[str, np.ndarray]
             ) -> tuple[tuple, dict[str, Any] | None]:
-    """(data, scales) of one chart: data = (x extent (2,), (xs, ys) per series), the
-    non-finite pairs left out; scales (equal plots only, else None) fixes both ranges.
+    """(data, scales) of one chart: data = (x range (2,), (xs, ys) per series), the
+    non-finite pairs left out, points and markers as rings (lists with None gaps);
+    scales: both axis ranges (uPlot scale options).
 
     ``state``: the session's state; ``history``: float arrays by signal over the
     plot's window (`app.session.Session.history_arrays`).
@@ -118,8 +119,11 @@ def xy_data(plot: XYPlot, state: Mapping[str, Any], history: Mapping[str, np.nda
     ...     XYSeries(Pick("e"), Pick("ed")), XYSeries(Pick("e"), Pick("ed"), kind="marker")))
     >>> data, scales = xy_data(p, {}, {"e": np.array([0.0, 1.0, 2.0]),
     ...                                 "ed": np.array([1.0, np.nan, 3.0])})
-    >>> [a.tolist() for a in data[1]], [a.tolist() for a in data[2]], data[0].tolist()
-    ([[0.0, 2.0], [1.0, 3.0]], [[2.0], [3.0]], [0.0, 2.0])
+    >>> [a.tolist() for a in data[1]], data[0].tolist(), scales["y"]["range"]
+    ([[0.0, 2.0], [1.0, 3.0]], [-0.5, 2.5], [0.5, 3.5])
+    >>> ring_x, ring_y = data[2]  # the live marker: a ring about the last sample (2, 3)
+    >>> round(sum(ring_x[:-1]) / (len(ring_x) - 1), 9), round(max(ring_y) - 3.0, 3)
+    (2.0, 0.095)
     """
     cols: list[tuple[np.ndarray, np.ndarray]] = []
     for s in plot.series:
@@ -132,17 +136,54 @@ def xy_data(plot: XYPlot, state: Mapping[str, Any], history: Mapping[str, np.nda
         cols.append((np.ascontiguousarray(x[ok]), np.ascontiguousarray(y[ok])))
     xs = np.concatenate([c[0] for c in cols]) if cols else np.zeros(0)
     ys = np.concatenate([c[1] for c in cols]) if cols else np.zeros(0)
-    if plot.equal:
-        box = _square(xs, ys, EQUAL_RATIO)
-        extent = np.array(box[:2])
-        scales = {"x": {"time": False, "auto": False, "range": list(box[:2])},
-                  "y": {"auto": False, "range": list(box[2:])}}
-    else:
-        extent = np.array([xs.min(), xs.max()]) if len(xs) else np.array([0.0, 1.0])
-        if extent[1] <= extent[0]:
-            extent = extent + np.array([-0.5, 0.5])
-        scales = None
-    return (extent, *cols), scales
+    box = _square(xs, ys, EQUAL_RATIO) if plot.equal else (*_range(xs), *_range(ys))
+    scales = {"x": {"time": False, "auto": False, "range": list(box[:2])},
+              "y": {"auto": False, "range": list(box[2:])}}
+    rx, ry = (box[1] - box[0]) / AREA_PX[0], (box[3] - box[2]) / AREA_PX[1]  # units per px
+    out: list[tuple] = []
+    for s, (x, y) in zip(plot.series, cols, strict=True):
+        if s.kind == "line":
+            out.append((x, y))
+        else:
+            r = MARKER_PX if s.kind == "marker" else POINT_PX
+            out.append(_rings(x, y, r * rx, r * ry, 12 if s.kind == "marker" else 6))
+    return (np.array(box[:2]), *out), scales
+
+
+def _range(v: np.ndarray) -> tuple[float, float]:
+    """An axis range about the values: 5 % margin, rounded outward to a fifth of a
+    rounded span (a constant: +-10 % of it, at least 1e-6).
+
+    >>> _range(np.array([0.13, 0.91])), _range(np.array([2.0, 2.0]))
+    ((0.0, 1.0), (1.7, 2.3))
+    """
+    if not len(v):
+        return (0.0, 1.0)
+    lo, hi = float(v.min()), float(v.max())
+    if hi - lo < 1e-12 * max(1.0, abs(lo)):
+        half = max(0.1 * abs(lo), 1e-6)
+        lo, hi = lo - half, hi + half
+    pad = 0.05 * (hi - lo)
+    step = _nice((hi - lo + 2 * pad) / 5.0)
+    return (float(f"{math.floor((lo - pad) / step) * step:.12g}"),
+            float(f"{math.ceil((hi + pad) / step) * step:.12g}"))
+
+
+def _rings(x: np.ndarray, y: np.ndarray, rx: float, ry: float, sides: int
+           ) -> tuple[list, list]:
+    """Closed polygons of ``sides`` corners about each point, radii rx, ry in data
+    units, one after the other with a None (a gap) between: plain lists for the wire."""
+    t = np.linspace(0.0, 2.0 * math.pi, sides + 1)
+    cx, cy = np.cos(t) * rx, np.sin(t) * ry
+    out_x: list = []
+    out_y: list = []
+    for px, py in zip(x.tolist(), y.tolist(), strict=True):
+        if out_x:
+            out_x.append(None)
+            out_y.append(None)
+        out_x += (px + cx).tolist()
+        out_y += (py + cy).tolist()
+    return out_x, out_y
 
 
 def _nice(h: float) -> float:

@@ -3,13 +3,17 @@
 One live server and one browser for the module. For every lab: the page
 opens from its URL, the 3D canvas renders, a slider moved in the page sets
 the session's parameter (read back over REST) and changes the rendered
-scene, and the plots draw points. A reload re-attaches to the same session;
-two tabs get two sessions.
-Screenshots of every lab land in ``artifacts/screenshots/``.
+scene, and the plots draw points; the 3D view, the controls and the plots are
+on screen together at 1440 x 900 and no plot series is blank. The frame labels
+follow their frames, a preset sets its whole situation and the preset box shows
+it, a change after a divergence runs again. A reload re-attaches to the same
+session; two tabs get two sessions.
+Screenshots of every lab at 1440 x 900 land in ``artifacts/screenshots/<lab>.png``.
 """
 
 from __future__ import annotations
 
+import json
 import time
 
 import httpx
@@ -53,9 +57,24 @@ def browser():
         b.close()
 
 
+VIEWPORT = {"width": 1440, "height": 900}
+
+CHARTS = """() => Object.values(window.__viserTestpoints?.uplots ?? {}).map(({chart: u}) => ({
+    title: u.root.querySelector('.u-title')?.textContent ?? '', mode: u.mode,
+    labels: u.series.map(s => s.label),
+    finite: u.series.map((s, i) => i == 0 ? 0 : Array.from(
+        (u.mode == 2 ? u.data[i][1] : u.data[i]) ?? []).filter(
+            v => v != null && Number.isFinite(v)).length),
+    box: (r => [r.x, r.y, r.width, r.height])(u.root.getBoundingClientRect())}))"""
+
+
+def charts(pg) -> list[dict]:
+    return json.loads(pg.evaluate(f"() => JSON.stringify(({CHARTS})())"))
+
+
 @pytest.fixture
 def page(browser, server):
-    context = browser.new_context(viewport={"width": 1400, "height": 900})
+    context = browser.new_context(viewport=VIEWPORT)
     pg = context.new_page()
     outside: list[str] = []
     pg.on("request", lambda r: None if r.url.startswith((server.url, server.ws, "blob:",
@@ -77,11 +96,18 @@ def wait_for_panel(pg, lab: str) -> None:
 
 
 def close_notices(pg) -> None:
-    for button in pg.locator(".mantine-Notification-closeButton").all():
-        try:
-            button.click(timeout=1000)
-        except Exception:  # already gone
-            pass
+    """Close the page's notifications (viser's note on software WebGL comes a moment
+    after the page: try a few times)."""
+    for _ in range(4):
+        buttons = pg.locator(".mantine-Notification-closeButton").all()
+        for button in buttons:
+            try:
+                button.click(timeout=1000)
+            except Exception:  # already gone
+                pass
+        time.sleep(0.4)
+        if not buttons and not pg.locator(".mantine-Notification-closeButton").count():
+            return
 
 
 def scene_shot(pg) -> np.ndarray:
@@ -170,7 +196,130 @@ def test_lab_page_renders_follows_its_slider_and_plots(page, server, lab):
         assert wait_until(lambda: max(plot_points(page), default=0) > 20), \
             f"{lab}: no plot drew any point"
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    close_notices(page)
+    time.sleep(0.5)
     page.screenshot(path=str(SCREENSHOTS / f"{lab}.png"))
+    api.close()
+
+
+def _inside(box, area) -> bool:
+    x, y, w, h = box
+    return x >= area[0] - 1 and y >= area[1] - 1 and x + w <= area[2] + 1 and y + h <= area[3] + 1
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_the_scene_the_controls_and_the_plots_are_on_screen_together(page, server, lab):
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    screen = (0, 0, VIEWPORT["width"], VIEWPORT["height"])
+    canvas = page.evaluate("""() => { let best = null;
+        for (const c of document.querySelectorAll('canvas')) {
+            const r = c.getBoundingClientRect();
+            if (!best || r.width * r.height > best[2] * best[3])
+                best = [r.x, r.y, r.width, r.height]; }
+        return best; }""")
+    first = lab_spec(lab).params[0]
+    control = page.locator("label", has_text=param_label(first)).first.bounding_box()
+    assert wait_until(lambda: len(charts(page)) >= min(2, len(lab_spec(lab).plots)))
+    chart = charts(page)[0]["box"]
+    # the controls docked left, the plots docked right, the 3D view between them
+    assert control["x"] + control["width"] <= canvas[0] + 1, (control, canvas)
+    assert canvas[0] + canvas[2] <= chart[0] + 1, (canvas, chart)
+    assert canvas[2] >= 550 and canvas[3] >= 750, canvas
+    assert _inside((control["x"], control["y"], control["width"], control["height"]), screen)
+    assert _inside(chart, screen), chart  # a whole plot, no scrolling needed
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_no_plot_series_stays_blank(page, server, lab):
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    want = len(lab_spec(lab).plots)
+
+    def filled():
+        got = charts(page)
+        return got if len(got) >= want and all(min(c["finite"][1:]) > 0 for c in got) else None
+
+    got = wait_until(filled, timeout=20.0)
+    assert got, [(c["title"], dict(zip(c["labels"][1:], c["finite"][1:], strict=True)))
+                 for c in charts(page) if min(c["finite"][1:]) == 0]
+
+
+def test_frame_labels_follow_their_frames(page, server):
+    lab = "dh-kinematics"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+
+    def labels_on_frames() -> bool:
+        frames = np.asarray(api.get(f"/api/sessions/{sid}").json()["state"]["frames"])
+        origins = frames[:, :3, 3] + [0.0, 0.0, 0.02]  # a label sits 2 cm above its origin
+        got = json.loads(page.evaluate("""() => JSON.stringify(Object.entries(
+            window.__viserMutable.nodePoseData).filter(([k]) => k.includes('/label_'))
+            .map(([k, v]) => Array.from(v.position).map(Number)))"""))
+        return len(got) >= len(origins) and all(
+            np.min(np.abs(origins - p).max(axis=1)) < 1e-4 for p in got)
+
+    assert wait_until(labels_on_frames)
+    before = page.evaluate("() => JSON.stringify(window.__viserMutable.nodePoseData)")
+    set_slider(page, lab, "q1", 75.0)
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["q1"] == 75.0)
+    assert wait_until(labels_on_frames)  # moved with the arm, still on the frames
+    assert page.evaluate("() => JSON.stringify(window.__viserMutable.nodePoseData)") != before
+    api.close()
+
+
+def choose(pg, label: str, option: str) -> None:
+    """Pick ``option`` in the dropdown labelled ``label``, as a student does."""
+    row = pg.locator("label", has_text=label).first.locator(
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+    row.locator("input:not([type=hidden])").last.click()
+    pg.get_by_role("option", name=option, exact=True).click()
+
+
+def test_a_preset_sets_its_whole_situation_and_the_preset_box_shows_it(page, server):
+    lab = "flexible-joint"
+    spec = lab_spec(lab)
+    preset = spec.preset("link-PD below k (stable)")
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    assert api.patch(f"/api/sessions/{sid}/params", json={"k": 50.0, "Mgl": 2.0}).status_code \
+        == 200
+    choose(page, "Preset", preset.name)
+    want = {**spec.defaults(), **preset.values}  # every other value back at its default
+
+    def whole() -> bool:
+        params = api.get(f"/api/sessions/{sid}").json()["params"]
+        return all(params[k] == v for k, v in want.items() if k in params) and params["k"] \
+            == spec.param("k").default
+
+    assert wait_until(whole), api.get(f"/api/sessions/{sid}").json()["params"]
+    row = page.locator("label", has_text="Preset").first.locator(
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+    assert wait_until(lambda: row.locator("input:not([type=hidden])").last.input_value()
+                      == preset.name)
+    assert wait_until(lambda: f"Preset {preset.name}" in page.inner_text("body"))
+    api.close()
+
+
+def test_a_change_after_a_divergence_runs_the_lab_again(page, server):
+    lab = "reference-model"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    choose(page, "Preset", "too fast for the sampling (diverges)")
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["paused"], timeout=40.0)
+    assert wait_until(lambda: "stopped (diverged)" in page.inner_text("body"))
+    set_slider(page, lab, "T", 0.1)
+    assert wait_until(lambda: not api.get(f"/api/sessions/{sid}").json()["paused"])
+    assert wait_until(lambda: "running" in page.inner_text("body")
+                      and "stopped (diverged)" not in page.inner_text("body"))
+    t0 = api.get(f"/api/sessions/{sid}").json()["state"]["t"]
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["state"]["t"] > t0 + 0.3)
     api.close()
 
 
@@ -196,7 +345,7 @@ def test_a_reload_reattaches_to_the_same_session_with_nothing_lost(page, server)
 
 
 def test_two_tabs_from_the_landing_page_get_independent_sessions(browser, server):
-    context = browser.new_context(viewport={"width": 1400, "height": 900})
+    context = browser.new_context(viewport=VIEWPORT)
     try:
         tabs = []
         for _ in range(2):

@@ -29,7 +29,8 @@ def test_pack_is_positions_quaternions_and_lifted_labels_gathered(seed):
     pos = T[inst, :3, 3] + cap[:, None] * T[inst, :3, 2]
     quat = Rotation.from_matrix(T[inst, :3, :3]).as_quat()[:, [3, 0, 1, 2]]
     quat *= np.where(quat[:, :1] < 0.0, -1.0, 1.0)  # w >= 0, as the packer gives it
-    flat = np.concatenate((pos.ravel(), quat.ravel(), (T[labels, :3, 3] + 0.02).ravel()))
+    # a label is lifted along z only (above its origin, not beside it)
+    flat = np.concatenate((pos.ravel(), quat.ravel(), (T[labels, :3, 3] + [0, 0, 0.02]).ravel()))
     assert out.dtype == np.float32 and out.shape == gather.shape
     np.testing.assert_allclose(out, flat[gather].astype(np.float32), rtol=0, atol=2e-7)
 
