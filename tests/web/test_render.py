@@ -315,7 +315,8 @@ def test_the_labels_shown_sit_on_alternate_sides_of_their_points():
         shown = [rec.handles[lay.label_name(i)] for i, _ in lay.labels
                  if rec.handles[lay.label_name(i)].visible]
         anchors = [h.anchor for h in shown]
-        assert len(anchors) >= 3 and all(a != b for a, b in zip(anchors, anchors[1:]))
+        assert len(anchors) >= 3 and all(a != b for a, b in zip(anchors[:-1], anchors[1:],
+                                                                  strict=True))
     finally:
         s.close()
 
