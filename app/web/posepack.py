@@ -23,6 +23,8 @@ position lifted 2 cm, gathered into the layout's entry order
 ``moved(data, last, starts, tol) -> (k,) int``
     The entries (entry e spans data[starts[e]:starts[e + 1]], the last one to the end)
     in which some |data - last| > tol: what a tab has to be sent.
+``pack_leaders(T, inst, cap, labels, lift, gather, tol) -> ((K,) float32, (L,) int)``
+    `pack` and `leaders` of the label positions, in one call (a frame with labels).
 ``leaders(P, tol) -> (L,) int``
     Per point of P (3 L,) (L points, flat), the first point within ``tol`` of it in
     every coordinate that leads itself (labels drawn at one place are shown as one).
@@ -42,7 +44,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["leaders", "merge", "moved", "pack", "wxyz"]
+__all__ = ["leaders", "merge", "moved", "pack", "pack_leaders", "wxyz"]
 
 
 @njit(cache=True, inline="always")
@@ -169,3 +171,15 @@ def leaders(P: np.ndarray, tol: float) -> np.ndarray:
                 out[i] = j
                 break
     return out
+
+
+@njit(cache=True)
+def pack_leaders(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray,
+                 lift: float, gather: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """`pack` and the `leaders` of the label positions (T[labels, :3, 3]) in one call."""
+    n_labels = labels.shape[0]
+    P = np.empty(3 * n_labels)
+    for j in range(n_labels):
+        for a in range(3):
+            P[3 * j + a] = T[labels[j], a, 3]
+    return pack(T, inst, cap, labels, lift, gather), leaders(P, tol)

@@ -346,18 +346,21 @@ class SceneLayout:
                 T = T.copy()
                 for i, L in local.items():
                     T[i] = T[i] @ L
-        # positions (capsule caps along z), quaternions, labels lifted 2 cm: one call
-        if len(self._inst) or len(self._label_nodes):
+        # positions (capsule caps along z), quaternions, labels lifted 2 cm (and which
+        # labels coincide): one call
+        leaders = None
+        if len(self._label_nodes) > 1:
+            data, lead = posepack.pack_leaders(T, self._inst, self._inst_cap,
+                                               self._label_nodes, LABEL_LIFT_M, self._gather,
+                                               LABEL_MERGE_M)
+            leaders = tuple(lead.tolist())  # the tabs compare it with what they show
+        elif len(self._inst) or len(self._label_nodes):
             data = posepack.pack(T, self._inst, self._inst_cap, self._label_nodes,
                                  LABEL_LIFT_M, self._gather)
         else:  # only per-frame scaled groups (ellipsoids, arrows): packed below
             data = np.zeros(len(self._gather), dtype=np.float32)
         for g, props in self._dynamic:
             self._pack_dynamic(g, props, T, data)
-        leaders = None
-        if len(self.label_entries) > 1:
-            a = self.starts[self.label_entries[0]]
-            leaders = posepack.leaders(data[a:a + 3 * len(self.labels)], LABEL_MERGE_M)
         return Frame(self, data, leaders, parents)
 
     def _pack_dynamic(self, g: Group, props: list, T: np.ndarray, data: np.ndarray) -> None:
@@ -439,13 +442,14 @@ class Frame:
 
     ``frame[name]`` gives a node's {prop: array} (views into ``data``; a single
     node's position and orientation together); `moved` compares two frames entry
-    by entry in one vectorised pass. ``leaders`` (L,): per label, the index of the
+    by entry in one vectorised pass. ``leaders`` (L ints): per label, the index of the
     label it is shown with (itself, or the first one at the same place); None with
     fewer than two labels. ``parents``: the gizmos' node poses (G, 4, 4) or None.
     """
 
     def __init__(self, layout: SceneLayout, data: np.ndarray,
-                 leaders: np.ndarray | None = None, parents: np.ndarray | None = None) -> None:
+                 leaders: tuple[int, ...] | None = None,
+                 parents: np.ndarray | None = None) -> None:
         self.layout = layout
         self.data = data
         self.leaders = leaders

@@ -145,7 +145,7 @@ class SceneView:
         return h
 
     # ------------------------------------------------------------------ labels
-    def _label_texts(self, leaders: np.ndarray | None) -> list[tuple[str, bool, str]]:
+    def _label_texts(self, leaders: tuple[int, ...] | None) -> list[tuple[str, bool, str]]:
         """(text, visible, anchor) per label: a leader shows every text at its place, the
         labels shown take the anchors in turn."""
         out: list[tuple[str, bool, str]] = []
@@ -160,7 +160,7 @@ class SceneView:
             turn += bool(texts)
         return out
 
-    def _relabel(self, leaders: np.ndarray | None) -> None:
+    def _relabel(self, leaders: tuple[int, ...] | None) -> None:
         shown = self._label_texts(leaders)
         for h, new, old in zip(self._labels, shown, self._shown, strict=True):
             if new[0] != old[0] and new[0]:
@@ -202,7 +202,7 @@ class SceneView:
         ``stream``: a ready `DirectStream` that carries all of the frame's updates
         as one websocket message; without one each entry goes as one viser message.
         """
-        if self._resend and self.sent is not None:
+        if self._resend and self.sent is not None:  # (a gizmo: rare)
             for i in list(self._resend):
                 self._resend.discard(i)
                 for k in self._gizmo_entries.get(i, ()):
@@ -210,9 +210,10 @@ class SceneView:
                     b = self.layout.starts[k + 1] if k + 1 < len(self.layout.starts) \
                         else len(self.sent.data)
                     self.sent.data[a:b] = np.inf  # differs from any pose: sent again
-        self._parents = frame.parents
-        if labels and self._labels and not _same(frame.leaders, self.sent.leaders
-                                                 if self.sent is not None else None):
+        if frame.parents is not None:
+            self._parents = frame.parents
+        if labels and self._labels and self.sent is not None \
+                and frame.leaders != self.sent.leaders:
             self._relabel(frame.leaders)
         moved = frame.moved(self.sent)
         if not moved:
@@ -291,12 +292,6 @@ class SceneView:
         self.handles.clear()
         self._labels.clear()
         self.sent = None
-
-
-def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
-    if a is None or b is None:
-        return a is b
-    return a.shape == b.shape and bool(np.all(a == b))
 
 
 def _matrix_of(w: float, x: float, y: float, z: float) -> np.ndarray:

@@ -101,7 +101,8 @@ def warm_up() -> None:
     after an install, ~0.1 s from the cache): a kernel compiles holding the GIL, so a
     first compile in a running worker would stall every session on it. Between them the
     three labs run every kernel: reference-model's sample and frames, mrac's sample and
-    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
+    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node); the pose
+    packing with and without labels."""
     import labs
     from app.session import Session
     from app.web import posepack
@@ -120,7 +121,10 @@ def warm_up() -> None:
             s.run(0.01)
             version, nodes = s.scene_nodes()
             layout = SceneLayout(version, nodes)
-            a = layout.pack(s.scene_pose_array())
+            poses = s.scene_pose_array()
+            a = layout.pack(poses)  # labels: pack_leaders; a scene without labels: pack
+            posepack.pack(poses, layout._inst, layout._inst_cap, layout._label_nodes, 0.0,
+                          layout._gather)
             picks = posepack.moved(a.data, a.data, layout.starts, 0.0)
             posepack.merge(a.data, a.data, layout.starts, picks)
         finally:

@@ -66,3 +66,19 @@ def test_moved_and_merge_are_the_per_entry_max_difference_and_copy():
         posepack.merge(last, data, starts, np.array([5]))
     with pytest.raises(ValueError, match="moved:"):
         posepack.moved(data, last[:5], starts, 1e-7)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pack_leaders_is_pack_and_the_first_label_within_tol_of_each(seed):
+    rng = np.random.default_rng(seed)
+    T = _poses(8, seed)
+    T[5, :3, 3] = T[2, :3, 3] + [0.004, -0.003, 0.0]  # coincides with label 2 (tol 0.01)
+    T[7, :3, 3] = T[2, :3, 3] + [0.0, 0.0, 0.02]  # near, but outside the tolerance
+    inst, cap, labels = rng.integers(0, 8, size=5), np.zeros(5), np.array([0, 2, 5, 7])
+    gather = np.arange(7 * 5 + 3 * 4)
+    data, lead = posepack.pack_leaders(T, inst, cap, labels, 0.02, gather, 0.01)
+    np.testing.assert_array_equal(data, posepack.pack(T, inst, cap, labels, 0.02, gather))
+    P = T[labels, :3, 3]
+    want = [next(j for j in range(i + 1) if np.abs(P[i] - P[j]).max() <= 0.01)
+            for i in range(len(labels))]
+    assert lead.tolist() == want == [0, 1, 1, 3]

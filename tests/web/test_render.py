@@ -256,9 +256,9 @@ def test_labels_sit_above_their_frame_origins_and_coinciding_ones_lead_together(
     for i, _ in lay.labels:
         np.testing.assert_allclose(frame[lay.label_name(i)]["position"],
                                    T[i, :3, 3] + (0, 0, LABEL_LIFT_M), atol=1e-6)
-    assert frame.leaders.tolist() == [0, 1, 1, 3]
+    assert frame.leaders == (0, 1, 1, 3)
     T[2, :3, 3] = (0.5, 0.2, 0.0)  # moved apart: each its own again
-    assert lay.pack(T).leaders.tolist() == [0, 1, 2, 3]
+    assert lay.pack(T).leaders == (0, 1, 2, 3)
 
 
 class _Recorder:
