@@ -26,7 +26,7 @@ import numpy as np
 
 import labs
 from app.sim.runtime import LabRuntime
-from app.sim.spec import LabSpec, ParamError, SceneNode
+from app.sim.spec import LabSpec, ParamError, SceneNode, excerpt
 
 __all__ = ["ParamError", "Session", "SessionError", "lab_ids", "lab_spec"]
 
@@ -46,15 +46,19 @@ def lab_ids() -> list[str]:
 def lab_spec(lab_id: str) -> LabSpec:
     """The LabSpec of ``lab_id``; `SessionError` naming the known labs otherwise."""
     if not isinstance(lab_id, str) or lab_id not in labs.specs():
-        raise SessionError(f"unknown lab {lab_id!r}; labs: {lab_ids()}")
+        raise SessionError(f"unknown lab {excerpt(lab_id)}; labs: {lab_ids()}")
     return labs.spec(lab_id)
 
 
 def _seconds(seconds: Any) -> float:
     if isinstance(seconds, bool) or not isinstance(seconds, (int, float, np.integer, np.floating)):
         raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, "
-                                    f"got {seconds!r}")
-    s = float(seconds)
+                                    f"got {excerpt(seconds)}")
+    try:
+        s = float(seconds)
+    except OverflowError:  # an integer beyond the largest float
+        raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, "
+                                    f"got {excerpt(seconds)}") from None
     if not math.isfinite(s) or not 0.0 < s <= MAX_RUN_SECONDS:
         raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, got {s}")
     return s
@@ -159,13 +163,14 @@ class Session:
     def events(self, since: int = 0) -> list[dict[str, Any]]:
         """Events with seq > since: {"seq", "t", "kind", "message"}."""
         if isinstance(since, bool) or not isinstance(since, (int, np.integer)):
-            raise ParamError("since", f"expected a whole event number, got {since!r}")
+            raise ParamError("since", f"expected a whole event number, got {excerpt(since)}")
         return self._runtime.log.since(int(since))
 
     def act(self, name: str) -> dict[str, Any]:
         """Press a spec action button (e.g. "drop_load"); returns `state`."""
         if not isinstance(name, str) or name not in {a.name for a in self.spec.actions}:
-            raise ParamError(str(name), "unknown action; actions: "
+            raise ParamError(name if isinstance(name, str) and len(name) <= 40 else excerpt(name),
+                             "unknown action; actions: "
                                         f"{[a.name for a in self.spec.actions]}")
         self._runtime.act(name)
         return self.state()

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from app.sim.spec import ParamError
+from app.sim.spec import EXCERPT, ParamError, excerpt
 
 __all__ = ["Recorder", "finite_list"]
 
@@ -131,7 +131,8 @@ class Recorder:
         out = list(names)
         for name in out:
             if name != "t" and name not in self._index:
-                raise ParamError(name, f"unknown signal; recorded signals: {self.names}")
+                shown = name if isinstance(name, str) and len(name) <= EXCERPT else excerpt(name)
+                raise ParamError(shown, f"unknown signal; recorded signals: {self.names}")
         return [n for n in out if n != "t"]
 
     def _rows(self, since: float | None, max_points: int | None) -> np.ndarray:
@@ -140,12 +141,13 @@ class Recorder:
         if since is not None:
             if not isinstance(since, (int, float)) or isinstance(since, bool) \
                     or not math.isfinite(since):
-                raise ParamError("since", f"expected a finite time in s, got {since!r}")
+                raise ParamError("since", f"expected a finite time in s, got {excerpt(since)}")
             rows = rows[np.searchsorted(self._t[rows], since, side="right"):]
         if max_points is not None:
             if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) \
                     or max_points < 1:
-                raise ParamError("max_points", f"expected a whole number >= 1, got {max_points!r}")
+                raise ParamError("max_points",
+                                 f"expected a whole number >= 1, got {excerpt(max_points)}")
             if len(rows) > max_points:
                 stride = -(-len(rows) // max_points)
                 rows = rows[::-1][::stride][::-1]

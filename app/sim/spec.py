@@ -29,7 +29,30 @@ import numpy as np
 
 __all__ = [
     "Action", "LabSpec", "Param", "ParamError", "Plot", "SceneNode", "Series", "Signal",
+    "EXCERPT", "excerpt",
 ]
+
+EXCERPT = 40  # most characters of a refused value that a message repeats
+
+
+def excerpt(value: Any, limit: int = EXCERPT) -> str:
+    """``repr(value)``, cut to ``limit`` characters: a message about a refused value names
+    it without echoing a megabyte back.
+
+    >>> excerpt("fast")
+    "'fast'"
+    >>> excerpt("x" * 1000)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... (1002 characters)"
+    >>> excerpt(10 ** 400)
+    'an integer of about 401 digits'
+    """
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** limit:
+        # (repr refuses integers of more than 4300 digits: count them from the bits)
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit - 1]}... ({len(text)} characters)"
 
 
 class ParamError(ValueError):
@@ -75,19 +98,24 @@ class Param:
         """The value coerced to this parameter's type, or `ParamError`."""
         if self.kind == "choice":
             if not isinstance(value, str) or value not in self.options:
-                raise ParamError(self.name, f"expected one of {list(self.options)}, got {value!r}")
+                raise ParamError(self.name, f"expected one of {list(self.options)}, "
+                                            f"got {excerpt(value)}")
             return value
         if self.kind == "bool":
             if isinstance(value, bool):
                 return value
             if isinstance(value, (int, float)) and not isinstance(value, bool) and value in (0, 1):
                 return bool(value)
-            raise ParamError(self.name, f"expected true or false, got {value!r}")
+            raise ParamError(self.name, f"expected true or false, got {excerpt(value)}")
         unit = f" {self.unit}" if self.unit else ""
         rng = f"[{self.min:g}, {self.max:g}]{unit}"
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise ParamError(self.name, f"expected a finite number in {rng}, got {value!r}")
-        v = float(value)
+            raise ParamError(self.name, f"expected a finite number in {rng}, got {excerpt(value)}")
+        try:
+            v = float(value)
+        except OverflowError:  # an integer beyond the largest float (1.8e308)
+            raise ParamError(self.name, f"expected a finite number in {rng}, got "
+                                        f"{excerpt(value)}") from None
         if not math.isfinite(v):
             raise ParamError(self.name, f"expected a finite number in {rng}, got {v}")
         tol = 1e-9 * max(1.0, abs(self.max - self.min))
@@ -219,7 +247,9 @@ class LabSpec:
         for p in self.params:
             if p.name == name:
                 return p
-        raise ParamError(name, f"unknown parameter; {self.id} has {[p.name for p in self.params]}")
+        shown = name if isinstance(name, str) and len(name) <= EXCERPT else excerpt(name)
+        raise ParamError(shown, f"unknown parameter; {self.id} has "
+                                f"{[p.name for p in self.params]}")
 
     def defaults(self) -> dict[str, Any]:
         return {p.name: p.default for p in self.params}
@@ -227,7 +257,7 @@ class LabSpec:
     def validate(self, changes: Mapping[str, Any], current: Mapping[str, Any]) -> dict[str, Any]:
         """All of ``changes`` validated, or `ParamError` for the first bad one (nothing kept)."""
         if not isinstance(changes, Mapping):
-            raise ParamError("params", f"expected an object of name: value, got {changes!r}")
+            raise ParamError("params", f"expected an object of name: value, got {excerpt(changes)}")
         out = dict(current)
         for name, value in changes.items():
             out[name] = self.param(name).validate(value)
