@@ -28,7 +28,7 @@ import labs
 from app.sim.runtime import LabRuntime
 from app.sim.spec import LabSpec, ParamError, SceneNode, excerpt
 
-__all__ = ["ParamError", "Session", "SessionError", "lab_ids", "lab_spec"]
+__all__ = ["ParamError", "Session", "SessionError", "check_seconds", "lab_ids", "lab_spec"]
 
 #: Longest single run() / advance_realtime() call [s of simulated time].
 MAX_RUN_SECONDS = 600.0
@@ -50,7 +50,8 @@ def lab_spec(lab_id: str) -> LabSpec:
     return labs.spec(lab_id)
 
 
-def _seconds(seconds: Any) -> float:
+def check_seconds(seconds: Any) -> float:
+    """``seconds`` as a float if it is a number in (0, `MAX_RUN_SECONDS`], else `ParamError`."""
     if isinstance(seconds, bool) or not isinstance(seconds, (int, float, np.integer, np.floating)):
         raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, "
                                     f"got {excerpt(seconds)}")
@@ -125,7 +126,7 @@ class Session:
 
         On a paused (diverged) session nothing happens and the state is returned.
         """
-        s = _seconds(seconds)
+        s = check_seconds(seconds)
         self._runtime.run(s)
         return self.state()
 
@@ -134,7 +135,7 @@ class Session:
 
         As `run`, without building the state dict (~30 us of JSON-able copies) that a
         tick would throw away: the page reads state at its own, lower rate."""
-        self._runtime.run(_seconds(seconds))
+        self._runtime.run(check_seconds(seconds))
 
     def reset(self) -> None:
         """Back to t = 0 with the current params; clears history and the paused state."""

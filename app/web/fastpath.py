@@ -26,12 +26,15 @@ So does a tab's plot-rate refresh (`gui_message`: the plots' data, the live
 numbers and the status line as GuiUpdateMessages in one websocket message).
 
 `thread_safe_message_events` makes viser's per-tab message event safe to set from the
-threads that build pages and queue updates (`LoopEvent`).
+threads that build pages and queue updates (`LoopEvent`); `tolerant_message_consumer`
+makes a tab's unreadable frame a dropped frame (one debug line), not the end of its
+connection with a traceback in the server log.
 """
 
 from __future__ import annotations
 
 import asyncio
+import logging
 import time
 from functools import partial
 from typing import Any
@@ -43,10 +46,13 @@ from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
+from app.sim.spec import excerpt
+
 __all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "gui_message",
-           "plan_message",
-           "thread_safe_message_events", "update_gui", "update_scene_node", "wire_dict",
-           "write_binary", "zstd_stored"]
+           "plan_message", "thread_safe_message_events", "tolerant_message_consumer",
+           "update_gui", "update_scene_node", "wire_dict", "write_binary", "zstd_stored"]
+
+_log = logging.getLogger("armlab.worker")
 
 _OPEN = State.OPEN
 
@@ -190,6 +196,33 @@ def thread_safe_message_events() -> None:
 
     AsyncMessageBuffer.__init__ = init_with_loop_event
     AsyncMessageBuffer._armlab_loop_event = True
+
+
+async def _tolerant_consumer(websocket: Any, handle_message: Any, message_class: Any) -> None:
+    """viser's ``_message_consumer`` loop, except that a frame it cannot read (text, not
+    msgpack, not a message) is dropped with one debug line: viser's own asserts and
+    raises, which ends the tab's connection with a traceback in the log."""
+    dropped = 0
+    while True:
+        raw = await websocket.recv()
+        try:
+            if not isinstance(raw, bytes):
+                raise TypeError("a text frame (viser speaks binary msgpack)")
+            message = message_class.deserialize(raw)
+        except Exception as exc:
+            dropped += 1
+            _log.debug("dropped a websocket frame from a tab (%d on this connection): %s",
+                       dropped, excerpt(exc))
+            continue
+        handle_message(message)
+
+
+def tolerant_message_consumer() -> None:
+    """Install `_tolerant_consumer` as viser's per-connection reader (idempotent; viser's
+    connection handler looks the function up when a tab connects)."""
+    from viser.infra import _infra
+
+    _infra._message_consumer = _tolerant_consumer
 
 
 def write_binary(conn: Any, data: bytes) -> bool:

@@ -11,6 +11,7 @@ still be readable).
 
 from __future__ import annotations
 
+import logging
 import math
 import threading
 import time
@@ -25,6 +26,8 @@ from app.web.plots import history_arrays, plot_arrays, plot_signals
 from app.web.scene import SceneLayout
 
 __all__ = ["HostedSession", "jsonable"]
+
+log = logging.getLogger("armlab.session")
 
 STEP_SECONDS = 0.1  # the panel's "Step" button
 MAX_CATCH_UP_S = 0.25  # most simulated time one tick makes up for skipped ticks
@@ -68,7 +71,9 @@ def jsonable(obj: Any) -> Any:
 
 
 class HostedSession:
-    """One session in a worker. ``live`` sessions (opened by a lab page) play in real time."""
+    """One session in a worker. ``live`` sessions (opened by a lab page) play in real time
+    once their first tab attaches; until then they are ``pending`` (held, and released by
+    the worker after ``pending_s``: a page fetched without a tab costs no CPU)."""
 
     def __init__(self, session, *, live: bool, wake: Callable[[], None],
                  post: Callable[[Callable[[], None]], None] | None = None,
@@ -78,7 +83,10 @@ class HostedSession:
         self.lab: str = session.lab_id
         self.spec = session.spec
         self.lock = threading.RLock()
-        self.playing = live
+        self.pending = live  # a page session whose first tab has not attached yet
+        self.playing = False
+        self.born = time.monotonic()
+        self.diverged_seen = False  # its divergence has been logged (until a reset)
         self.views: list = []
         self.closed = False
         self.error: str | None = None
@@ -108,6 +116,25 @@ class HostedSession:
     def touch(self) -> None:
         self.last_used = time.monotonic()
 
+    def attach(self, view) -> None:
+        """A tab's view joins; the first one starts a pending page session playing."""
+        self.views.append(view)
+        if self.pending:
+            self.pending = False
+            self.playing = True
+        self.touch()
+
+    def note_divergence(self) -> None:
+        """Log the session's "diverged" event once, when it has just paused (caller holds
+        the lock; called after every step, real-time or headless)."""
+        if self.diverged_seen or not self.s.paused:
+            return
+        self.diverged_seen = True
+        found = [e for e in self.s.events(0) if e.get("kind") == "diverged"]
+        event = found[-1] if found else {"t": float("nan"), "message": "paused"}
+        log.warning("session %.8s (%s) diverged at t = %.3f s: %s", self.id, self.lab,
+                    float(event.get("t", float("nan"))), event.get("message", ""))
+
     def mark_changed(self) -> None:
         """Params or state changed outside the loop: push a frame now, not at the next tick."""
         self.dirty = True
@@ -122,7 +149,7 @@ class HostedSession:
             "id": self.id, "lab": self.lab, "params": s.params, "state": s.state(),
             "paused": bool(s.paused), "playing": self.playing, "clients": len(self.views),
             "page": f"/labs/{self.lab}/s/{self.id}/", "events": events[-20:],
-            "error": self.error,
+            "error": self.error, "pending": self.pending,
         })
 
     # ------------------------------------------------------------- real time
@@ -174,6 +201,7 @@ class HostedSession:
             if owed <= 0.0:  # no wall time since the last step (stepped just before)
                 return
             self.s.advance_realtime(owed)
+            self.note_divergence()
             self.rt_sim += owed
             self.sim_total += owed
             self.moved = True
@@ -333,6 +361,7 @@ class HostedSession:
             self.playing = False
             with self.lock:
                 self.s.run(STEP_SECONDS)
+                self.note_divergence()
         self.mark_changed()
 
     def reset(self) -> None:
@@ -342,6 +371,7 @@ class HostedSession:
         with self.lock:
             self.s.reset()
             self.error = None
+            self.diverged_seen = False
             self._debt = self._owed = 0.0
 
     def _resync(self) -> None:

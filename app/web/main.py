@@ -11,20 +11,35 @@ from __future__ import annotations
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from app.web import errors
+from app.web.gate import Gate
+from app.web.guard import BodyGuard
 from app.web.pool import WorkerPool
 from app.web.routes import docs, labs, pages, relay, sessions
 from app.web.routes.pages import STATIC
+from app.web.schemas import Health
 from app.web.settings import Settings, get_settings
 
 __all__ = ["create_app"]
 
 DESCRIPTION = """\
 The Session API over HTTP (one private simulation per session id).
-Bad input answers 422 naming the parameter and its range, and changes nothing;
-an unknown lab or session answers 404; a full server or a restarting worker 503.
+
+**Ownership.** `POST /api/sessions` answers with the session's `id` and its `token`
+(given once). Every call that changes the session (`PATCH .../params`, `POST .../run`,
+`.../reset`, `.../act`, `DELETE`) sends `Authorization: Bearer <token>`; a lab page's
+session is owned by the browser that opened it (an HttpOnly cookie). Anyone else gets
+403. Reading (`GET` a session, its history, its CSV) needs only the id.
+
+**Answers.** Bad input answers 422 naming the parameter and its range, and changes
+nothing (request bodies are strict JSON: numbers are numbers, at most 32 levels deep);
+a body past the size limit 413, one that is not JSON 415; an unknown lab or session 404;
+a client past its share of sessions or runs 429 (with `Retry-After`); a full server
+or a restarting worker 503. Every error body is `{"detail": "..."}` (with `"param"`
+for 413, 415 and 422).
 """
 
 
@@ -37,6 +52,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         pool = WorkerPool(chosen)
         await pool.start()
         app.state.pool = pool
+        app.state.gate = Gate(chosen, pool)
         try:
             yield
         finally:
@@ -48,15 +64,23 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if settings is not None:
         app.dependency_overrides[get_settings] = lambda: chosen
     errors.install(app)
+    app.add_middleware(BodyGuard, limit=chosen.max_body_bytes)
 
-    @app.get("/api/health", tags=["health"], summary="Liveness: workers up, sessions open")
-    async def health() -> dict:
+    @app.get("/api/health", tags=["health"], summary="Liveness: workers up, sessions open",
+             response_model=Health, responses={503: {
+                 "model": Health, "description": "no worker serves (all down or restarting)"}})
+    async def health() -> JSONResponse:
+        """HTTP 200 while at least one worker serves (``status`` "ok", or "degraded" while
+        one is down or restarting), 503 when none does."""
         pool: WorkerPool = app.state.pool
-        return {"ok": any(w.alive for w in pool.workers),
+        alive = [w.alive for w in pool.workers]
+        status = "ok" if all(alive) else "degraded" if any(alive) else "down"
+        body = {"ok": any(alive), "status": status,
                 "workers": [{"index": w.index, "alive": w.alive, "pid": w.pid}
                             for w in pool.workers],
                 "sessions": len(pool.where), "max_sessions": chosen.session_limit,
                 "restarts": pool.restarts, "streams": dict(pool.streams)}
+        return JSONResponse(body, status_code=200 if any(alive) else 503)
 
     @app.get("/api/stats", tags=["health"],
              summary="Load per worker: sessions, tabs, real-time factor, CPU by thread, memory")

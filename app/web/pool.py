@@ -5,9 +5,12 @@ to a Unix socket in a private directory, and `WorkerHandle.call` sends one
 request and awaits its answer without blocking the event loop (with a
 timeout). `WorkerPool` places new sessions on the least loaded worker,
 remembers which worker hosts which session id, enforces ``max_sessions``,
-and runs a watchdog: a worker whose socket closes (crash) or that stops
-answering pings is killed and restarted; its sessions answer 503 (they are
-lost, the others are not).
+queues headless runs per worker (`WorkerPool.run`: ``runs_per_worker`` at once,
+``run_queue`` waiting, the rest refused), and runs a watchdog: a worker whose
+socket closes (crash) or that stops answering pings is killed and restarted; its
+sessions answer 503 (they are lost, the others are not). A worker answers pings
+on its reader thread, ahead of any queued work, so a busy worker is never taken
+for a hung one. Crashes and restarts are logged (logger ``armlab.pool``).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import contextlib
 import dataclasses
 import itertools
 import json
+import logging
 import os
 import shutil
 import subprocess
@@ -26,15 +30,19 @@ import time
 from pathlib import Path
 from typing import Any
 
+from app.sim.spec import excerpt
 from app.web.handoff import HandoffChannel
 from app.web.rpc import encode, read_frame
 from app.web.settings import Settings
 
-__all__ = ["PoolFullError", "RemoteError", "UnknownSessionError", "WorkerDownError", "WorkerHandle",
-           "WorkerPool"]
+__all__ = ["PoolFullError", "RemoteError", "RunsBusyError", "UnknownSessionError",
+           "WorkerDownError", "WorkerHandle", "WorkerPool"]
+
+log = logging.getLogger("armlab.pool")
 
 WATCHDOG_S = 2.0  # how often the pool pings and syncs its workers
 PING_TIMEOUT_S = 20.0  # a worker that misses two pings of this long in a row is hung
+STATS_TIMEOUT_S = 5.0  # the watchdog's session sync waits this long (a miss skips one sync)
 LOST_KEEP_S = 3600.0  # how long a lost session id keeps answering 503 (then 404)
 
 
@@ -48,6 +56,11 @@ class PoolFullError(RuntimeError):
 
 class UnknownSessionError(LookupError):
     """No such session id (HTTP 404)."""
+
+
+class RunsBusyError(RuntimeError):
+    """The worker of a session has ``runs_per_worker`` runs going and ``run_queue``
+    waiting (HTTP 429)."""
 
 
 class RemoteError(Exception):
@@ -77,6 +90,8 @@ class WorkerHandle:
         self._pending: dict[int, asyncio.Future] = {}
         self._ids = itertools.count(1)
         self._on_death: list = []
+        self.runs = asyncio.Semaphore(max(1, settings.runs_per_worker))  # headless runs going
+        self.runs_waiting = 0  # headless runs queued for one of those places
 
     async def start(self) -> None:
         loop = asyncio.get_running_loop()
@@ -130,6 +145,7 @@ class WorkerHandle:
         if not self.alive:
             return
         self.alive = False
+        log.error("worker %d (pid %d) is down: %s", self.index, self.pid, why)
         if self.handoff is not None:
             self.handoff.close()
         for fut in self._pending.values():
@@ -151,7 +167,13 @@ class WorkerHandle:
         self._pending[rid] = fut
         limit = self.settings.rpc_timeout_s if timeout is None else timeout
         try:
-            self._writer.write(encode({"id": rid, "op": op, "args": args}))
+            frame = encode({"id": rid, "op": op, "args": args})
+        except (RecursionError, ValueError, TypeError) as exc:  # the front refuses these first
+            self._pending.pop(rid, None)
+            raise RemoteError("param", f"the request cannot be passed on: {excerpt(exc)}",
+                              "body") from None
+        try:
+            self._writer.write(frame)
             await asyncio.wait_for(self._writer.drain(), limit)
             msg = await asyncio.wait_for(fut, limit)
         except TimeoutError as exc:
@@ -225,10 +247,14 @@ class WorkerPool:
 
     def _on_death(self, w: WorkerHandle) -> None:
         now = time.monotonic()
+        lost = 0
         for sid, (host, _) in list(self.where.items()):
             if host is w:
                 self.lost[sid] = now
                 del self.where[sid]
+                lost += 1
+        if lost:
+            log.error("worker %d: %d sessions lost with it", w.index, lost)
         if not self._stopping:
             asyncio.get_running_loop().create_task(self._restart(w.index))
 
@@ -250,6 +276,8 @@ class WorkerPool:
                     continue
                 self.workers[index] = new
                 self.restarts += 1
+                log.warning("worker %d restarted (pid %d; %d restarts so far)", index, new.pid,
+                            self.restarts)
                 return
         finally:
             self._restarting.discard(index)
@@ -265,16 +293,19 @@ class WorkerPool:
                     w._died(f"worker {w.index} exited with {w.proc.returncode}")
                     continue
                 asked = time.monotonic()
-                try:
+                try:  # answered on the worker's reader thread: busy is not hung
                     await w.call("ping", timeout=PING_TIMEOUT_S)
-                    stats = await w.call("stats", timeout=PING_TIMEOUT_S)
                 except WorkerDownError:
                     w.missed += 1
                     if w.alive and w.missed >= 2:  # hung, not dead: kill it, restart it
                         w.kill()
-                        w._died(f"worker {w.index} stopped answering")
+                        w._died(f"worker {w.index} missed two pings of {PING_TIMEOUT_S:g} s")
                     continue
                 w.missed = 0
+                try:  # which sessions it still hosts; a slow answer only skips this sync
+                    stats = await w.call("stats", timeout=STATS_TIMEOUT_S)
+                except (WorkerDownError, RemoteError):
+                    continue
                 hosted = set(stats["sessions"])
                 for sid, (host, _) in list(self.where.items()):
                     # reaped for idleness (a session opened after we asked is not in the list)
@@ -322,9 +353,10 @@ class WorkerPool:
         if hit is not None and hit[0].alive:
             return hit
         if sid in self.lost or hit is not None:
-            raise WorkerDownError(f"session {sid!r} was lost: its worker process stopped and is "
-                             "being restarted; open a new session")
-        raise UnknownSessionError(f"unknown session {sid!r} (closed, expired or never opened)")
+            raise WorkerDownError(f"session {excerpt(sid)} was lost: its worker process stopped "
+                                  "and is being restarted; open a new session")
+        raise UnknownSessionError(f"unknown session {excerpt(sid)} (closed, expired or never "
+                                  "opened)")
 
     async def call(self, sid: str, op: str, timeout: float | None = None, **args: Any) -> Any:
         w, _ = self.route(sid)
@@ -334,6 +366,26 @@ class WorkerPool:
             if exc.kind == "session":
                 self.where.pop(sid, None)
             raise
+
+    async def run(self, sid: str, seconds: Any, timeout: float) -> Any:
+        """A headless run, queued for one of its worker's ``runs_per_worker`` places (at most
+        ``run_queue`` wait; `RunsBusyError` past that). ``timeout`` starts when it runs:
+        the wait in the queue is not held against it."""
+        w, _ = self.route(sid)
+        s = self.settings
+        if w.runs.locked() and w.runs_waiting >= s.run_queue:
+            raise RunsBusyError(
+                f"the worker of session {sid[:8]}... is computing {s.runs_per_worker} runs "
+                f"with {w.runs_waiting} more waiting: try again when one is done")
+        w.runs_waiting += 1
+        try:
+            await w.runs.acquire()
+        finally:
+            w.runs_waiting -= 1
+        try:
+            return await self.call(sid, "run", timeout=timeout, seconds=seconds)
+        finally:
+            w.runs.release()
 
     async def close(self, sid: str) -> Any:
         out = await self.call(sid, "close")

@@ -73,11 +73,15 @@ class ViserProbe:
         self.gui: dict[str, dict[str, Any]] = {}  # label -> GuiAdd message
         self.last_pose_at = 0.0
 
-    async def open(self, url: str, timeout: float = 20.0, keepalive: bool = True) -> ViserProbe:
+    async def open(self, url: str, timeout: float = 20.0, keepalive: bool = True,
+                   headers: dict[str, str] | None = None) -> ViserProbe:
         """Connect and say hello (one camera message). ``keepalive=False``: no pings of
-        our own (for a caller that takes over the transport after the handshake)."""
+        our own (for a caller that takes over the transport after the handshake).
+        ``headers`` go with the upgrade request: the browser's cookie (the session's
+        owner, `app.web.client.cookie_header`) or ``Authorization: Bearer <token>``."""
         self.ws = await connect(url, subprotocols=[f"viser-v{viser.__version__}"],
                                 max_size=None, compression=None, open_timeout=timeout,
+                                additional_headers=headers or None,
                                 **({} if keepalive else {"ping_interval": None}))
         await self.ws.send(_camera_message())
         return self

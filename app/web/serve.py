@@ -1,18 +1,37 @@
 """``armlab serve``: the lab server for a class on one port.
 
     armlab serve [--host 127.0.0.1] [--port 8000] [--workers N] [--max-sessions M]
-                 [--idle-minutes 10]
+                 [--idle-minutes 10] [--open-burst 120] [--open-per-minute 120]
+                 [--browser-sessions 6] [--api-sessions-per-address 16]
+                 [--pending-seconds 60] [--runs-per-worker 2]
 
 One uvicorn process serves the landing page, REST API, lab pages and the
 websocket handoff; N simulation worker processes (default: one per core) run
 the sessions. ``--host 0.0.0.0`` makes it reachable from the room (Docker).
+The limits per client (`app.web.gate`) are options too; every setting is also an
+``ARMLAB_<FIELD>`` environment variable (`app.web.settings.Settings`).
 """
 
 from __future__ import annotations
 
 import argparse
 
+from app.web.logs import configure_logging
 from app.web.settings import Settings, get_settings
+
+# option -> (Settings field, type, what it sets): the limits per client
+_LIMITS = {
+    "--open-burst": ("open_burst", int, "new sessions one client address opens at once"),
+    "--open-per-minute": ("open_per_minute", float,
+                          "... and per minute after that"),
+    "--browser-sessions": ("browser_sessions", int, "page sessions one browser holds"),
+    "--api-sessions-per-address": ("api_sessions_per_address", int,
+                                   "headless API sessions one client address holds"),
+    "--pending-seconds": ("pending_s", float,
+                          "a page session no tab attached to is released after this long"),
+    "--runs-per-worker": ("runs_per_worker", int,
+                          "headless runs a worker computes at once (more queue, then 429)"),
+}
 
 __all__ = ["main"]
 
@@ -30,12 +49,20 @@ def parse(argv: list[str]) -> Settings:
                         "(default: 32 per core)")
     p.add_argument("--idle-minutes", type=float, default=d.idle_minutes,
                    help=f"close sessions unused this long (default {d.idle_minutes:g})")
+    for option, (field, kind, what) in _LIMITS.items():
+        p.add_argument(option, type=kind, default=getattr(d, field),
+                       help=f"{what} (default {getattr(d, field):g})")
     a = p.parse_args(argv)
     if a.workers < 0 or a.max_sessions < 0 or not 0 < a.port < 65536 or a.idle_minutes <= 0:
         p.error("--workers/--max-sessions must be >= 0, --port in 1..65535, "
                 "--idle-minutes > 0")
+    limits = {field: getattr(a, option[2:].replace("-", "_"))
+              for option, (field, _, _) in _LIMITS.items()}
+    if any(v <= 0 for v in limits.values()):
+        p.error(f"{', '.join(_LIMITS)} must be > 0")
     return d.replace(host=a.host, port=a.port, workers=a.workers or d.workers,
-                     max_sessions=a.max_sessions or d.max_sessions, idle_minutes=a.idle_minutes)
+                     max_sessions=a.max_sessions or d.max_sessions, idle_minutes=a.idle_minutes,
+                     **limits)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     from app.web.main import create_app
 
     settings = parse(list(argv or []))
+    configure_logging("front")
     print(f"armlab: http://{'localhost' if settings.host == '0.0.0.0' else settings.host}:"
           f"{settings.port}/  ({settings.n_workers} workers, up to {settings.session_limit} "
           "sessions)", flush=True)

@@ -42,6 +42,23 @@ class Settings:
                      off (or where it cannot be handed, e.g. TLS): the front relays it.
     rpc_timeout_s:   how long the front waits for a worker's answer.
     worker_start_s:  how long a worker may take to start.
+
+    Limits per client (`app.web.gate`; a refusal is 429 with Retry-After, or 413):
+
+    max_body_bytes:  largest request body; a longer one is refused (413) before parsing.
+    open_burst, open_per_minute: new sessions one client address may open at once, and
+                     per minute after that (a token bucket: a class of 60 behind one NAT
+                     address opening two labs each in the first minute passes).
+    browser_sessions: page sessions one browser (its cookie) holds; past it, opening a
+                     page releases that browser's oldest session without a tab, or is
+                     refused if every one has a tab.
+    api_sessions_per_address: headless (API) sessions one client address holds.
+    pending_s:       a page session no tab ever attached to (a crawler, a link preview,
+                     a prefetch) does not play and is released after this long.
+    max_pending:     page sessions waiting for their first tab at once (0: a quarter of
+                     the session limit, at least 4); opening one more releases the oldest.
+    runs_per_worker: headless ``run`` calls a worker computes at once; run_queue more
+                     wait (in the front) for their turn, past that 429.
     """
 
     host: str = "127.0.0.1"
@@ -58,6 +75,15 @@ class Settings:
     handoff: bool = True
     rpc_timeout_s: float = 30.0
     worker_start_s: float = 60.0
+    max_body_bytes: int = 64 * 1024
+    open_burst: int = 120
+    open_per_minute: float = 120.0
+    browser_sessions: int = 6
+    api_sessions_per_address: int = 16
+    pending_s: float = 60.0
+    max_pending: int = 0
+    runs_per_worker: int = 2
+    run_queue: int = 6
 
     @staticmethod
     def cores() -> int:
@@ -78,6 +104,12 @@ class Settings:
         sessions on a 2-core box while its host leaves it its CPUs, plus room for held or
         idle ones)."""
         return self.max_sessions if self.max_sessions > 0 else 32 * self.cores()
+
+    @property
+    def pending_limit(self) -> int:
+        """``max_pending`` or, if 0, a quarter of `session_limit` (at least 4): what tab-less
+        page loads can hold of the server at most."""
+        return self.max_pending if self.max_pending > 0 else max(4, self.session_limit // 4)
 
     def replace(self, **changes: object) -> Settings:
         return dataclasses.replace(self, **changes)

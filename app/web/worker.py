@@ -5,15 +5,20 @@ front (`app.web.pool`). It connects back to the front's Unix socket, says
 hello with its pid and the loopback port of its viser server, then answers
 RPC requests (`app.web.rpc`) until the front goes away.
 
-Threads: the RPC reader hands each request to a small pool (a long ``run``
-does not hold up the others); viser runs its own event loop thread and calls
-`Worker.on_connect` when a tab's websocket arrives; the real-time thread
+Threads: the RPC reader answers pings itself (the watchdog's heartbeat never
+waits behind work) and hands every other request to one of three pools: control
+calls (open, set, info, close, stats, ...), headless runs (``runs_per_worker``
+threads; a run computes in slices of `RUN_CHUNK_S`, releasing its session's lock
+between them so the session's own tab is not frozen), and history reads; viser
+runs its own event loop thread and calls `Worker.on_connect` when a tab's
+websocket arrives; the real-time thread
 ticks at ``realtime_hz``: every playing session steps by the wall time since
 its own last step (at most ``MAX_TICK_S``, the rest repaid later) and, on
 passes the ``stream_hz`` clock marks, pushes its pose frame right after (a
 change's frame goes at once), each tab's as one direct websocket message
 (`app.web.fastpath`); plots and numbers go at ``plot_hz`` (one direct message
-per tab as well), and idle sessions are closed.
+per tab as well), and idle sessions are closed, as are page sessions no tab
+attached to within ``pending_s``.
 
 A tab's websocket arrives at ``/s/<session id>``: handed over by the front
 (`app.web.handoff.Adopter`, the browser's own connection) or through its relay;
@@ -28,6 +33,8 @@ import argparse
 import contextlib
 import io
 import json
+import logging
+import math
 import os
 import socket
 import sys
@@ -38,10 +45,17 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from app.web.fastpath import DirectStream, Outbox, thread_safe_message_events
+from app.sim.spec import excerpt
+from app.web.fastpath import (
+    DirectStream,
+    Outbox,
+    thread_safe_message_events,
+    tolerant_message_consumer,
+)
 from app.web.handoff import Adopter, viser_protocol_factory
 from app.web.host import HostedSession, jsonable
-from app.web.rpc import recv_frame, send_frame
+from app.web.logs import configure_logging
+from app.web.rpc import encode, recv_frame, send_frame
 from app.web.settings import Settings
 
 __all__ = ["Worker", "main", "session_id_from_path"]
@@ -51,6 +65,11 @@ STALL_S = 0.1  # a pass interval longer than this counts as a stall (bench diagn
 FLUSH_S = 0.004  # a long pass hands its queued frames to viser's loop at least this often
 REPAY = 0.25  # stall debt repaid per pass, as a fraction of the pass's own time (`step_to`)
 REPAY_BELOW = 0.5  # ... only after a pass that took less than this share of a frame period
+RUN_CHUNK_S = 0.25  # simulated seconds a headless run computes per hold of the session lock
+RUN_OPS = frozenset({"run"})  # computed on the run pool
+READ_OPS = frozenset({"history"})  # on the read pool (a long history pickles for a while)
+
+log = logging.getLogger("armlab.worker")
 
 
 def session_id_from_path(path: str) -> str:
@@ -133,6 +152,7 @@ class Worker:
         self._wake = threading.Event()
         self._stop = threading.Event()
         thread_safe_message_events()  # before the server makes its first message buffer
+        tolerant_message_consumer()  # a garbage frame from a tab: one debug line, no traceback
         with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own URL banner
             self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         self.port = self.server.get_port()
@@ -179,8 +199,7 @@ class Worker:
         except Exception:
             traceback.print_exc()
             return
-        h.views.append(view)
-        h.touch()
+        h.attach(view)
         h.mark_changed()
 
     def on_disconnect(self, client) -> None:
@@ -268,7 +287,7 @@ class Worker:
                 self._flush_posts()
             self.cpu["refresh"] += time.thread_time() - c4
             if now >= next_reap:
-                next_reap = now + 5.0
+                next_reap = now + min(5.0, max(0.5, s.pending_s / 4.0))
                 self._reap()
                 self._flush_posts()
             busy = time.perf_counter() - last
@@ -334,14 +353,19 @@ class Worker:
         limit = self.settings.idle_minutes * 60.0
         now = time.monotonic()
         for sid, h in list(self.sessions.items()):
-            if not h.views and now - h.last_used > limit:
+            if h.pending and not h.views and now - h.born > self.settings.pending_s:
+                log.info("session %.8s (%s) released: no tab attached within %g s", sid, h.lab,
+                         self.settings.pending_s)
+                self._close(sid)
+            elif not h.views and now - h.last_used > limit:
                 self._close(sid)
 
     # ------------------------------------------------------------- RPC ops
     def _get(self, sid: str) -> HostedSession:
         h = self.sessions.get(sid)
         if h is None or h.closed:
-            raise self.session_mod.SessionError(f"unknown session {sid!r} (closed or expired)")
+            raise self.session_mod.SessionError(f"unknown session {excerpt(sid)} (closed or "
+                                                "expired)")
         h.touch()
         return h
 
@@ -368,7 +392,8 @@ class Worker:
                 live: bool = False) -> dict[str, Any]:
         if params is not None and not isinstance(params, dict):
             from app.sim.spec import ParamError
-            raise ParamError("params", f"expected an object of name: value, got {params!r}")
+            raise ParamError("params", f"expected an object of name: value, got "
+                                       f"{excerpt(params)}")
         session = self.session_mod.Session.open(lab, **(params or {}))
         s = self.settings
         h = HostedSession(session, live=live, wake=self.wake, post=self.post,
@@ -386,11 +411,19 @@ class Worker:
         h = self._get(sid)
         return {"id": h.id, "lab": h.lab}
 
+    def op_peek(self, sid: str) -> dict[str, Any]:
+        """Tabs and pending state, without counting as use (the front's admission asks)."""
+        h = self.sessions.get(sid)
+        if h is None or h.closed:
+            raise self.session_mod.SessionError(f"unknown session {excerpt(sid)}")
+        return {"id": h.id, "clients": len(h.views), "pending": h.pending}
+
     def op_set(self, sid: str, changes: Any) -> dict[str, Any]:
         h = self._get(sid)
         if not isinstance(changes, dict):
             from app.sim.spec import ParamError
-            raise ParamError("params", f"expected an object of name: value, got {changes!r}")
+            raise ParamError("params", f"expected an object of name: value, got "
+                                       f"{excerpt(changes)}")
         with h.lock:
             h.s.set(**changes)
             out = h.info()
@@ -398,9 +431,24 @@ class Worker:
         return out
 
     def op_run(self, sid: str, seconds: Any) -> dict[str, Any]:
+        """Advance ``seconds`` headless, in slices of at most `RUN_CHUNK_S` with the
+        session's lock released between them (the same simulated time as one call: the
+        loop carries a fraction of a sample over); a diverged session stops the run."""
         h = self._get(sid)
+        total = self.session_mod.check_seconds(seconds)
+        n = max(1, math.ceil(total / RUN_CHUNK_S - 1e-9))
+        for _ in range(n):
+            with h.lock:
+                if h.closed:
+                    raise self.session_mod.SessionError(f"session {sid[:8]}... was closed "
+                                                        "during its run")
+                if h.s.paused:
+                    break
+                h.s.advance_realtime(total / n)
+                h.note_divergence()
+            h.touch()
         with h.lock:
-            state = h.s.run(seconds)
+            state = h.s.state()
         h.mark_changed()
         return jsonable(state)
 
@@ -437,6 +485,7 @@ class Worker:
         sessions = {}
         for sid, h in list(self.sessions.items()):
             sessions[sid] = {"lab": h.lab, "clients": len(h.views), "playing": h.playing,
+                             "pending": h.pending,
                              "idle_s": now - h.last_used, "rtf": h.rtf,
                              "sim_s": h.sim_total, "wall_s": h.wall_total}
         streams = [v.stream for h in list(self.sessions.values()) for v in list(h.views)
@@ -453,6 +502,7 @@ class Worker:
     def op_play(self, sid: str, playing: bool) -> dict[str, Any]:
         h = self._get(sid)
         h.playing = bool(playing)
+        h.pending = False  # told to play or hold: no longer waiting for a tab
         h.mark_changed()
         return {"id": sid, "playing": h.playing}
 
@@ -487,29 +537,47 @@ class Worker:
 
 
 def serve(sock: socket.socket, worker: Worker) -> None:
-    """Answer requests until the front closes the socket."""
+    """Answer requests until the front closes the socket.
+
+    Pings are answered here, on the reader thread, ahead of anything queued: the
+    watchdog's heartbeat says "alive" as long as the process runs Python at all.
+    Headless runs (`RUN_OPS`) and history reads (`READ_OPS`) have pools of their own,
+    so control calls never wait behind them (the front queues runs beyond
+    ``runs_per_worker``, `app.web.pool.WorkerPool.run`)."""
     send_lock = threading.Lock()
-    pool = ThreadPoolExecutor(max_workers=4, thread_name_prefix="rpc")
+    control = ThreadPoolExecutor(max_workers=4, thread_name_prefix="rpc")
+    runs = ThreadPoolExecutor(max_workers=max(1, worker.settings.runs_per_worker),
+                              thread_name_prefix="rpc-run")
+    reads = ThreadPoolExecutor(max_workers=2, thread_name_prefix="rpc-read")
 
     def answer(req: dict[str, Any]) -> None:
         out = worker.handle(req)
         try:
+            frame = encode(out)
+        except Exception as exc:  # an answer that cannot be pickled: say so, never hang
+            frame = encode({"id": req.get("id"), "err": "internal",
+                            "msg": f"the answer could not be sent: {excerpt(exc)}"})
+        try:
             with send_lock:
-                send_frame(sock, out)
+                sock.sendall(frame)
         except OSError:
             pass
 
+    pools = (control, runs, reads)
     try:
         while True:
             req = recv_frame(sock)
-            if req.get("op") == "ping":  # answered inline: the watchdog's heartbeat
+            op = req.get("op")
+            if op == "ping":  # answered inline: the watchdog's heartbeat
                 answer(req)
             else:
-                pool.submit(answer, req)
+                (runs if op in RUN_OPS else reads if op in READ_OPS else control).submit(
+                    answer, req)
     except (EOFError, OSError):
         pass
     finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+        for pool in pools:
+            pool.shutdown(wait=False, cancel_futures=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -522,6 +590,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--socket", required=True, help="the front's Unix socket")
     parser.add_argument("--settings", default="{}", help="Settings fields as JSON")
     args = parser.parse_args(argv)
+    configure_logging("worker")
     settings = Settings(**json.loads(args.settings))
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:

@@ -6,21 +6,34 @@ client then opens its websocket at that URL without the trailing slash,
 which `app.web.routes.relay` hands (or relays) to the session's worker. Reloading
 the page keeps the URL and so re-attaches to the same session; a URL whose
 session has ended redirects to a fresh one.
+
+The session belongs to the browser that opened it: the first lab page a browser
+opens sets the HttpOnly cookie `app.web.owners.COOKIE` (SameSite=Lax, Path=/), and
+a session page is served only to that browser (a reload, the URL pasted into
+another tab of it). Any other browser that opens the URL is sent to a fresh
+session of its own: a shared link gives the lab, not someone's sliders. A page
+opened but never attached to does not play and is released after ``pending_s``;
+who may open how many is `app.web.gate`'s to say (429 with a page saying why).
 """
 
 from __future__ import annotations
 
 import gzip
 import html
+import logging
 from functools import lru_cache
 from pathlib import Path
 
 from fastapi import APIRouter, Request
 from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse, Response
 
-from app.web.deps import PoolDep
+from app.web.deps import GateDep, PoolDep, client_address
+from app.web.gate import RefusedError
+from app.web.owners import COOKIE, COOKIE_MAX_AGE, Credentials, new_secret
 from app.web.pool import PoolFullError, RemoteError, UnknownSessionError, WorkerDownError
 from app.web.routes.labs import catalogue, known
+
+log = logging.getLogger("armlab.http")
 
 router = APIRouter(tags=["pages"], include_in_schema=False)
 
@@ -43,15 +56,15 @@ def lab_page(title: str) -> tuple[bytes, bytes]:
     return page, gzip.compress(page, compresslevel=6)
 
 
-def message_page(title: str, body: str, status: int) -> HTMLResponse:
-    """A small self-contained page for 404 / 503 answers."""
+def message_page(title: str, body: str, status: int, retry_after: str = "30") -> HTMLResponse:
+    """A small self-contained page for 404 / 429 / 503 answers."""
     doc = f"""<!doctype html><html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <title>{html.escape(title)} · armlab</title><link rel="stylesheet" href="/static/style.css">
 </head><body><main class="narrow"><h1>{html.escape(title)}</h1><p>{body}</p>
 <p><a href="/">All labs</a> · <a href="/static/about.html">Running armlab for a class</a></p>
 </main></body></html>"""
-    headers = {"Retry-After": "30"} if status == 503 else None
+    headers = {"Retry-After": retry_after} if status in (429, 503) else None
     return HTMLResponse(doc, status_code=status, headers=headers)
 
 
@@ -77,13 +90,21 @@ def lab_no_slash(lab_id: str) -> RedirectResponse:
 
 
 @router.get("/labs/{lab_id}/")
-async def open_lab(lab_id: str, pool: PoolDep) -> Response:
-    """A new private session of the lab, then its own page."""
+async def open_lab(lab_id: str, request: Request, gate: GateDep) -> Response:
+    """A new private session of the lab for this browser (its cookie), then its own page."""
     if not known(lab_id):
         return unknown_lab(lab_id)
+    browser = Credentials.of(request).browser or new_secret()
     try:
-        info = await pool.open(lab_id, None, live=True)
+        info = await gate.open_page(lab_id, client_address(request), browser)
+    except RefusedError as exc:
+        log.warning("refused %s GET %s: %d %s", client_address(request),
+                    request.url.path[:80], exc.status, exc.detail)
+        return message_page("Too many lab sessions from here", html.escape(exc.detail) +
+                            ". Please wait a moment and reload this page.", exc.status,
+                            exc.retry_header)
     except PoolFullError as exc:
+        log.warning("full: GET %s from %s", request.url.path[:80], client_address(request))
         return message_page("The lab server is full", html.escape(str(exc)) +
                             ". Every place is taken by another student's session; idle ones "
                             "close after a few minutes. Please try again shortly, or ask the "
@@ -92,7 +113,10 @@ async def open_lab(lab_id: str, pool: PoolDep) -> Response:
     except (WorkerDownError, RemoteError) as exc:
         return message_page("The lab could not start", html.escape(str(exc)) +
                             ". Please try again in a few seconds.", 503)
-    return RedirectResponse(f"/labs/{lab_id}/s/{info['id']}/", status_code=303)
+    out = RedirectResponse(f"/labs/{lab_id}/s/{info['id']}/", status_code=303)
+    out.set_cookie(COOKIE, browser, max_age=COOKIE_MAX_AGE, path="/", httponly=True,
+                   samesite="lax")
+    return out
 
 
 @router.get("/labs/{lab_id}/s/{sid}")
@@ -101,10 +125,14 @@ def session_no_slash(lab_id: str, sid: str) -> RedirectResponse:
 
 
 @router.get("/labs/{lab_id}/s/{sid}/")
-async def session_page(lab_id: str, sid: str, request: Request, pool: PoolDep) -> Response:
-    """The session's page (viser's client); an ended session sends you to a fresh one."""
+async def session_page(lab_id: str, sid: str, request: Request, pool: PoolDep,
+                       gate: GateDep) -> Response:
+    """The session's page (viser's client) for the browser that owns it; an ended session,
+    or another browser's, sends you to a fresh one of your own."""
     if not known(lab_id):
         return unknown_lab(lab_id)
+    if not gate.owns(sid, Credentials.of(request)):
+        return RedirectResponse(f"/labs/{lab_id}/", status_code=303)
     try:
         touched = await pool.call(sid, "touch")
         if touched.get("lab") != lab_id:

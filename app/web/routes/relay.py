@@ -16,17 +16,22 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import logging
 
 import websockets
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from websockets.asyncio.client import connect
 
+from app.web.deps import client_address
 from app.web.handoff import hand_over
+from app.web.owners import Credentials
 from app.web.pool import UnknownSessionError, WorkerDownError
 
 router = APIRouter()
+log = logging.getLogger("armlab.http")
 
 CLOSE_UNKNOWN = 4404  # application close code: no such session
+CLOSE_NOT_OWNER = 4403  # the session belongs to another browser
 CLOSE_DOWN = 4503  # the session's worker is down
 
 
@@ -51,6 +56,14 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
     except WorkerDownError:
         await _refuse(ws, proto, CLOSE_DOWN, "session lost: reload the page")
         return
+    gate = ws.app.state.gate
+    if not gate.owns(sid, Credentials.of(ws)):
+        log.warning("refused %s websocket of session %.8s: 403 not its owner",
+                    client_address(ws), sid)
+        await _refuse(ws, proto, CLOSE_NOT_OWNER,
+                      "this session belongs to another browser: reload for your own")
+        return
+    gate.attached(sid)
     if worker.handoff is not None and await hand_over(ws, worker.handoff, f"/s/{sid}"):
         pool.streams["handed"] += 1
         return

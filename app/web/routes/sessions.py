@@ -3,38 +3,61 @@
 Every call is forwarded to the worker that hosts the session; bad input is
 refused there by the Session itself (all-or-nothing) and answers 422 with a
 message naming the parameter and its range.
+
+A session belongs to the client that opened it (`app.web.owners`): the routes that
+change it (params, run, reset, act, DELETE) need its token (``Authorization: Bearer``,
+from the answer of ``POST /api/sessions``) or the cookie of the browser that opened
+its page, else 403. Reading (GET: info, history, CSV) is open to anyone with the id.
 """
 
 from __future__ import annotations
 
 import csv
 import io
-import math
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Query, Response
-from fastapi.responses import PlainTextResponse
-from pydantic import BaseModel, Field
+from fastapi import APIRouter, Body, Depends, Query, Request, Response
+from fastapi.security import APIKeyCookie, HTTPBearer
 
-from app.web.deps import PoolDep, SettingsDep
+from app.web.deps import GateDep, PoolDep, SettingsDep, client_address
+from app.web.owners import COOKIE, Credentials
 from app.web.pool import RemoteError
 from app.web.routes.labs import catalogue
+from app.web.schemas import (
+    ActBody,
+    Closed,
+    OpenBody,
+    Opened,
+    RunBody,
+    SessionInfo,
+    State,
+    answers,
+)
 
 router = APIRouter(prefix="/api/sessions", tags=["sessions"])
 
-
-class OpenBody(BaseModel):
-    lab: str = Field(description="a lab id from GET /api/labs", examples=["reference-model"])
-    params: dict[str, Any] | None = Field(
-        default=None, description="initial parameter values {name: value} (spec units)")
-
-
-class RunBody(BaseModel):
-    seconds: float = Field(description="simulated seconds to advance, 0 < seconds <= 600")
+_bearer = HTTPBearer(auto_error=False, scheme_name="token",
+                     description="the token POST /api/sessions answered with")
+_cookie = APIKeyCookie(name=COOKIE, auto_error=False, scheme_name="browser",
+                       description="set by the lab page for the browser that opened it")
 
 
-class ActBody(BaseModel):
-    name: str = Field(description="one of the lab's actions (spec.actions[].name)")
+def owned(sid: str, request: Request, gate: GateDep,
+          _token: Annotated[Any, Depends(_bearer)] = None,
+          _browser: Annotated[Any, Depends(_cookie)] = None) -> str:
+    """The session id, if the request carries its owner's token or browser cookie
+    (404 / 503 first if there is no such session, else 403)."""
+    gate.check(sid, Credentials.of(request))
+    return sid
+
+
+Owned = Annotated[str, Depends(owned)]
+
+_LINKS = {  # OpenAPI links: what a client (or schemathesis) does next with a new session
+    name: {"operationId": op, "parameters": {"sid": "$response.body#/id"}}
+    for name, op in (("info", "get_session"), ("set", "set_params"), ("run", "run"),
+                     ("reset", "reset"), ("act", "act"), ("history", "history"),
+                     ("csv", "history_download"), ("close", "close"))}
 
 
 def _signals(signals: str | None) -> list[str] | None:
@@ -43,47 +66,68 @@ def _signals(signals: str | None) -> list[str] | None:
     return [s.strip() for s in signals.split(",") if s.strip()]
 
 
-@router.post("", status_code=201, summary="Open a session of a lab")
-async def open_session(body: OpenBody, pool: PoolDep) -> dict[str, Any]:
+@router.post("", status_code=201, summary="Open a session of a lab", operation_id="open_session",
+             response_model=Opened,
+             responses={201: {"links": _LINKS}, **answers(404, 413, 415, 422, 429, 503)})
+async def open_session(body: OpenBody, request: Request, gate: GateDep) -> dict[str, Any]:
+    """A new headless session (it advances only when asked: ``run``). The answer carries
+    the session's ``token``, once: every call that changes the session sends it as
+    ``Authorization: Bearer <token>``."""
     if body.lab not in catalogue():
-        raise RemoteError("session", f"unknown lab {body.lab!r}; labs: {sorted(catalogue())}")
-    return await pool.open(body.lab, body.params, live=False)
+        raise RemoteError("session", f"unknown lab {body.lab[:40]!r}; labs: "
+                                     f"{sorted(catalogue())}")
+    return await gate.open_api(body.lab, body.params, client_address(request),
+                               Credentials.of(request))
 
 
-@router.get("/{sid}", summary="Lab, params, state, paused, recent events")
+@router.get("/{sid}", summary="Lab, params, state, paused, recent events",
+            operation_id="get_session", response_model=SessionInfo,
+            responses=answers(404, 503))
 async def get_session(sid: str, pool: PoolDep) -> dict[str, Any]:
+    """Open to anyone with the session id (it is in the page URL): reading changes nothing."""
     return await pool.call(sid, "info")
 
 
-@router.patch("/{sid}/params", summary="Set parameters (all or nothing)")
-async def set_params(sid: str, pool: PoolDep,
+@router.patch("/{sid}/params", summary="Set parameters (all or nothing)",
+              operation_id="set_params", response_model=SessionInfo,
+              responses=answers(403, 404, 413, 415, 422, 503))
+async def set_params(sid: Owned, pool: PoolDep,
                      changes: Annotated[dict[str, Any], Body(
                          examples=[{"T": 0.2, "d": 1.0}])]) -> dict[str, Any]:
     return await pool.call(sid, "set", changes=changes)
 
 
-@router.post("/{sid}/run", summary="Advance simulated time headless, as fast as possible")
-async def run(sid: str, body: RunBody, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
-    seconds = body.seconds
-    budget = settings.rpc_timeout_s + (min(abs(seconds), 600.0) if math.isfinite(seconds) else 0)
-    return await pool.call(sid, "run", timeout=budget, seconds=seconds)
+@router.post("/{sid}/run", summary="Advance simulated time headless, as fast as possible",
+             operation_id="run", response_model=State,
+             responses=answers(403, 404, 413, 415, 422, 429, 503))
+async def run(sid: Owned, body: RunBody, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
+    """Each worker computes ``runs_per_worker`` runs at once and queues ``run_queue`` more;
+    past that 429. The answer comes when the run is done (its queueing included)."""
+    return await pool.run(sid, body.seconds, timeout=settings.rpc_timeout_s + body.seconds)
 
 
-@router.post("/{sid}/reset", summary="Back to t = 0 with the current params")
-async def reset(sid: str, pool: PoolDep) -> dict[str, Any]:
+@router.post("/{sid}/reset", summary="Back to t = 0 with the current params",
+             operation_id="reset", response_model=SessionInfo,
+             responses=answers(403, 404, 503))
+async def reset(sid: Owned, pool: PoolDep) -> dict[str, Any]:
     return await pool.call(sid, "reset")
 
 
-@router.post("/{sid}/act", summary="Trigger one of the lab's actions (a button)")
-async def act(sid: str, body: ActBody, pool: PoolDep) -> dict[str, Any]:
+@router.post("/{sid}/act", summary="Trigger one of the lab's actions (a button)",
+             operation_id="act", response_model=SessionInfo,
+             responses=answers(403, 404, 413, 415, 422, 503))
+async def act(sid: Owned, body: ActBody, pool: PoolDep) -> dict[str, Any]:
     return await pool.call(sid, "act", name=body.name)
 
 
-@router.get("/{sid}/history", summary="Recorded signals since the last reset")
+@router.get("/{sid}/history", summary="Recorded signals since the last reset",
+            operation_id="history", response_model=dict[str, list[Any]],
+            responses=answers(404, 422, 503))
 async def history(sid: str, pool: PoolDep,
                   signals: Annotated[str | None, Query(
-                      description="comma-separated signal names; all if omitted")] = None,
-                  since: Annotated[float | None, Query(ge=0)] = None,
+                      description="comma-separated signal names; all if omitted",
+                      max_length=2000)] = None,
+                  since: Annotated[float | None, Query(ge=0, allow_inf_nan=False)] = None,
                   max_points: Annotated[int | None, Query(ge=2, le=1_000_000)] = None
                   ) -> dict[str, Any]:
     return await pool.call(sid, "history", names=_signals(signals), since=since,
@@ -127,17 +171,22 @@ def history_csv(hist: dict[str, Any]) -> str:
     return out.getvalue()
 
 
-@router.get("/{sid}/history.csv", response_class=PlainTextResponse,
-            summary="Recorded signals as a CSV download")
+@router.get("/{sid}/history.csv", summary="Recorded signals as a CSV download",
+            operation_id="history_download", response_class=Response,
+            responses={200: {"content": {"text/csv": {"schema": {"type": "string"}}},
+                             "description": "t, then one column per signal element"},
+                       **answers(404, 422, 503)})
 async def history_download(sid: str, pool: PoolDep,
-                           signals: Annotated[str | None, Query()] = None) -> Response:
+                           signals: Annotated[str | None, Query(max_length=2000)] = None
+                           ) -> Response:
     hist = await pool.call(sid, "history", names=_signals(signals), since=None, max_points=None)
-    info = pool.where.get(sid)
-    lab = info[1] if info else "session"
+    where = pool.where.get(sid)
+    lab = where[1] if where else "session"
     return Response(history_csv(hist), media_type="text/csv", headers={
         "Content-Disposition": f'attachment; filename="{lab}-{sid[:8]}.csv"'})
 
 
-@router.delete("/{sid}", summary="Close the session")
-async def close(sid: str, pool: PoolDep) -> dict[str, Any]:
-    return await pool.close(sid)
+@router.delete("/{sid}", summary="Close the session", operation_id="close",
+               response_model=Closed, responses=answers(403, 404, 503))
+async def close(sid: Owned, gate: GateDep) -> dict[str, Any]:
+    return await gate.close(sid)
