@@ -13,6 +13,8 @@ from pathlib import Path
 import httpx
 import pytest
 
+from app.web.client import SessionTokens, cookie_header
+
 REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = "/usr/bin/chromium"
 SCREENSHOTS = REPO / "artifacts" / "screenshots"
@@ -25,7 +27,12 @@ def free_port() -> int:
 
 
 class LiveServer:
-    """``python -m app.cli serve`` on a free loopback port, as a student's browser meets it."""
+    """``python -m app.cli serve`` on a free loopback port, as a student's browser meets it.
+
+    ``http`` is one client that owns what it opens: the sessions of the pages it opens
+    (its cookie jar keeps the browser cookie) and of its ``POST /api/sessions`` (it sends
+    their tokens back, `SessionTokens`); ``owner_headers()`` give a websocket the same
+    cookie. ``log`` is the server's stdout and stderr."""
 
     def __init__(self, log: Path, *args: str, env: dict[str, str] | None = None) -> None:
         self.port = free_port()
@@ -49,7 +56,11 @@ class LiveServer:
                 self.stop()
                 raise RuntimeError(f"armlab serve did not start:\n{log.read_text()[-3000:]}")
             time.sleep(0.3)
-        self.http = httpx.Client(base_url=self.url, timeout=60.0)
+        self.http = httpx.Client(base_url=self.url, timeout=60.0, auth=SessionTokens())
+
+    def owner_headers(self) -> dict[str, str]:
+        """The browser cookie of ``http``, for a probe's websocket upgrade."""
+        return cookie_header(self.http)
 
     def health(self) -> dict:
         return self.http.get("/api/health").json()

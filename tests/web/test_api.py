@@ -16,6 +16,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from app.session import lab_ids, lab_spec
+from app.web.client import SessionTokens
 from app.web.main import create_app
 from app.web.settings import Settings
 
@@ -24,9 +25,11 @@ LAB = "reference-model"
 
 @pytest.fixture(scope="module", params=["testclient", "live"])
 def api(request, live_factory):
-    """An httpx-style client: the app in-process, or a live server over TCP."""
+    """An httpx-style client that owns the sessions it opens (it sends their tokens back):
+    the app in-process, or a live server over TCP."""
     if request.param == "testclient":
         with TestClient(create_app(Settings(workers=1, max_sessions=30))) as client:
+            client.auth = SessionTokens()
             yield client
     else:
         yield live_factory("--workers", "1", "--max-sessions", "30").http

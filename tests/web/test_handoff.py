@@ -34,7 +34,8 @@ def _open_tab(server) -> str:
 
 async def _poses_while_front_frozen(server, path: str) -> tuple[int, int]:
     """Pose updates a tab receives in 1.5 s with the front running, then frozen."""
-    probe = await ViserProbe().open(server.ws + path.rstrip("/"))
+    probe = await ViserProbe().open(server.ws + path.rstrip("/"),
+                                    headers=server.owner_headers())
     try:
         await probe.drain(2.0)  # the scene and panel arrive, the stream starts
         before = probe.pose_updates

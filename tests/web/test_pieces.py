@@ -109,6 +109,7 @@ def test_a_hosted_session_steps_by_its_own_wall_clock_capped_and_never_twice():
     from app.web.host import HostedSession
 
     h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    h.playing = True  # as its first tab does (`HostedSession.attach`)
     try:
         t = lambda: h.s.state()["t"]  # noqa: E731
         h.step_to(100.0, 0.1)             # the first step starts its clock: no time yet
@@ -133,6 +134,7 @@ def test_a_stall_is_repaid_with_headroom_and_only_up_to_the_debt_cap():
     from app.web.host import MAX_DEBT_S, HostedSession
 
     h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    h.playing = True  # as its first tab does (`HostedSession.attach`)
     try:
         t = lambda: h.s.state()["t"]  # noqa: E731
         h.step_to(0.0, 0.1)
@@ -172,6 +174,7 @@ def test_a_reset_neither_repays_an_old_stall_nor_shows_the_old_run_s_events_agai
     from app.web.host import HostedSession
 
     h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    h.playing = True  # as its first tab does (`HostedSession.attach`)
     try:
         h.s.set(robot="planar-2r")              # a rebuild: one info event
         assert [e["kind"] for e in h._new_events()] == ["info"]

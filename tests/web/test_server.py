@@ -64,7 +64,16 @@ def test_lab_url_opens_a_new_session_and_its_page_is_the_viser_client(live):
     assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
     assert "<title>Euler angles · armlab</title>" in page.text
     info = live.http.get(f"/api/sessions/{sid_of(path)}").json()
-    assert info["lab"] == "euler-angles" and info["playing"] is True  # a page session runs live
+    # a page session waits for its tab before it plays (a page fetched alone costs no CPU)
+    assert info["lab"] == "euler-angles" and info["pending"] is True and info["playing"] is False
+
+    async def attach() -> None:
+        probe, _ = await _attach(live, path)
+        await probe.close()
+
+    asyncio.run(attach())
+    info = live.http.get(f"/api/sessions/{sid_of(path)}").json()
+    assert info["pending"] is False and info["playing"] is True  # its first tab started it
 
 
 def test_two_visits_of_a_lab_url_get_two_sessions(live):
@@ -91,7 +100,7 @@ def test_lab_url_without_slash_redirects(live):
 
 
 async def _attach(live, path: str) -> tuple[ViserProbe, list[dict]]:
-    probe = await ViserProbe().open(live.ws + path.rstrip("/"))
+    probe = await ViserProbe().open(live.ws + path.rstrip("/"), headers=live.owner_headers())
     messages = await probe.drain(2.5)
     return probe, messages
 
@@ -169,12 +178,25 @@ def test_websocket_for_an_unknown_session_is_closed_with_a_reason(live):
 
 def test_full_server_answers_a_clear_page_and_503_json(live_factory):
     small = live_factory("--workers", "1", "--max-sessions", "2")
-    open_page(small, "euler-angles")
-    open_page(small, "euler-angles")
-    page = small.http.get("/labs/euler-angles/", follow_redirects=False)
+    paths = [open_page(small, "euler-angles"), open_page(small, "euler-angles")]
+
+    async def full_with_two_tabs() -> tuple[httpx.Response, httpx.Response]:
+        tabs = [await ViserProbe().open(small.ws + p.rstrip("/"),
+                                        headers=small.owner_headers()) for p in paths]
+        try:
+            for tab in tabs:
+                await tab.drain(1.0)  # attached: the sessions are students', not pending
+            async with httpx.AsyncClient(base_url=small.url, timeout=30) as other:
+                return (await other.get("/labs/euler-angles/", follow_redirects=False),
+                        await other.post("/api/sessions", json={"lab": "euler-angles"}))
+        finally:
+            for tab in tabs:
+                await tab.close()
+
+    page, api = asyncio.run(full_with_two_tabs())
     assert page.status_code == 503 and "text/html" in page.headers["content-type"]
     assert "full" in page.text and "--max-sessions" in page.text
-    api = small.http.post("/api/sessions", json={"lab": "euler-angles"})
+    assert page.headers["retry-after"]
     assert api.status_code == 503 and "full" in api.json()["detail"]
     assert small.health()["sessions"] == 2
 

@@ -167,6 +167,10 @@ def test_the_fast_wire_dict_is_what_viser_itself_would_send(binary):
 
 def test_the_real_time_loop_advances_a_live_session_with_wall_time(worker):
     sid = worker.op_open("euler-angles", live=True)["id"]
+    assert worker.op_info(sid)["pending"] is True  # a page session waits for its tab
+    time.sleep(0.2)
+    assert worker.op_info(sid)["state"]["t"] == 0.0  # ... and does not play meanwhile
+    worker.op_play(sid, True)
     t0, w0 = worker.op_info(sid)["state"]["t"], time.perf_counter()
     time.sleep(1.0)
     t1, w1 = worker.op_info(sid)["state"]["t"], time.perf_counter()
@@ -179,6 +183,8 @@ def test_the_real_time_loop_advances_a_live_session_with_wall_time(worker):
 def test_a_session_whose_controller_raises_stops_alone(worker):
     good = worker.op_open("euler-angles", live=True)["id"]
     bad = worker.op_open("euler-angles", live=True)["id"]
+    worker.op_play(good, True)
+    worker.op_play(bad, True)
     h = worker.sessions[bad]
 
     def broken(seconds: float) -> None:
