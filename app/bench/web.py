@@ -252,6 +252,7 @@ class Tab:
         return self.counter.frames if self.counter is not None else 0
 
     async def open(self, http: httpx.AsyncClient) -> Tab:
+        from app.web.client import cookie_header
         from app.web.probe import ViserProbe
 
         r = await http.get(f"/labs/{self.lab}/", follow_redirects=False)
@@ -260,7 +261,7 @@ class Tab:
         path = r.headers["location"]
         self.sid = path.rstrip("/").rsplit("/", 1)[-1]
         probe = await ViserProbe().open("ws" + self.base[4:] + path.rstrip("/"),
-                                        keepalive=False)
+                                        keepalive=False, headers=cookie_header(http))
         transport = probe.ws.transport
         self.counter = _FrameCounter(transport)
         transport.set_protocol(self.counter)  # the library's reader is bypassed from here
@@ -352,11 +353,13 @@ def _us_per_step(m: dict[str, float]) -> float:
 
 async def _latency(base: str, http: httpx.AsyncClient, trials: int) -> list[float]:
     """Slider move -> first frame with the moved pose, on a dh-kinematics page [ms]."""
+    from app.web.client import cookie_header
     from app.web.probe import ViserProbe
 
     r = await http.get("/labs/dh-kinematics/", follow_redirects=False)
     path = r.headers["location"]
-    probe = await ViserProbe().open("ws" + base[4:] + path.rstrip("/"))
+    probe = await ViserProbe().open("ws" + base[4:] + path.rstrip("/"),
+                                    headers=cookie_header(http))
     spec = (await http.get("/api/labs/dh-kinematics")).json()
     q1 = next(p for p in spec["params"] if p["name"] == "q1")
     label = f"{q1['label']} [{q1['unit']}]" if q1["unit"] else q1["label"]
@@ -408,7 +411,10 @@ async def _memory(http: httpx.AsyncClient, worker_pids: list[int], n: int,
 
 async def _bench(base: str, front_pid: int, steps: list[int], window: float, latency_at: int,
                  trials: int, lab: str = LAB) -> None:
-    async with httpx.AsyncClient(base_url=base, timeout=60.0) as http:
+    from app.web.client import SessionTokens
+
+    # one client for every simulated student: one browser cookie, its sessions' tokens
+    async with httpx.AsyncClient(base_url=base, timeout=60.0, auth=SessionTokens()) as http:
         health = (await http.get("/api/health")).json()
         worker_pids = [w["pid"] for w in health["workers"]]
         pids = {"front": [front_pid], "workers": worker_pids}
@@ -502,8 +508,12 @@ def main(argv: list[str] | None = None) -> int:
     if a.lab not in labs.ids():
         p.error(f"--lab: no lab {a.lab!r}; the labs are {', '.join(labs.ids())}")
     port = _free_port()
+    # every simulated student comes from one address with one cookie: the limits per
+    # client (app.web.gate) are lifted for them
     cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port), "--max-sessions",
-           "1000", "--idle-minutes", "60"] + (["--workers", str(a.workers)] if a.workers else [])
+           "1000", "--idle-minutes", "60", "--browser-sessions", "1000", "--open-burst",
+           "10000", "--api-sessions-per-address", "1000"] + (
+               ["--workers", str(a.workers)] if a.workers else [])
     server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
     base = f"http://127.0.0.1:{port}"
     try:
