@@ -46,8 +46,6 @@ from viser.infra._infra import _append_aligned_buffers
 from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
-from app.sim.spec import excerpt
-
 __all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "gui_message",
            "plan_message", "thread_safe_message_events", "tolerant_message_consumer",
            "update_gui", "update_scene_node", "wire_dict", "write_binary", "zstd_stored"]
@@ -211,8 +209,8 @@ async def _tolerant_consumer(websocket: Any, handle_message: Any, message_class:
             message = message_class.deserialize(raw)
         except Exception as exc:
             dropped += 1
-            _log.debug("dropped a websocket frame from a tab (%d on this connection): %s",
-                       dropped, excerpt(exc))
+            _log.debug("dropped a websocket frame from a tab (%d on this connection): %s: %s",
+                       dropped, type(exc).__name__, str(exc)[:80])
             continue
         handle_message(message)
 
