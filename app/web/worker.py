@@ -65,7 +65,8 @@ STALL_S = 0.1  # a pass interval longer than this counts as a stall (bench diagn
 FLUSH_S = 0.004  # a long pass hands its queued frames to viser's loop at least this often
 REPAY = 0.25  # stall debt repaid per pass, as a fraction of the pass's own time (`step_to`)
 REPAY_BELOW = 0.5  # ... only after a pass that took less than this share of a frame period
-RUN_CHUNK_S = 0.25  # simulated seconds a headless run computes per hold of the session lock
+RUN_CHUNK_S = 0.5  # simulated seconds a headless run computes per hold of the session lock
+RUN_YIELD_S = 2e-4  # [s] a run sleeps between slices: a thread waiting for the lock gets it
 RUN_OPS = frozenset({"run"})  # computed on the run pool
 READ_OPS = frozenset({"history"})  # on the read pool (a long history pickles for a while)
 
@@ -433,7 +434,9 @@ class Worker:
     def op_run(self, sid: str, seconds: Any) -> dict[str, Any]:
         """Advance ``seconds`` headless, in slices of at most `RUN_CHUNK_S` with the
         session's lock released between them (the same simulated time as one call: the
-        loop carries a fraction of a sample over); a diverged session stops the run."""
+        loop carries a fraction of a sample over); a diverged session stops the run.
+        Python's locks are not fair: without the short sleep between slices the run would
+        take the lock straight back, ahead of the tab's slider waiting for it."""
         h = self._get(sid)
         total = self.session_mod.check_seconds(seconds)
         n = max(1, math.ceil(total / RUN_CHUNK_S - 1e-9))
@@ -447,6 +450,7 @@ class Worker:
                 h.s.advance_realtime(total / n)
                 h.note_divergence()
             h.touch()
+            time.sleep(RUN_YIELD_S)
         with h.lock:
             state = h.s.state()
         h.mark_changed()
