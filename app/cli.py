@@ -8,6 +8,7 @@ from importlib import import_module
 
 # bench name -> module in app.bench; each module has ``main(args: list[str]) -> int``.
 BENCHES: dict[str, str] = {
+    "api": "app.bench.api",
     "dynamics": "app.bench.dynamics",
     "labs": "app.bench.labs",
     "plant": "app.bench.plant",

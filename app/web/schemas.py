@@ -12,6 +12,8 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from app.session import lab_ids
+
 __all__ = ["ActBody", "Closed", "ErrorBody", "Health", "OpenBody", "Opened", "ParamErrorBody",
            "RunBody", "SessionInfo", "State", "answers"]
 
@@ -20,8 +22,9 @@ _STRICT = ConfigDict(strict=True, extra="forbid")
 
 class OpenBody(BaseModel):
     model_config = _STRICT
-    lab: str = Field(description="a lab id from GET /api/labs", examples=["reference-model"],
-                     max_length=100)
+    lab: str = Field(description="a lab id from GET /api/labs (another answers 404)",
+                     examples=["reference-model"], max_length=100,
+                     json_schema_extra=lambda schema: schema.update(enum=lab_ids()))
     params: dict[str, Any] | None = Field(
         default=None, description="initial parameter values {name: value} (spec units)")
 

@@ -8,6 +8,8 @@ from typing import Any
 from fastapi import APIRouter, HTTPException
 
 from app import session as session_api
+from app.sim.spec import excerpt
+from app.web.schemas import answers
 
 router = APIRouter(prefix="/api/labs", tags=["labs"])
 
@@ -32,9 +34,9 @@ def list_labs() -> list[dict[str, Any]]:
     return list(catalogue().values())
 
 
-@router.get("/{lab_id}", summary="One lab's full spec")
+@router.get("/{lab_id}", summary="One lab's full spec", responses=answers(404))
 def get_lab(lab_id: str) -> dict[str, Any]:
     labs = catalogue()
     if lab_id not in labs:
-        raise HTTPException(404, f"unknown lab {lab_id!r}; labs: {sorted(labs)}")
+        raise HTTPException(404, f"unknown lab {excerpt(lab_id)}; labs: {sorted(labs)}")
     return labs[lab_id]
