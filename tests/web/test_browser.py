@@ -215,3 +215,46 @@ def test_two_tabs_from_the_landing_page_get_independent_sessions(browser, server
         api.close()
     finally:
         context.close()
+
+
+def test_a_session_url_drives_only_its_own_browser_s_session(browser, server):
+    """The owner's browser keeps its session after a reload and in a new tab with the URL
+    pasted; another browser opening the same URL gets a session of its own."""
+    lab = "euler-angles"
+    api = httpx.Client(base_url=server.url, timeout=30)
+    owner = browser.new_context(viewport={"width": 1400, "height": 900})
+    other = browser.new_context(viewport={"width": 1400, "height": 900})
+    try:
+        first = owner.new_page()
+        first.goto(f"{server.url}/labs/{lab}/")
+        wait_for_panel(first, lab)
+        sid, url = session_of(first), first.url
+        cookie = next(c for c in owner.cookies() if c["name"] == "armlab_browser")
+        assert cookie["httpOnly"] and cookie["sameSite"] == "Lax" and cookie["path"] == "/"
+        set_slider(first, lab, "B", 35.0)
+        assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["B"] == 35.0)
+        first.reload()
+        wait_for_panel(first, lab)
+        assert session_of(first) == sid  # a reload keeps it
+        pasted = owner.new_page()
+        pasted.goto(url)
+        wait_for_panel(pasted, lab)
+        assert session_of(pasted) == sid  # so does the URL in another tab of the browser
+        set_slider(pasted, lab, "A", 40.0)
+        assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["A"] == 40.0)
+
+        stranger = other.new_page()
+        stranger.goto(url)  # a shared link: the lab, not someone's sliders
+        wait_for_panel(stranger, lab)
+        theirs = session_of(stranger)
+        assert theirs != sid
+        set_slider(stranger, lab, "B", -20.0)
+        assert wait_until(lambda: api.get(f"/api/sessions/{theirs}").json()["params"]["B"]
+                          == -20.0)
+        mine = api.get(f"/api/sessions/{sid}").json()["params"]
+        assert (mine["A"], mine["B"]) == (40.0, 35.0)  # untouched by the other browser
+        assert api.patch(f"/api/sessions/{sid}/params", json={"B": 0.0}).status_code == 403
+    finally:
+        owner.close()
+        other.close()
+        api.close()
