@@ -76,6 +76,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{settings.port}/  ({settings.n_workers} workers, up to {settings.session_limit} "
           "sessions)", flush=True)
     uvicorn.run(create_app(settings), host=settings.host, port=settings.port,
-                ws_per_message_deflate=False, ws_max_size=64 * 1024 * 1024,
+                ws_per_message_deflate=False,
+                # what a tab sends (camera, widget values) is small; a relayed tab's larger
+                # message is refused (viser's own limit applies to handed-over tabs)
+                ws_max_size=1024 * 1024,
                 log_level="warning", timeout_graceful_shutdown=5)
     return 0
