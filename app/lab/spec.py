@@ -37,29 +37,33 @@ import numpy as np
 __all__ = [
     "Action", "ImagePanel", "LabSpec", "MatrixPanel", "Param", "ParamError", "Pick", "Plot",
     "Preset", "Route", "SceneNode", "Series", "Shape", "Signal", "XYPlot", "XYSeries",
-    "excerpt",
+    "EXCERPT", "excerpt",
 ]
 
-#: Longest excerpt of a refused value an error message quotes [characters].
-EXCERPT = 60
+EXCERPT = 40  # most characters of a refused value that a message repeats
 
 
 def excerpt(value: Any, limit: int = EXCERPT) -> str:
-    """``repr(value)``, cut to at most ``limit`` characters (error messages never echo
-    a whole body back).
+    """``repr(value)``, cut to ``limit`` characters: a message about a refused value names
+    it without echoing a megabyte back.
 
-    >>> excerpt("x" * 500)[-12:]
-    '... (502 ch)'
-    >>> excerpt(0.5)
-    '0.5'
+    >>> excerpt("fast")
+    "'fast'"
+    >>> excerpt("x" * 1000)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx... (1002 characters)"
+    >>> excerpt(10 ** 400)
+    'an integer of about 401 digits'
     """
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** limit:
+        # (repr refuses integers of more than 4300 digits: count them from the bits)
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
     try:
         text = repr(value)
     except Exception:  # a value whose repr fails is still refused with a message
         text = f"<{type(value).__name__}>"
     if len(text) <= limit:
         return text
-    return f"{text[:limit]}... ({len(text)} ch)"
+    return f"{text[:limit - 1]}... ({len(text)} characters)"
 
 
 class ParamError(ValueError):
@@ -162,8 +166,9 @@ class Param:
             raise ParamError(self.name, f"expected a finite number in {rng}, got {excerpt(value)}")
         try:
             v = float(value)
-        except OverflowError:  # an integer too large for a float
-            raise ParamError(self.name, f"{excerpt(value)} is outside the range {rng}") from None
+        except OverflowError:  # an integer beyond the largest float (1.8e308)
+            raise ParamError(self.name, f"expected a finite number in {rng}, got "
+                                        f"{excerpt(value)}") from None
         if not math.isfinite(v):
             raise ParamError(self.name, f"expected a finite number in {rng}, got {v}")
         tol = 1e-9 * max(1.0, abs(self.max - self.min))
@@ -561,7 +566,9 @@ class LabSpec:
         for p in self.params:
             if p.name == name:
                 return p
-        raise ParamError(name, f"unknown parameter; {self.id} has {[p.name for p in self.params]}")
+        shown = name if isinstance(name, str) and len(name) <= EXCERPT else excerpt(name)
+        raise ParamError(shown, f"unknown parameter; {self.id} has "
+                                f"{[p.name for p in self.params]}")
 
     def preset(self, name: str) -> Preset:
         for p in self.presets:
