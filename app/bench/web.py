@@ -175,11 +175,16 @@ def _is_pose_frame(raw: bytes) -> bool:
     size = int.from_bytes(raw[0:8], "little")
     csize = int.from_bytes(raw[8:16], "little")
     part = raw[16:16 + csize]
-    if not part.startswith(_STORED):
-        try:
-            part = _ZSTD.decompress(part, max_output_size=size)
-        except zstandard.ZstdError:
-            return False
+    if _POSE in part:  # stored (a direct frame): the name is there as it is
+        return True
+    if not part.startswith(_STORED[:4]):  # no zstd frame at all
+        return False
+    # A compressed frame may start like a stored one (a frame of 64 KiB or more has the
+    # same header byte), so only the search above tells them apart.
+    try:
+        part = _ZSTD.decompress(part, max_output_size=size)
+    except zstandard.ZstdError:
+        return False
     return _POSE in part
 
 
