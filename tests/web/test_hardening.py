@@ -206,7 +206,7 @@ def test_websocket_garbage_is_dropped_without_a_traceback_and_other_tabs_stream_
 
 
 def test_a_diverged_session_is_logged_once_with_its_id(live):
-    preset = dict(lab_spec(LAB).presets["too fast for the sampling (diverges)"])
+    preset = dict(lab_spec(LAB).preset("too fast for the sampling (diverges)").values)
     sid = live.http.post("/api/sessions", json={"lab": LAB, "params": preset}).json()["id"]
     state = live.http.post(f"/api/sessions/{sid}/run", json={"seconds": 3.0}).json()
     assert state["paused"] is True
