@@ -28,7 +28,7 @@ import labs
 from app.lab.runtime import LabRuntime
 from app.lab.spec import LabSpec, ParamError, SceneNode, excerpt
 
-__all__ = ["ParamError", "Session", "SessionError", "lab_ids", "lab_spec"]
+__all__ = ["ParamError", "Session", "SessionError", "check_seconds", "lab_ids", "lab_spec"]
 
 #: Longest single run() / advance_realtime() call [s of simulated time].
 MAX_RUN_SECONDS = 600.0
@@ -46,15 +46,20 @@ def lab_ids() -> list[str]:
 def lab_spec(lab_id: str) -> LabSpec:
     """The LabSpec of ``lab_id``; `SessionError` naming the known labs otherwise."""
     if not isinstance(lab_id, str) or lab_id not in labs.specs():
-        raise SessionError(f"unknown lab {lab_id!r}; labs: {lab_ids()}")
+        raise SessionError(f"unknown lab {excerpt(lab_id)}; labs: {lab_ids()}")
     return labs.spec(lab_id)
 
 
-def _seconds(seconds: Any) -> float:
+def check_seconds(seconds: Any) -> float:
+    """``seconds`` as a float if it is a number in (0, `MAX_RUN_SECONDS`], else `ParamError`."""
     if isinstance(seconds, bool) or not isinstance(seconds, (int, float, np.integer, np.floating)):
         raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, "
-                                    f"got {seconds!r}")
-    s = float(seconds)
+                                    f"got {excerpt(seconds)}")
+    try:
+        s = float(seconds)
+    except OverflowError:  # an integer beyond the largest float
+        raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, "
+                                    f"got {excerpt(seconds)}") from None
     if not math.isfinite(s) or not 0.0 < s <= MAX_RUN_SECONDS:
         raise ParamError("seconds", f"expected a number in (0, {MAX_RUN_SECONDS:g}] s, got {s}")
     return s
@@ -164,7 +169,7 @@ class Session:
 
         On a paused (diverged) session nothing happens and the state is returned.
         """
-        s = _seconds(seconds)
+        s = check_seconds(seconds)
         self._runtime.run(s)
         return self.state()
 
@@ -173,7 +178,7 @@ class Session:
 
         As `run`, without building the state dict (~30 us of JSON-able copies) that a
         tick would throw away: the page reads state at its own, lower rate."""
-        self._runtime.run(_seconds(seconds))
+        self._runtime.run(check_seconds(seconds))
 
     def reset(self) -> None:
         """Back to t = 0 with the current params; clears history and the paused state."""
@@ -202,13 +207,14 @@ class Session:
     def events(self, since: int = 0) -> list[dict[str, Any]]:
         """Events with seq > since: {"seq", "t", "kind", "message"}."""
         if isinstance(since, bool) or not isinstance(since, (int, np.integer)):
-            raise ParamError("since", f"expected a whole event number, got {since!r}")
+            raise ParamError("since", f"expected a whole event number, got {excerpt(since)}")
         return self._runtime.log.since(int(since))
 
     def act(self, name: str) -> dict[str, Any]:
         """Press a spec action button (e.g. "drop_load"); returns `state`."""
         if not isinstance(name, str) or name not in {a.name for a in self.spec.actions}:
-            raise ParamError(str(name), "unknown action; actions: "
+            raise ParamError(name if isinstance(name, str) and len(name) <= 40 else excerpt(name),
+                             "unknown action; actions: "
                                         f"{[a.name for a in self.spec.actions]}")
         self._runtime.act(name)
         return self.state()
