@@ -154,7 +154,7 @@ def merge(sent: np.ndarray, data: np.ndarray, starts: np.ndarray,
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def leaders(P: np.ndarray, tol: float) -> np.ndarray:
     """(L,) per point of the flat (3 L,) P the index of the first leading point at it."""
     n = P.shape[0] // 3
