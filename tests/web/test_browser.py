@@ -80,6 +80,8 @@ def page(browser, server):
     pg.on("request", lambda r: None if r.url.startswith((server.url, server.ws, "blob:",
                                                          "data:")) else outside.append(r.url))
     yield pg
+    if "/s/" in pg.url:  # done with it: the session stops costing the server CPU
+        pg.evaluate("sid => fetch(`/api/sessions/${sid}`, {method: 'DELETE'})", session_of(pg))
     context.close()
     assert outside == [], f"the page loaded from outside the server: {outside}"
 
@@ -187,10 +189,12 @@ def test_lab_page_renders_follows_its_slider_and_plots(page, server, lab):
     set_slider(page, lab, name, value)
     assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"][name] == value), \
         f"{lab}: moving {name} in the page did not reach the session"
-    time.sleep(0.7)
-    after = scene_shot(page)
-    changed = float(np.mean(np.abs(after - before).sum(axis=2) > 30))
-    assert changed > 0.001, f"{lab}: the 3D view did not change after moving {name}"
+
+    def changed() -> float:  # a new set point shows at the motion's next step (P = 2 s)
+        return float(np.mean(np.abs(scene_shot(page) - before).sum(axis=2) > 30))
+
+    assert wait_until(lambda: changed() > 0.001, timeout=6.0, every=0.5), \
+        f"{lab}: the 3D view did not change after moving {name}"
 
     if lab_spec(lab).plots:
         assert wait_until(lambda: max(plot_points(page), default=0) > 20), \
@@ -286,8 +290,8 @@ def test_a_preset_sets_its_whole_situation_and_the_preset_box_shows_it(page, ser
     wait_for_panel(page, lab)
     sid = session_of(page)
     api = httpx.Client(base_url=server.url, timeout=30)
-    assert api.patch(f"/api/sessions/{sid}/params", json={"k": 50.0, "Mgl": 2.0}).status_code \
-        == 200
+    set_slider(page, lab, "k", 50.0)  # a situation of the student's own first
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["k"] == 50.0)
     choose(page, "Preset", preset.name)
     want = {**spec.defaults(), **preset.values}  # every other value back at its default
 
