@@ -121,7 +121,8 @@ def test_relay_attaches_a_tab_to_its_session_with_the_generated_panel_and_scene(
     for p in spec.params:  # one widget per parameter, labelled with symbol and unit
         assert param_label(p) in probe.gui, param_label(p)
     labels = {m["props"]["text"] for m in messages if m["type"] == "LabelMessage"}
-    assert {"K0", "K6", "TCP"} <= labels
+    names = {name for text in labels for name in text.split(", ")}  # "K6, TCP": one place
+    assert {"K0", "K6", "TCP"} <= names
     assert probe.pose_updates >= 0
     assert live.http.get(f"/api/sessions/{sid_of(path)}").json()["clients"] in (0, 1)
 
