@@ -221,7 +221,13 @@ FIXTURE = LabSpec("fixture", "Fixture lab", "Seed 000 §0", "every rendered piec
 
 
 class FixtureSession(Session):
-    """A session of `FIXTURE`: its ``spec`` loses ``extra`` in mode "b"."""
+    """A session of `FIXTURE`: its ``spec`` loses ``extra`` in mode "b" (one object per
+    mode, as a session's shaped spec is one object while its shape stays)."""
+
+    def __init__(self, spec: LabSpec, runtime: Any) -> None:
+        super().__init__(spec, runtime)
+        self._modes = {"a": spec, "b": replace(spec, params=tuple(
+            p for p in spec.params if p.name != "extra"))}
 
     @classmethod
     def open_fixture(cls, **initial: Any) -> FixtureSession:
@@ -232,19 +238,14 @@ class FixtureSession(Session):
 
     @property
     def spec(self) -> LabSpec:
-        base = self._base_spec
-        if self._rt is not None and self._rt.params.get("mode") == "b":
-            key = "b"
-            if self._shaped[0] != key:
-                self._shaped = (key, replace(base, params=tuple(
-                    p for p in base.params if p.name != "extra")))
-            return self._shaped[1]
-        return base
+        modes = self.__dict__.get("_modes")
+        if modes is None or self._rt is None:  # (while Session.__init__ runs)
+            return FIXTURE
+        return modes[self._rt.params.get("mode", "a")]
 
     @spec.setter
     def spec(self, value: LabSpec) -> None:
-        self._base_spec = value
-        self._shaped: tuple[str | None, LabSpec | None] = (None, None)
+        """Session.__init__ may keep the spec it was given: this one is derived."""
 
     def scene_data(self) -> dict[str, Any]:
         return self._runtime.scene_data()

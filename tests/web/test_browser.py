@@ -216,20 +216,26 @@ def test_the_scene_the_controls_and_the_plots_are_on_screen_together(page, serve
     page.goto(f"{server.url}/labs/{lab}/")
     wait_for_panel(page, lab)
     screen = (0, 0, VIEWPORT["width"], VIEWPORT["height"])
-    canvas = page.evaluate("""() => { let best = null;
-        for (const c of document.querySelectorAll('canvas')) {
-            const r = c.getBoundingClientRect();
-            if (!best || r.width * r.height > best[2] * best[3])
-                best = [r.x, r.y, r.width, r.height]; }
-        return best; }""")
     first = lab_spec(lab).params[0]
     control = page.locator("label", has_text=param_label(first)).first.bounding_box()
     assert wait_until(lambda: len(charts(page)) >= min(2, len(lab_spec(lab).plots)))
-    chart = charts(page)[0]["box"]
-    # the controls docked left, the plots docked right, the 3D view between them
-    assert control["x"] + control["width"] <= canvas[0] + 1, (control, canvas)
-    assert canvas[0] + canvas[2] <= chart[0] + 1, (canvas, chart)
-    assert canvas[2] >= 550 and canvas[3] >= 750, canvas
+
+    def placed():  # the panels dock as their messages arrive: the canvas then resizes
+        canvas = page.evaluate("""() => { let best = null;
+            for (const c of document.querySelectorAll('canvas')) {
+                const r = c.getBoundingClientRect();
+                if (!best || r.width * r.height > best[2] * best[3])
+                    best = [r.x, r.y, r.width, r.height]; }
+            return best; }""")
+        chart = charts(page)[0]["box"]
+        # the controls docked left, the plots docked right, the 3D view between them
+        ok = control["x"] + control["width"] <= canvas[0] + 1 and \
+            canvas[0] + canvas[2] <= chart[0] + 1 and canvas[2] >= 550 and canvas[3] >= 750
+        return (canvas, chart) if ok else None
+
+    got = wait_until(placed)
+    assert got, (control, placed.__name__)
+    canvas, chart = got
     assert _inside((control["x"], control["y"], control["width"], control["height"]), screen)
     assert _inside(chart, screen), chart  # a whole plot, no scrolling needed
 
@@ -293,7 +299,8 @@ def test_a_preset_sets_its_whole_situation_and_the_preset_box_shows_it(page, ser
     set_slider(page, lab, "k", 50.0)  # a situation of the student's own first
     assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["k"] == 50.0)
     choose(page, "Preset", preset.name)
-    want = {**spec.defaults(), **preset.values}  # every other value back at its default
+    # every other value back at its default (a choice brings the values it implies)
+    want = spec.validate(dict(preset.values), spec.defaults())
 
     def whole() -> bool:
         params = api.get(f"/api/sessions/{sid}").json()["params"]
