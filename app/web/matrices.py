@@ -20,7 +20,8 @@ from app.web.numbers import fmt, zero_floor
 
 __all__ = ["STYLE", "matrix_html"]
 
-STYLE = ("<style>.al-mx{overflow-x:auto;max-width:100%;margin:2px 0 6px}"
+STYLE = ("<style>.al-mx{overflow-x:auto;max-width:100%;margin:2px 0 6px;padding:0 8px;"
+         "box-sizing:border-box}"
          ".al-mx table{border-collapse:collapse;font:12px monospace}"
          ".al-mx th{font-weight:600;padding:1px 6px;background:#f1f3f5;white-space:nowrap}"
          ".al-mx td{padding:1px 6px;text-align:right;white-space:nowrap}"

@@ -255,6 +255,49 @@ def test_no_plot_series_stays_blank(page, server, lab):
                  for c in charts(page) if min(c["finite"][1:]) == 0]
 
 
+def _shaped() -> bool:
+    """True once a session's spec is shaped by its robot (planar-2r has no q3 slider)."""
+    from app.session import Session
+
+    s = Session.open("dh-kinematics", robot="planar-2r")
+    try:
+        return "q3" not in [p.name for p in s.spec.params]
+    finally:
+        s.close()
+
+
+ROBOT_LABS = [lab for lab in lab_ids() if "robot" in [p.name for p in lab_spec(lab).params]]
+
+
+# until sessions' specs are shaped by their robot (the lab framework's branch), a robot
+# smaller than the spec's shows per-joint series it has no data for: expected to fail then
+@pytest.mark.xfail(not _shaped(), strict=False,
+                   reason="needs sessions whose spec is shaped by the robot (runtime's branch)")
+@pytest.mark.parametrize("lab", ROBOT_LABS)
+def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    blank = {}
+    for robot in lab_spec(lab).param("robot").options:
+        choose(page, "Robot", robot)
+        assert wait_until(lambda r=robot: api.get(f"/api/sessions/{sid}").json()["params"][
+            "robot"] == r, timeout=20.0)
+        time.sleep(1.0)  # the panel and the plots follow the robot's shaped spec
+
+        def filled():
+            got = charts(page)
+            return got if got and all(min(c["finite"][1:]) > 0 for c in got) else None
+
+        if not wait_until(filled, timeout=15.0):
+            blank[robot] = [(c["title"], [label for label, n in zip(
+                c["labels"][1:], c["finite"][1:], strict=True) if n == 0])
+                for c in charts(page) if min(c["finite"][1:]) == 0]
+    api.close()
+    assert blank == {}, blank
+
+
 def test_frame_labels_follow_their_frames(page, server):
     lab = "dh-kinematics"
     page.goto(f"{server.url}/labs/{lab}/")
