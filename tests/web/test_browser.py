@@ -298,6 +298,61 @@ def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
     assert blank == {}, blank
 
 
+def _has_root_locus() -> bool:
+    from app.lab.spec import XYPlot
+
+    return any(isinstance(p, XYPlot) for p in lab_spec("flexible-joint").plots)
+
+
+@pytest.mark.xfail(not _has_root_locus(), strict=False,
+                   reason="the flexible-joint lab declares its root locus as an XYPlot in the "
+                          "lab framework's port (runtime's branch)")
+def test_the_flexible_joint_root_locus_is_drawn_with_its_current_poles(page, server):
+    lab = "flexible-joint"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+
+    def locus():
+        return next((c for c in charts(page) if c["mode"] == 2 and "locus" in c["title"].lower()
+                     and min(c["finite"][1:]) > 0), None)
+
+    chart = wait_until(locus, timeout=20.0)
+    assert chart is not None, [(c["title"], c["finite"]) for c in charts(page)]
+    assert len(chart["labels"]) >= 3 and sum(chart["finite"][1:]) > 100  # branches, markers
+
+
+def _csv_has_units() -> bool:
+    import inspect
+
+    from app.web.routes.sessions import history_csv
+
+    return "units" in inspect.signature(history_csv).parameters
+
+
+@pytest.mark.xfail(not _csv_has_units(), strict=False,
+                   reason="the whole-run CSV with units is the lab framework's (runtime's branch)")
+def test_the_csv_link_downloads_the_whole_run_since_reset_with_units(page, server):
+    lab = "euler-angles"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    for _ in range(2):  # 80 s of simulated time, more than any recent-samples window
+        status = page.evaluate("""sid => fetch(`/api/sessions/${sid}/run`, {method: 'POST',
+            headers: {'content-type': 'application/json'},
+            body: JSON.stringify({seconds: 40})}).then(r => r.status)""", sid)
+        assert status == 200
+    t_now = json.loads(page.evaluate("sid => fetch(`/api/sessions/${sid}`).then(r => r.text())",
+                                     sid))["state"]["t"]
+    with page.expect_download() as download:
+        page.get_by_text("Download the whole run").first.click()
+    text = open(download.value.path(), encoding="utf-8").read()
+    header, *rows = [line.split(",") for line in text.strip().splitlines()]
+    assert header[0] == "t [s]", header[:3]
+    assert any("[deg]" in h for h in header), header  # the recovered angles, in degrees
+    times = [float(r[0]) for r in rows]
+    assert times[0] == pytest.approx(0.0, abs=0.05) and times[-1] >= min(t_now, 80.0) - 1.0
+
+
 def test_frame_labels_follow_their_frames(page, server):
     lab = "dh-kinematics"
     page.goto(f"{server.url}/labs/{lab}/")
