@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import secrets
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -60,13 +60,34 @@ def _seconds(seconds: Any) -> float:
     return s
 
 
+def _probe(full: LabSpec, changes: Any, current: dict[str, Any]) -> dict[str, Any]:
+    """``current`` with the choice, bool and int values of ``changes`` (checked against the
+    full spec): enough to tell the shape the change leads to (`LabRuntime.shape_of`).
+    Unknown names and bad choices are refused here."""
+    if not isinstance(changes, Mapping):
+        raise ParamError("params", f"expected an object of name: value, got {excerpt(changes)}")
+    probe = dict(current)
+    for name, value in changes.items():
+        p = full.param(str(name))
+        if p.kind in ("choice", "bool", "int"):
+            probe[p.name] = p.validate(value)
+    return probe
+
+
 class Session:
-    """One running lab. Create with `Session.open`; not thread-safe by itself."""
+    """One running lab. Create with `Session.open`; not thread-safe by itself.
+
+    ``spec`` is the lab's spec shaped for the robot in use (`LabSpec.shaped`: no
+    joints it lacks, per-joint units, no parameter without effect now); it is the same
+    object while the shape stays (compare with ``is`` to see a change). The full spec
+    for the largest robot is ``spec.full`` (what ``labs.spec(id)`` and GET /api/labs
+    give).
+    """
 
     def __init__(self, spec: LabSpec, runtime: LabRuntime) -> None:
         self.id = secrets.token_urlsafe(16)
         self.lab_id = spec.id
-        self.spec = spec
+        self._full = spec.full
         self._rt: LabRuntime | None = runtime
         self.preset_name: str | None = None  # the preset loaded last (`preset`)
         self.preset_modified = False  # a parameter changed since
@@ -81,11 +102,11 @@ class Session:
         spec = lab_spec(lab_id)
         if spec.build is None:
             raise SessionError(f"lab {lab_id!r} has no build function")
-        checked = spec.validate(initial, spec.defaults())  # fail before building anything
+        _probe(spec, initial, spec.defaults())  # unknown names, bad choices: before building
         session = cls(spec, spec.build(spec.defaults()))
         if initial:
             try:
-                session._apply(checked, set(initial))
+                session._apply(session._validate(session._runtime, initial))
             except Exception:
                 session.close()
                 raise
@@ -98,36 +119,67 @@ class Session:
             raise SessionError(f"session {self.id} of {self.lab_id!r} is closed")
         return self._rt
 
-    def _apply(self, new: dict[str, Any], names: set[str]) -> dict[str, Any]:
-        rt = self._runtime
-        changed = {k for k in names if new[k] != rt.params.get(k)}
-        if changed:
-            rt.update(new, changed)
+    def _validate(self, rt: LabRuntime, changes: Any) -> dict[str, Any]:
+        """``changes`` checked against the shape they lead to (a change of the robot is
+        checked against the NEW robot): the new full params, or `ParamError`."""
+        full = self._full
+        probe = _probe(full, changes, rt.params)
+        shape = rt.shape_of(probe)
+        spec = full.shaped(shape)
+        for name in changes:
+            if spec.has(name):
+                continue
+            p = full.param(name)
+            if p.name in shape.hidden:
+                raise ParamError(name, "has no effect in this situation (the page hides it); "
+                                       "set it together with the choice that uses it")
+            if p.joint is not None and shape.n is not None and p.joint > shape.n:
+                raise ParamError(name, f"is a parameter of joint {p.joint}, but "
+                                       f"{shape.describe()}")
+        return spec.validate(changes, rt.params)
+
+    def _apply(self, new: dict[str, Any], rt: LabRuntime | None = None) -> dict[str, Any]:
+        """Hand the runtime the values that differ, each with its route."""
+        rt = rt or self._runtime
+        routes = {k: self._full.param(k).route for k, v in new.items()
+                  if v != rt.params.get(k)}
+        if routes:
+            rt.update(new, routes)
         return dict(rt.params)
 
     # -- parameters -------------------------------------------------------------
     @property
+    def spec(self) -> LabSpec:
+        """The lab's spec shaped for the robot in use (see the class docstring)."""
+        return self._full.shaped(self._runtime.shape())
+
+    @property
     def params(self) -> dict[str, Any]:
-        """A copy of the current parameter values (spec units)."""
-        return dict(self._runtime.params)
+        """A copy of the current values of the parameters ``spec`` shows (spec units)."""
+        values = self._runtime.params
+        return {p.name: values[p.name] for p in self.spec.params}
 
     def set(self, **changes: Any) -> dict[str, Any]:
         """Validate every change, then apply all of them (or none); returns the new params.
+
+        Values are checked against the shaped spec of the situation the change leads to:
+        a joint the robot lacks (q6 on planar-2r) or a parameter without effect there is
+        refused with a message that says so.
 
         On a session paused by a divergence the change is applied and the run starts
         again at t = 0 (an info event says so): a student who lowers the gain that blew
         the loop up sees the effect at once, without looking for Reset.
         """
         rt = self._runtime
-        new = self.spec.validate(changes, rt.params)
+        new = self._validate(rt, changes)
         was_paused = rt.paused
-        out = self._apply(new, set(changes))
+        self._apply(new)
         if was_paused and self._runtime.paused and changes:
             self._runtime.reset()
             self._runtime.log.emit(0.0, "info", "restarted at t = 0 with the new values "
                                                 "after the divergence")
         self.preset_modified = self.preset_name is not None
-        return out
+        return self.params
 
     def preset(self, name: str) -> dict[str, Any]:
         """Load the lecture situation ``name`` (`app.lab.spec.Preset`) as a whole: every
@@ -137,15 +189,11 @@ class Session:
         """
         if not isinstance(name, str):
             raise ParamError("preset", f"expected a preset name, got {excerpt(name)}")
-        preset = self.spec.preset(name)
+        preset = self._full.preset(name)
         old = self._runtime
-        defaults = self.spec.defaults()
-        checked = self.spec.validate(preset.values, defaults)
-        rt = self.spec.build(defaults)
+        rt = self._full.build(self._full.defaults())
         try:
-            changed = {k for k in preset.values if checked[k] != rt.params.get(k)}
-            if changed:
-                rt.update(checked, changed)
+            self._apply(self._validate(rt, preset.values), rt)
         except Exception:
             rt.close()
             raise
@@ -156,7 +204,7 @@ class Session:
         self._rt = rt
         rt.log.emit(0.0, "info", f"preset {name!r}: t = 0")
         self.preset_name, self.preset_modified = name, False
-        return dict(rt.params)
+        return self.params
 
     # -- time ---------------------------------------------------------------------
     def run(self, seconds: float) -> dict[str, Any]:
@@ -191,13 +239,31 @@ class Session:
 
     def history(self, names: Sequence[str] | None = None, *, since: float | None = None,
                 max_points: int | None = None) -> dict[str, list]:
-        """Recorded signals since the last reset: {"t": [...], name: [value per sample]}."""
+        """Recorded signals of the whole run since the last reset: {"t": [...], name: [value
+        per sample]}. The newest samples (20 s of a plant lab) at full resolution, the older
+        ones thinned by the recorder's archive (`app.lab.recorder`), never dropped."""
         return self._runtime.history(names, since=since, max_points=max_points)
 
     def history_arrays(self, names: Sequence[str] | None = None, *, since: float | None = None,
                        max_points: int | None = None) -> dict[str, np.ndarray]:
         """`history` as float arrays {"t": (M,), name: (M, *shape)} (NaN kept): for plots."""
         return self._runtime.history_arrays(names, since=since, max_points=max_points)
+
+    def units(self, names: Sequence[str] | None = None) -> dict[str, list[str]]:
+        """One unit per element (C order) of each recorded signal for the robot in use:
+        {"q": ["rad", "rad", "m"], "dh": ["rad", "m", "m", "rad", ...], ...} (a CSV header)."""
+        spec = self.spec
+        wanted = spec.signal_names() if names is None else list(names)
+        shapes = dict(self._runtime.recorder.shapes)
+        out = {}
+        for name in wanted:
+            if name == "t":
+                continue
+            signal = spec.signal(name)
+            units = signal.element_units()
+            size = int(np.prod(shapes.get(name, signal.shape), dtype=int))
+            out[name] = units if len(units) == size else [signal.unit] * size
+        return out
 
     def events(self, since: int = 0) -> list[dict[str, Any]]:
         """Events with seq > since: {"seq", "t", "kind", "message"}."""
@@ -207,9 +273,9 @@ class Session:
 
     def act(self, name: str) -> dict[str, Any]:
         """Press a spec action button (e.g. "drop_load"); returns `state`."""
-        if not isinstance(name, str) or name not in {a.name for a in self.spec.actions}:
-            raise ParamError(str(name), "unknown action; actions: "
-                                        f"{[a.name for a in self.spec.actions]}")
+        actions = [a.name for a in self._full.actions]
+        if not isinstance(name, str) or name not in actions:
+            raise ParamError(str(name), f"unknown action; actions: {actions}")
         self._runtime.act(name)
         return self.state()
 
@@ -231,6 +297,12 @@ class Session:
     def scene_pose_array(self) -> np.ndarray:
         """(N, 4, 4) world poses in the order of `scene_nodes` (the display's fast read)."""
         return self._runtime.scene_pose_array()
+
+    def scene_data(self) -> dict[str, np.ndarray | str]:
+        """Geometry of the dynamic scene nodes (`SceneNode.dynamic`) by name: points (M, 3)
+        [m] of a polyline or point cloud, the text of a label (copies)."""
+        return {k: v.copy() if isinstance(v, np.ndarray) else v
+                for k, v in self._runtime.scene_data().items()}
 
     def close(self) -> None:
         """Free the model; any later call raises `SessionError`."""

@@ -22,32 +22,31 @@ import numpy as np
 from app.arm import rotations as rot
 from app.lab.runtime import KinematicRuntime
 from app.lab.scene import pose_from
-from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
+from app.lab.spec import LabSpec, MatrixPanel, Param, Plot, Preset, SceneNode, Series, Signal
 
-TEXT = """\
+TEXT = r"""
 ### Orientation by three angles
 
-**Seed 000, Z-Y-X Euler angles A, B, C** (§2.5). Turn K_R about z_R by A (→ K′),
-then about y′ by B — *in the negative y′ direction* — (→ K″, with x″ = x_W), then
-about x″ by C (→ K_W):
+**Seed 000, Z-Y-X Euler angles $A, B, C$** (§2.5). Turn $K_R$ about $z_R$ by $A$ (→ $K'$),
+then about $y'$ by $B$ — *in the negative $y'$ direction* — (→ $K''$, with $x'' = x_W$),
+then about $x''$ by $C$ (→ $K_W$):
+$$R = R_z(A)\,R_y(-B)\,R_x(C) \tag{2.12}$$
+$$l = x_W = (\cos A\cos B,\; \sin A\cos B,\; \sin B)^T \tag{2.13}$$
+$$A = \operatorname{atan2}(l_y, l_x), \quad B = \arcsin l_z, \quad
+C = \operatorname{atan2}(m_z, n_z) \tag{2.14}$$
+Seed 000's $B$ turns about $-y'$, so its $R$ differs from the common
+$R_z(A)\,R_y(B)\,R_x(C)$ in the sign of $B$: seed 000's $(A, B, C)$ is seed 001's
+roll-pitch-yaw $(\phi, \theta, \psi) = (A, -B, C)$. (Seed 000 prints the elementary
+matrices with $R_y$ twice; the third is $R_x(C)$.)
 
-    R = Rz(A) · Ry(−B) · Rx(C)                                   (2.12)
+**Seed 001, ZYZ** (§2.1.4): $R = R_z(\phi)\,R_y(\theta)\,R_z(\psi)$,
+$\theta = \operatorname{atan2}(\pm\sqrt{1 - r_{33}^2},\, r_{33})$.
 
-    l = x_W = (cA·cB, sA·cB, sB)ᵀ                                (2.13)
+**Seed 001, roll-pitch-yaw** (§2.1.4): $R = R_z(\phi)\,R_y(\theta)\,R_x(\psi)$ — roll $\psi$
+about the fixed $x$, pitch $\theta$ about the fixed $y$, yaw $\phi$ about the fixed $z$.
 
-    A = atan2(l_y, l_x),  B = arcsin(l_z),  C = atan2(m_z, n_z)   (2.14)
-
-⚠ Seed 000's B turns about −y′, so its R differs from the common
-Rz(A)·Ry(B)·Rx(C) in the sign of B: seed 000 (A, B, C) is seed 001's roll-pitch-yaw
-(φ, θ, ψ) = (A, −B, C).
-
-**Seed 001, ZYZ** (§2.1.4): R = Rz(φ) · Ry(θ) · Rz(ψ), θ = atan2(±√(1 − r₃₃²), r₃₃).
-
-**Seed 001, roll-pitch-yaw** (§2.1.4): R = Rz(φ) · Ry(θ) · Rx(ψ) — roll ψ about the
-fixed x, pitch θ about fixed y, yaw φ about fixed z.
-
-Every R has two angle triples (*angles* and *angles_alt*). At **B = ±90°** (ABC, RPY)
-or **θ = 0°, 180°** (ZYZ) the first and last turn share an axis: only their sum or
+Every $R$ has two angle triples (*angles* and *angles_alt*). At $B = \pm 90°$ (ABC, RPY)
+or $\theta = 0°, 180°$ (ZYZ) the first and last turn share an axis: only their sum or
 difference is defined — the inverse map is *singular* (gimbal lock).
 """
 
@@ -79,6 +78,8 @@ PLOTS = (
         Series("angles", i, label) for i, label in enumerate(("A | φ", "B | θ", "C | ψ")))),
     Plot("singular", "Singular", "", (Series("singular", None, "singular"),)),
 )
+PANELS = (MatrixPanel("R", "R: the axes of K_W in K_R, (2.12)", "R", ("x_R", "y_R", "z_R"),
+                      ("x_W", "y_W", "z_W")),)
 
 #: Forward map, inverse map and intermediate frames of each convention (app.arm.rotations).
 _MAPS = {
@@ -148,10 +149,19 @@ SPEC = LabSpec(
     signals=SIGNALS,
     plots=PLOTS,
     build=EulerRuntime,
-    presets={
-        "gimbal lock (B = 90°)": {"convention": "abc", "A": 30.0, "B": 90.0, "C": 10.0},
-        "second solution (B = 160°)": {"convention": "abc", "A": 30.0, "B": 160.0, "C": 10.0},
-        "ZYZ singular (θ = 0°)": {"convention": "zyz", "A": 40.0, "B": 0.0, "C": 20.0},
-        "RPY equals ABC with θ = −B": {"convention": "rpy", "A": 30.0, "B": -20.0, "C": 10.0},
-    },
+    panels=PANELS,
+    presets=(
+        Preset("gimbal lock (B = 90°)", {"B": 90.0}, "x_W points along z_R: A and C turn "
+               "about the same axis, only A + C is recovered — the singular event fires."),
+        Preset("second solution (B = 160°)", {"B": 160.0}, "The recovered angles differ from "
+               "the sliders, yet rebuild the same R: (A ± 180°, 180° − B, C ± 180°)."),
+        Preset("ZYZ singular (θ = 0°)", {"convention": "zyz", "A": 40.0, "B": 0.0, "C": 20.0},
+               "Both turns about z: only φ + ψ = 60° is defined."),
+        Preset("RPY equals ABC with θ = −B", {"convention": "rpy", "B": -20.0}, "The same R as "
+               "the default seed 000 angles (30°, 20°, 10°): seed 000's B is −θ."),
+    ),
+    tasks=("Turn B to 90°: which two sliders now move K_W the same way?",
+           "Compare R for abc and rpy with the same three numbers.",
+           "Read the second solution: check that it rebuilds the same R.",
+           "ZYZ: find the two values of θ where the inverse map is singular."),
 )

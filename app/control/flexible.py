@@ -62,11 +62,14 @@ kind "motor_pd" | "link_pd" | "fl" (gains dict: Kp, Kd | poles or p);
 ``closed_loop_poles(kind, gains, params, q1_eq=0.0) -> (4,) complex``;
 ``link_pd_stability_limit(params, Kd=0.0, q1_eq=0.0) -> float`` (K_P threshold; -inf if
 no K_P > 0 stabilises, e.g. without friction);
-``poly_from_poles(poles) -> (5,)`` (1, c3, c2, c1, c0) of prod (s - p_i).
+``poly_from_poles(poles) -> (5,)`` (1, c3, c2, c1, c0) of prod (s - p_i);
+``root_locus(kind, Kp_values, Kd, params) -> (N, 4) complex`` the poles over a K_P range,
+each column one continuous branch.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Mapping
 from math import cos, sin
 
@@ -78,6 +81,7 @@ from app.robots.flexible_link import FlexibleJointParams
 __all__ = [
     "MotorPD", "LinkPD", "FeedbackLinearization", "fl_coordinates", "fl_alpha_beta",
     "plant_rhs", "char_poly", "closed_loop_poles", "link_pd_stability_limit", "poly_from_poles",
+    "root_locus",
 ]
 
 KINDS = ("motor_pd", "link_pd", "fl")
@@ -189,6 +193,30 @@ def closed_loop_poles(kind: str, gains: Mapping, p: FlexibleJointParams,
     else:
         roots = np.roots(char_poly(kind, gains, p, q1_eq))
     return np.sort_complex(roots.astype(complex))
+
+
+def root_locus(kind: str, Kp_values: np.ndarray, Kd: float, p: FlexibleJointParams,
+               q1_eq: float = 0.0) -> np.ndarray:
+    """(N, 4) complex closed-loop poles of a PD (kind "motor_pd" | "link_pd") at each
+    K_P of ``Kp_values`` (N,) [N m/rad] with K_D = Kd: the root locus of seed 001 §7.7.
+
+    Column j is one branch: the poles at each gain are ordered to continue the
+    branches of the previous gain (the permutation with the least total move), so a
+    column drawn as a line is a branch of the locus.
+
+    >>> from app.robots.flexible_link import FLEX
+    >>> L = root_locus("link_pd", np.linspace(1.0, 40.0, 40), 0.0, FLEX)
+    >>> L.shape, bool(np.all(np.abs(np.diff(L, axis=0)) < 2.0))
+    ((40, 4), True)
+    """
+    orders = np.array(list(itertools.permutations(range(4))))
+    out = np.empty((len(Kp_values), 4), dtype=complex)
+    for j, Kp in enumerate(Kp_values):
+        roots = closed_loop_poles(kind, {"Kp": float(Kp), "Kd": Kd}, p, q1_eq)
+        if j:
+            roots = roots[orders[np.argmin(np.abs(roots[orders] - out[j - 1]).sum(axis=1))]]
+        out[j] = roots
+    return out
 
 
 def link_pd_stability_limit(p: FlexibleJointParams, Kd: float = 0.0,

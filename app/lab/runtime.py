@@ -1,22 +1,29 @@
 """Runtime base classes: a `LabSpec` turned into a running lab that `app.session` drives.
 
 A lab module's ``build(params)`` returns a `LabRuntime`. The session validates
-every parameter change against the spec and then calls ``update(params,
-changed)``, which either applies all of it or raises before touching
-anything (the session's all-or-nothing promise); ``advance`` moves simulated
-time, ``values`` reads the signals now, the `Recorder` keeps their history
-and the `EventLog` the events ("diverged", "singular", "info").
+every parameter change against the (shaped) spec and then calls ``update(params,
+changed)`` with each changed name's route (`app.lab.spec.Route`); the runtime
+applies the change route by route, building every new part before it replaces
+any, so it either applies all of it or raises before touching anything (the
+session's all-or-nothing promise). ``advance`` moves simulated time, ``values``
+reads the signals now, the `Recorder` keeps their history (the whole run since
+the reset) and the `EventLog` the events ("diverged", "singular", "info").
+``shape_of(params)`` says which robot the page is sized for (`Shape`), and
+``scene_data()`` gives the geometry of dynamic scene nodes (a TCP trail, a label).
 
-Two kinds:
+Three kinds:
 
 - `KinematicRuntime` (euler-angles, dh-kinematics): the signals are a pure
   function of the parameters (`compute`); time only advances the history,
-  sampled at 50 Hz, so plots show what the sliders did.
-- `SimRuntime` (reference-model, mrac, flexible-joint): a plant, a
-  controller and a scenario run by `app.sim.loop.Loop` at 1 kHz; a divergence
-  pauses this runtime (only this one) with an event until `reset`.
+  sampled at 50 Hz, so plots show what the sliders did;
+- `app.lab.timed.TimedKinematicRuntime` (CLIK, jogging, potential-field descent,
+  IBVS): a kinematic state integrated in time, q' = f(q, t), without a plant;
+- `app.lab.sim_runtime.SimRuntime` / `ArmSimRuntime` (reference-model, mrac,
+  flexible-joint): a plant, a controller and a scenario run by `app.sim.loop.Loop`
+  at 1 kHz from the lab's small builders; a divergence pauses this runtime (only
+  this one) with an event.
 
-Both draw their 3D scene through ``scene_nodes()`` / ``scene_poses()``.
+All draw their 3D scene through ``scene_nodes()`` / ``scene_poses()``.
 """
 
 from __future__ import annotations
@@ -29,20 +36,16 @@ from typing import Any
 
 import numpy as np
 
-from app.arm.dh import world_frames
-from app.arm.robot import Robot
-from app.control.base import Controller, Measurement, Setpoint
-from app.lab.recorder import DEFAULT_CAPACITY, DEFAULT_PERIOD, Recorder, finite_list
-from app.lab.scene import ArmScene
-from app.lab.spec import ParamError, SceneNode
-from app.sim.loop import Loop, PlantLike
-from app.sim.scenario import Scenario
+from app.lab.recorder import (
+    DEFAULT_ARCHIVE,
+    DEFAULT_CAPACITY,
+    DEFAULT_PERIOD,
+    Recorder,
+    finite_list,
+)
+from app.lab.spec import ParamError, Route, SceneNode, Shape
 
-__all__ = ["ArmSimRuntime", "EventLog", "KinematicRuntime", "LabRuntime", "SimRuntime",
-           "jsonable"]
-
-GHOST_COLOR = (120, 200, 120)
-PAYLOAD_COLOR = (200, 60, 60)
+__all__ = ["EventLog", "KinematicRuntime", "LabRuntime", "jsonable"]
 
 
 def jsonable(value: Any) -> Any:
@@ -101,8 +104,10 @@ class EventLog:
 class LabRuntime(ABC):
     """One running lab. Subclasses set the signals and implement the abstract methods.
 
-    params:        the validated parameter values (spec units).
-    record_period: history resolution [s]; capacity: samples kept.
+    params:        the validated parameter values (spec units), every parameter of the
+                   full spec (those the current shape hides keep their values).
+    record_period: history resolution [s]; capacity: samples the recent ring keeps at
+                   full resolution; archive: rows for the rest of the run (`Recorder`).
     """
 
     def __init__(
@@ -111,15 +116,18 @@ class LabRuntime(ABC):
         *,
         record_period: float = DEFAULT_PERIOD,
         capacity: int = DEFAULT_CAPACITY,
+        archive: int = DEFAULT_ARCHIVE,
     ) -> None:
         self.params = dict(params)
         self.record_period = float(record_period)
         self.capacity = int(capacity)
+        self.archive = int(archive)
         self.log = EventLog()
         self.scene_version = 0
         self.pause_reason: str | None = None
-        self.recorder = Recorder([], capacity=1)
+        self.recorder = Recorder([], capacity=1, archive=0)
         self.actions: dict[str, Callable[[], None]] = {}
+        self._shape: tuple[dict[str, Any] | None, Shape] = (None, Shape())
 
     # -- subclasses -----------------------------------------------------------
     @property
@@ -132,12 +140,11 @@ class LabRuntime(ABC):
         """(name, shape) of every recorded signal, for the current model."""
 
     @abstractmethod
-    def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
-        """Apply validated ``params`` (``changed`` names what differs); return the params kept.
+    def update(self, params: Mapping[str, Any], changed: Mapping[str, Route]) -> dict[str, Any]:
+        """Apply validated ``params``; ``changed`` maps each name that differs to its route.
 
         Must raise (`ParamError`) before changing anything, or succeed entirely.
-        A runtime may adjust dependent values (a new robot brings its own DH
-        table) and returns the final params.
+        Returns the params kept.
         """
 
     @abstractmethod
@@ -162,6 +169,26 @@ class LabRuntime(ABC):
     def scene_poses(self) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every scene node, by name."""
 
+    def shape_of(self, params: Mapping[str, Any]) -> Shape:
+        """The page's shape for ``params`` (the robot they choose, the parameters without
+        effect in the situation they set); pure: a function of the choice, bool and int
+        parameters only, so a change can be checked against the shape it leads to."""
+        return Shape()
+
+    def scene_data(self) -> dict[str, np.ndarray | str]:
+        """Geometry of the dynamic scene nodes (`SceneNode.dynamic`) by name: the points
+        (M, 3) [m] of a polyline / point cloud, the text of a label. Default: none."""
+        return {}
+
+    # -- common behaviour -----------------------------------------------------------
+    def shape(self) -> Shape:
+        """`shape_of` the current params (kept until they change)."""
+        params, shape = self._shape
+        if params is not self.params:
+            shape = self.shape_of(self.params)
+            self._shape = (self.params, shape)
+        return shape
+
     def scene_pose_array(self) -> np.ndarray:
         """(N, 4, 4) world poses in ``scene_nodes()`` order: the display's per-frame read.
 
@@ -179,7 +206,6 @@ class LabRuntime(ABC):
                 out[i] = T
         return out
 
-    # -- common behaviour -----------------------------------------------------------
     @property
     def paused(self) -> bool:
         return self.pause_reason is not None
@@ -187,7 +213,7 @@ class LabRuntime(ABC):
     def new_recorder(self) -> None:
         """A fresh, empty history for the current signal shapes."""
         self.recorder = Recorder(self.signal_shapes(), capacity=self.capacity,
-                                 period=self.record_period)
+                                 period=self.record_period, archive=self.archive)
 
     def pause(self, reason: str) -> None:
         """Stop advancing until `reset`, with a "diverged" event."""
@@ -237,20 +263,20 @@ class KinematicRuntime(LabRuntime):
     """A lab whose signals follow from its parameters alone (no dynamics).
 
     Subclasses implement `compute` (pure: params -> signal values, raising
-    `ParamError` for an impossible combination) and may override `normalise`
-    (dependent parameter values) and `commit` (keep the model that goes with
-    the new values). ``advance`` records the (constant) values every
-    ``record_period`` so the history shows slider changes over time.
+    `ParamError` for an impossible combination) and may override `commit` (keep the
+    model that goes with the new values). Every change recomputes, whatever its
+    route. ``advance`` records the (constant) values every ``record_period`` so the
+    history shows slider changes over time.
     """
 
     #: Signal whose rising edge emits a "singular" event (None: no such signal).
     singular_signal: str | None = "singular"
 
     def __init__(self, params: Mapping[str, Any], *, record_period: float = 0.02,
-                 capacity: int = 3000) -> None:
-        super().__init__(params, record_period=record_period, capacity=capacity)
+                 capacity: int = 1000, archive: int = 2000) -> None:
+        super().__init__(params, record_period=record_period, capacity=capacity,
+                         archive=archive)
         self._t = 0.0
-        self.params = self.normalise(dict(params), set(params))
         self._values = self.compute(self.params)
         self.commit()
         self.new_recorder()
@@ -264,10 +290,6 @@ class KinematicRuntime(LabRuntime):
     def compute(self, params: Mapping[str, Any]) -> dict[str, Any]:
         """Signal values (including "q" and "qd") for ``params``; must not mutate self."""
 
-    def normalise(self, params: dict[str, Any], changed: set[str]) -> dict[str, Any]:
-        """Adjust dependent parameters (default: none); must not mutate self."""
-        return params
-
     def commit(self) -> None:
         """Called after `compute` succeeded for ``self.params`` (default: nothing to keep)."""
         return None
@@ -279,8 +301,8 @@ class KinematicRuntime(LabRuntime):
         self.recorder.append(self._t, [v for k, v in self._values.items()
                                        if k not in ("q", "qd")])
 
-    def update(self, params: Mapping[str, Any], changed: set[str]) -> dict[str, Any]:
-        new_params = self.normalise(dict(params), set(changed))
+    def update(self, params: Mapping[str, Any], changed: Mapping[str, Route]) -> dict[str, Any]:
+        new_params = dict(params)
         values = self.compute(new_params)
         was_singular = bool(self._values.get(self.singular_signal, False)) \
             if self.singular_signal else False
@@ -299,13 +321,15 @@ class KinematicRuntime(LabRuntime):
         return "singular configuration"
 
     def advance(self, seconds: float) -> None:
+        """Record the values at every record instant in (t, t + seconds]; a long jump
+        records at most ring + archive samples, spread evenly (the values are constant)."""
         period = self.record_period
         start = math.floor(self._t / period + 1e-9)
         self._t += seconds
         stop = math.floor(self._t / period + 1e-9)
-        todo = min(stop - start, self.capacity)
+        stride = max(1, -(-(stop - start) // (self.capacity + self.archive)))
         t_save = self._t
-        for k in range(stop - todo + 1, stop + 1):
+        for k in range(stop, start, -stride)[::-1]:
             self._t = k * period
             self._record()
         self._t = t_save
@@ -322,167 +346,3 @@ class KinematicRuntime(LabRuntime):
         self.pause_reason = None
         self.restart()
         self.log.emit(0.0, "info", "reset: t = 0")
-
-
-class SimRuntime(LabRuntime):
-    """A lab that runs a plant, a controller and a scenario through `Loop`.
-
-    Subclasses build their parts and call `start(plant, controller, scenario,
-    q0)`; they implement `sample` (the recorded signal values at a controller
-    sample, in `signal_names` order) and the scene. ``q0`` (n,) is where the
-    arm starts after every reset (at rest).
-    """
-
-    #: Names of the recorded signals, in `sample` order (subclasses set it).
-    signal_names: tuple[str, ...] = ()
-
-    def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
-              q0: np.ndarray, **loop_options: Any) -> None:
-        """Install the parts, place the arm at q0 and start at t = 0 with a fresh history."""
-        self.plant, self.controller, self.scenario = plant, controller, scenario
-        self.q0 = np.array(q0, dtype=float)
-        self._loop_options = loop_options
-        self._new_loop()
-        self.restart()
-        self.new_recorder()
-        self.pause_reason = None  # a fresh start at t = 0 (a rebuild) is not paused
-
-    def _new_loop(self) -> None:
-        self.loop = Loop(self.plant, self.controller, self.scenario, on_record=self._record,
-                         record_period=self.record_period, **self._loop_options)
-
-    def replace_controller(self, controller: Controller) -> None:
-        """Swap in a new controller (e.g. another sampling period) at the current state.
-
-        Time and the plant state go on; the controller starts from the current
-        measurement, the scenario catches up with the current time.
-        """
-        self.controller = controller
-        self._new_loop()
-
-    def replace_scenario(self, scenario: Scenario) -> None:
-        """Swap in a new desired motion; it starts at the current time."""
-        self.scenario = self.loop.scenario = scenario
-
-    @abstractmethod
-    def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
-        """Recorded values at one sample, in `signal_names` order."""
-
-    def _record(self, t: float, meas: Measurement, ref: Setpoint, u: np.ndarray) -> None:
-        self.recorder.append(t, self.sample(meas, ref, u))
-
-    @property
-    def t(self) -> float:
-        return self.plant.t
-
-    def signal_shapes(self) -> list[tuple[str, tuple[int, ...]]]:
-        vals = self._now()
-        return [(name, np.shape(v)) for name, v in zip(self.signal_names, vals, strict=True)]
-
-    def _now(self) -> tuple:
-        meas = Measurement(self.plant.t, self.plant.q, self.plant.qd)
-        return self.sample(meas, self.scenario.setpoint(self.plant.t), self.loop.u)
-
-    def values(self) -> dict[str, Any]:
-        out = {"q": self.plant.q, "qd": self.plant.qd}
-        # copies: a sample's values may be views the controller writes again (its signals)
-        out.update((name, v.copy() if isinstance(v, np.ndarray) else v)
-                   for name, v in zip(self.signal_names, self._now(), strict=True))
-        return out
-
-    def advance(self, seconds: float) -> None:
-        reason = self.loop.run(seconds)
-        if reason is not None:
-            self.pause(reason)
-
-    def restart(self) -> None:
-        self.plant.reset(self.q0)
-        self.loop.reset()
-
-
-def same_geometry(a: Robot, b: Robot) -> bool:
-    """True if two robots have the same DH chain and base mounting (masses may differ)."""
-    return (a.n == b.n and np.array_equal(a.T_w_0, b.T_w_0) and all(
-        (x.kind, x.theta, x.d, x.a, x.alpha) == (y.kind, y.theta, y.d, y.a, y.alpha)
-        for x, y in zip(a.links, b.links, strict=True)))
-
-
-class ArmSimRuntime(SimRuntime):
-    """A `SimRuntime` of a rigid arm (`app.sim.plant.Plant`) with the standard scene.
-
-    The scene is the plant's arm (`ArmScene` posed at ``plant.frames()``), a
-    payload sphere at the flange while the payload mass is > 0, and, if
-    ``ghost_signal`` names a controller signal (q_ref, q_R), a translucent ghost
-    arm posed by forward kinematics of ``self.nominal`` (the controller's robot)
-    at that signal: the plant's own MuJoCo kinematics when both arms have the
-    same geometry, else app.arm.dh.world_frames (T_w_0 T_0_i).
-
-    A lab builds every part for its parameters in `_assemble` (nothing changes
-    yet, so a bad value changes nothing) and puts them in place in `_install`;
-    `rebuild` does both for a new robot.
-    """
-
-    ghost_signal: str | None = None
-    nominal: Robot
-
-    @abstractmethod
-    def _assemble(self, params: Mapping[str, Any]) -> tuple:
-        """Every part (robot, model, plant, controller, scenario, ...) for ``params``."""
-
-    @abstractmethod
-    def _install(self, parts: tuple) -> None:
-        """Put the parts of `_assemble` in place and `start` at t = 0."""
-
-    def rebuild(self, params: Mapping[str, Any]) -> dict[str, Any]:
-        """A new robot: every part built first, then installed; t = 0 (an info event)."""
-        parts = self._assemble(params)
-        self.params = dict(params)
-        self._install(parts)
-        self.log.emit(0.0, "info", f"robot {params['robot']}: rebuilt, t = 0")
-        return dict(self.params)
-
-    def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
-              q0: np.ndarray, **loop_options: Any) -> None:
-        super().start(plant, controller, scenario, q0, **loop_options)
-        self.arm = ArmScene(plant.robot)
-        self.ghost = None if self.ghost_signal is None else ArmScene(
-            self.nominal, prefix="ghost/", opacity=0.3, frames=False, color=GHOST_COLOR,
-            meshes=False)
-        # The controller's arm usually differs from the plant in masses only: then the
-        # plant's own kinematics poses the ghost (MuJoCo), else app.arm.dh does.
-        self._ghost_same_geometry = self.ghost is not None and same_geometry(
-            self.nominal, plant.robot)
-        self.scene_version += 1
-
-    def set_payload(self, mass: float) -> None:
-        """Change the plant's payload [kg] now (the controller is not told)."""
-        had = self.plant.payload_mass > 0.0
-        self.plant.set_payload(mass)
-        if had != (mass > 0.0):
-            self.scene_version += 1
-
-    def scene_nodes(self) -> list[SceneNode]:
-        nodes = self.arm.nodes()
-        if self.ghost is not None:
-            nodes += self.ghost.nodes()
-        if self.plant.payload_mass > 0.0:
-            nodes.append(SceneNode("payload", "sphere", (1.8 * self.arm.radius,),
-                                   PAYLOAD_COLOR, label="payload"))
-        return nodes
-
-    def scene_poses(self) -> dict[str, np.ndarray]:
-        names = [n.name for n in self.scene_nodes()]
-        return dict(zip(names, self.scene_pose_array(), strict=True))
-
-    def scene_pose_array(self) -> np.ndarray:
-        """(N, 4, 4) in ``scene_nodes()`` order: arm, ghost (at the controller's
-        ``ghost_signal``), payload; two batched products, no per-node work."""
-        parts = [self.arm.pose_array(self.plant.frames())]
-        if self.ghost is not None:
-            q_ghost = self.controller.signals()[self.ghost_signal]
-            F = (self.plant.frames_at(q_ghost) if self._ghost_same_geometry
-                 else world_frames(self.nominal, q_ghost))
-            parts.append(self.ghost.pose_array(F))
-        if self.plant.payload_mass > 0.0:
-            parts.append(self.plant.payload_pose()[None])
-        return np.concatenate(parts) if len(parts) > 1 else parts[0]

@@ -40,7 +40,7 @@ from app.lab.spec import SceneNode
 from app.robots.visuals import visuals
 from app.sim.posekernels import attach
 
-__all__ = ["ArmScene", "ellipsoid_pose", "pose_from"]
+__all__ = ["ArmScene", "arrow_pose", "ellipsoid_pose", "pose_from", "semi_axes_pose"]
 
 LINK_COLOR = (70, 130, 200)
 JOINT_COLOR = (230, 160, 40)
@@ -64,6 +64,59 @@ def ellipsoid_pose(center: np.ndarray, axes: np.ndarray, lengths: np.ndarray) ->
     T = np.eye(4)
     T[:3, :3] = np.asarray(axes, dtype=float) * np.asarray(lengths, dtype=float)[None, :]
     T[:3, 3] = center
+    return T
+
+
+def semi_axes_pose(center: np.ndarray, dirs: np.ndarray, lengths: np.ndarray,
+                   floor: float = 1e-3) -> np.ndarray:
+    """(4, 4) ellipsoid pose from k <= 3 unit semi-axis directions ``dirs`` (3, k) and
+    lengths (k,) [m]: the missing axes complete a right-handed basis with length
+    ``floor`` (a flat disc or needle stays visible), every length at least ``floor``.
+
+    >>> T = semi_axes_pose(np.zeros(3), np.array([[1.0], [0.0], [0.0]]), np.array([0.5]))
+    >>> np.round(np.linalg.norm(T[:3, :3], axis=0), 6).tolist()
+    [0.5, 0.001, 0.001]
+    """
+    k = dirs.shape[1]
+    axes = np.zeros((3, 3))
+    axes[:, :k] = dirs
+    semi = np.full(3, floor)
+    semi[:k] = np.maximum(lengths, floor)
+    if k < 3:
+        a = axes[:, 0]
+        b = axes[:, 1] if k > 1 else np.cross(a, [1.0, 0.0, 0.0] if abs(a[2]) > 0.9
+                                               else [0.0, 0.0, 1.0])
+        b = b / np.linalg.norm(b)
+        axes[:, 1], axes[:, 2] = b, np.cross(a, b)
+    return ellipsoid_pose(center, axes, semi)
+
+
+def arrow_pose(tail: np.ndarray | tuple, vector: np.ndarray | tuple) -> np.ndarray:
+    """(4, 4) pose of an arrow node: origin at ``tail`` (3,) [m], z column = ``vector`` (3,)
+    (its norm is the arrow's length [m]), x and y unit vectors completing a right-handed
+    frame (a zero vector leaves z zero: nothing to draw).
+
+    >>> T = arrow_pose((1.0, 0.0, 0.0), (0.0, 0.0, 2.0))
+    >>> T[:3, 2].tolist(), T[:3, 3].tolist(), round(float(np.linalg.det(T[:3, :3])), 12)
+    ([0.0, 0.0, 2.0], [1.0, 0.0, 0.0], 2.0)
+    >>> T = arrow_pose((0.0, 0.0, 0.0), (3.0, 4.0, 0.0))
+    >>> round(float(np.linalg.norm(T[:3, 2])), 12), np.round(T[:3, :2].T @ T[:3, 2], 12).tolist()
+    (5.0, [0.0, 0.0])
+    """
+    v = np.asarray(vector, dtype=float).reshape(3)
+    T = np.eye(4)
+    T[:3, 3] = np.asarray(tail, dtype=float).reshape(3)
+    length = float(np.linalg.norm(v))
+    if length == 0.0:
+        T[:3, 2] = 0.0
+        return T
+    z = v / length
+    a = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = a - (a @ z) * z
+    x /= np.linalg.norm(x)
+    T[:3, 0] = x
+    T[:3, 1] = np.cross(z, x)
+    T[:3, 2] = v
     return T
 
 

@@ -28,8 +28,8 @@ app.lab.spec.ParamError: T: expected a finite number in [0.01, 1] s, got nan
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
@@ -37,7 +37,7 @@ import numpy as np
 __all__ = [
     "Action", "ImagePanel", "LabSpec", "MatrixPanel", "Param", "ParamError", "Pick", "Plot",
     "Preset", "Route", "SceneNode", "Series", "Shape", "Signal", "XYPlot", "XYSeries",
-    "excerpt",
+    "excerpt", "prismatic_unit",
 ]
 
 #: Longest excerpt of a refused value an error message quotes [characters].
@@ -77,18 +77,35 @@ ParamKind = Literal["float", "int", "bool", "choice"]
 #: "rebuild"    a new model (robot choice, DH table): every part rebuilt, t = 0;
 #: "plant"      the plant (MuJoCo) changes, the controller's own model does not
 #:              (payload, model error: what the controller cannot know);
+#: "model"      what the plant is AND what the controller believes (the flexible joint's
+#:              k, J, I: its controller knows them): plant changed, controller rebuilt on
+#:              the new model, state goes on;
 #: "controller" a new controller (another law, sampling period), state goes on;
 #: "gains"      ``controller.set_gains(**{name: value})`` on the running controller;
 #: "scenario"   a new desired motion / target, from the current time on;
 #: "view"       drawing only (ellipsoid scale, which ghosts): no physics changes;
-#: ""           the runtime's own `update` decides (kinematic labs: recompute).
-Route = Literal["rebuild", "plant", "controller", "gains", "scenario", "view", ""]
+#: ""           kinematic labs: recompute (a plant-in-the-loop lab treats it as "rebuild").
+Route = Literal["rebuild", "plant", "model", "controller", "gains", "scenario", "view", ""]
 
 #: How a per-joint parameter is shaped by the robot in use (`Shape`):
 #: "position": deg for a revolute joint, cm for a prismatic one, range = joint limits;
 #: "rate":     deg/s or cm/s, the declared range;
+#: "index":    a joint number (int, 0 = all): its max is the robot's n;
 #: "":         not per joint (or per joint with a fixed unit, e.g. a DH offset).
-PerJoint = Literal["position", "rate", ""]
+PerJoint = Literal["position", "rate", "index", ""]
+
+
+def prismatic_unit(unit: str) -> str:
+    """The unit a prismatic joint's quantity has where a revolute joint's has ``unit``.
+
+    >>> [prismatic_unit(u) for u in ("rad", "rad/s", "N m", "N m s/rad", "V/rad", "kg m²")]
+    ['m', 'm/s', 'N', 'N s/m', 'V/m', 'kg']
+    >>> prismatic_unit("deg/s"), prismatic_unit("V")
+    ('cm/s', 'V')
+    """
+    for revolute, prismatic in (("N m", "N"), ("kg m²", "kg"), ("deg", "cm"), ("rad", "m")):
+        unit = unit.replace(revolute, prismatic)
+    return unit
 
 
 @dataclass(frozen=True)
@@ -108,7 +125,8 @@ class Param:
              the value is still the plain number.
     joint:   1-based joint this parameter belongs to (q3, θ3 offset, T_3 ...): absent
              (`LabSpec.shaped`) while the robot has fewer joints; None: not per joint.
-    per_joint: how the joint's kind shapes unit and range (`PerJoint`).
+    per_joint: how the joint's kind shapes unit and range (`PerJoint`); "index" needs no
+             ``joint``.
     implies: per option of a choice, the values other parameters take when this one is
              switched to it, unless the same change names them (a controller switch
              brings gains that suit it: link-PD comes with K_P below k).
@@ -182,7 +200,7 @@ class Param:
             "max": self.max, "step": self.step, "default": self.default, "doc": self.doc,
             "kind": self.kind, "options": list(self.options), "group": self.group,
             "rebuild": self.rebuild, "route": self.route, "scale": self.scale,
-            "joint": self.joint,
+            "joint": self.joint, "per_joint": self.per_joint,
         }
 
 
@@ -190,10 +208,16 @@ class Param:
 class Signal:
     """A named, recorded quantity: ``shape`` () for scalars, (n,) per joint, (4, 4) ...
 
-    per_joint: the first axis runs over the joints (declared for the largest robot;
-               `LabSpec.shaped` cuts it to the robot's n).
-    units:     per element along the first axis, where they differ (q of an RRP arm:
-               ("rad", "rad", "m")); set by `LabSpec.shaped`, else ``unit`` for all.
+    per_joint:  axis ``joint_axis`` runs over the joints (declared for the lab's largest
+                robot, `LabSpec.n_max` joints; `LabSpec.shaped` cuts it to the robot's n:
+                a (n_max + 1, 4, 4) stack of frames becomes (n + 1, 4, 4), a Jacobian
+                (6, n_max) with ``joint_axis=1`` becomes (6, n)).
+    units:      per element along the first axis, where they differ (q of an RRP arm:
+                ("rad", "rad", "m")); set by `LabSpec.shaped`, else ``unit`` for all.
+    col_units:  per element along the last axis instead (a DH table's θ, d, a, α:
+                ("rad", "m", "m", "rad")).
+    record:     False for a value of the state only (a root locus over the gains, an
+                image): read by state picks and panels, not kept in the history or CSV.
     """
 
     name: str
@@ -203,15 +227,37 @@ class Signal:
     label: str = ""
     per_joint: bool = False
     units: tuple[str, ...] = ()
+    col_units: tuple[str, ...] = ()
+    joint_axis: int = 0
+    record: bool = True
 
     def unit_of(self, i: int) -> str:
         """The unit of element ``i`` along the first axis."""
         return self.units[i] if i < len(self.units) else self.unit
 
+    def unit_at(self, index: tuple[int, ...]) -> str:
+        """The unit of the element at ``index`` (C order of `shape`).
+
+        >>> Signal("dh", "", (2, 4), col_units=("rad", "m", "m", "rad")).unit_at((1, 2))
+        'm'
+        >>> Signal("q", "rad", (2,), units=("rad", "m")).unit_at((1,))
+        'm'
+        """
+        if self.col_units and index:
+            return self.col_units[index[-1]]
+        return self.unit_of(index[0]) if index else self.unit
+
+    def element_units(self) -> list[str]:
+        """One unit per element, in C order (the CSV's columns of this signal)."""
+        return [self.unit_at(ix) for ix in np.ndindex(*self.shape)] if self.shape \
+            else [self.unit]
+
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "unit": self.unit, "shape": list(self.shape),
                 "doc": self.doc, "label": self.label or self.name,
-                "per_joint": self.per_joint, "units": list(self.units)}
+                "per_joint": self.per_joint, "units": list(self.units),
+                "col_units": list(self.col_units), "joint_axis": self.joint_axis,
+                "record": self.record}
 
 
 @dataclass(frozen=True)
@@ -478,11 +524,17 @@ class SceneNode:
 class Shape:
     """The robot a lab runs now, as far as the page's shape depends on it.
 
-    n:      joints (None: the lab has no arm; nothing is shaped).
+    n:      joints (None: the lab has no arm; only ``hidden`` applies).
     kinds:  "R"/"P" per joint.
     lower, upper: joint limits (n,) [rad or m].
     hidden: parameters that have no effect in the current situation (the FL poles while
-            a PD runs): the page hides them.
+            a PD runs): the page hides them and `app.session.Session.set` refuses them.
+    robot:  the robot's name (refusals name it).
+    units:  (signal, unit) pairs: a signal's unit for this robot where it depends on more
+            than the joint kinds (U_s in V with a drive, τ in N m without); per-element
+            units of per-joint signals then follow the kinds (`prismatic_unit`).
+
+    Hashable: `LabSpec.shaped` keeps one shaped spec per shape.
     """
 
     n: int | None = None
@@ -490,13 +542,21 @@ class Shape:
     lower: tuple[float, ...] = ()
     upper: tuple[float, ...] = ()
     hidden: frozenset[str] = frozenset()
+    robot: str = ""
+    units: tuple[tuple[str, str], ...] = ()
 
     @classmethod
-    def of(cls, robot: Any, hidden: frozenset[str] = frozenset()) -> Shape:
-        """The shape of an `app.arm.robot.Robot` (anything with n, kinds, q_limits)."""
+    def of(cls, robot: Any, hidden: frozenset[str] | set[str] = frozenset(),
+           units: Mapping[str, str] | None = None) -> Shape:
+        """The shape of an `app.arm.robot.Robot` (anything with n, kinds, q_limits, name)."""
         lo, hi = robot.q_limits
         return cls(robot.n, robot.kinds, tuple(map(float, lo)), tuple(map(float, hi)),
-                   frozenset(hidden))
+                   frozenset(hidden), str(getattr(robot, "name", "")),
+                   tuple(sorted((units or {}).items())))
+
+    def unit_for(self, signal: Signal) -> str:
+        """The unit of ``signal`` (its revolute-joint unit, for a per-joint one) here."""
+        return dict(self.units).get(signal.name, signal.unit)
 
     def joint_unit(self, i: int, per_joint: PerJoint) -> tuple[str, float]:
         """(unit, slider units per SI unit) of joint i (0-based) for a per-joint param.
@@ -508,6 +568,12 @@ class Shape:
         if per_joint == "rate":
             return ("deg/s", math.degrees(1.0)) if revolute else ("cm/s", 100.0)
         return ("deg", math.degrees(1.0)) if revolute else ("cm", 100.0)
+
+    def describe(self) -> str:
+        """'planar-2r has 2 joints: q1, q2' (for refusals)."""
+        who = self.robot or "the robot"
+        joints = ", ".join(f"q{i + 1}" for i in range(self.n or 0))
+        return f"{who} has {self.n} joint{'s' if self.n != 1 else ''}: {joints}"
 
 
 @dataclass(frozen=True)
@@ -528,6 +594,10 @@ class LabSpec:
     presets:  the lecture's situations (`Preset`); a mapping {name: values} is accepted
               and turned into presets.
     build:    ``build(params) -> runtime`` (see app.session for the protocol).
+    n_max:    joints of the largest robot the spec is written for (per-joint signals and
+              plots are declared for it and cut by `shaped`).
+    shape:    the `Shape` a shaped spec was made for (None: the full spec); ``full`` is
+              then the spec it was cut from.
     """
 
     id: str
@@ -543,11 +613,16 @@ class LabSpec:
     presets: tuple[Preset, ...] | Mapping[str, Mapping[str, Any]] = ()
     panels: tuple[ImagePanel | MatrixPanel, ...] = ()
     tasks: tuple[str, ...] = ()
+    n_max: int = 6
+    shape: Shape | None = field(default=None, compare=False)
+    parent: LabSpec | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if isinstance(self.presets, Mapping):
             object.__setattr__(self, "presets", tuple(
                 Preset(name, dict(values)) for name, values in self.presets.items()))
+        if self.parent is not None:
+            return  # a shaped copy: its full spec was checked
         names = [p.name for p in self.params]
         if len(set(names)) != len(names):
             raise ValueError(f"{self.id}: two parameters share a name")
@@ -556,6 +631,22 @@ class LabSpec:
             if unknown:
                 raise ValueError(f"{self.id}: preset {preset.name!r} names unknown "
                                  f"parameters {sorted(unknown)}")
+        for p in self.params:  # an implied value is a value like any other
+            for option, values in p.implies.items():
+                for other, value in values.items():
+                    try:
+                        self.param(other).validate(value)
+                    except ParamError as exc:
+                        raise ValueError(f"{self.id}: {p.name} = {option!r} implies a bad "
+                                         f"value: {exc}") from None
+
+    @property
+    def full(self) -> LabSpec:
+        """The spec for the largest robot (self unless this one is shaped)."""
+        return self.parent if self.parent is not None else self
+
+    def has(self, name: str) -> bool:
+        return any(p.name == name for p in self.params)
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -577,7 +668,8 @@ class LabSpec:
         """All of ``changes`` validated, or `ParamError` for the first bad one (nothing kept).
 
         A choice switched to an option with ``implies`` brings those values along,
-        unless ``changes`` names them too.
+        unless ``changes`` names them too; an implied parameter this (shaped) spec does
+        not show (a joint the robot lacks) is checked against the full spec.
         """
         if not isinstance(changes, Mapping):
             raise ParamError("params", f"expected an object of name: value, got "
@@ -589,68 +681,47 @@ class LabSpec:
             p = self.param(str(name))
             for other, value in p.implies.get(out[name], {}).items():
                 if other not in changes:
-                    out[other] = self.param(other).validate(value)
+                    spec = self if self.has(other) else self.full
+                    out[other] = spec.param(other).validate(value)
         return out
 
     def signal_names(self) -> list[str]:
-        return [s.name for s in self.signals]
+        """The recorded signals (``record``), in spec order."""
+        return [s.name for s in self.signals if s.record]
+
+    def signal(self, name: str) -> Signal:
+        for s in self.signals:
+            if s.name == name:
+                return s
+        raise ParamError(name, f"unknown signal; {self.id} has {self.signal_names()}")
 
     def shaped(self, shape: Shape) -> LabSpec:
-        """This spec sized for the robot in use (see the module docstring).
+        """This spec sized for the robot in use (`app.lab.shape.shape_spec`), one per shape.
 
         >>> spec = LabSpec("x", "X", "", "", "", (
         ...     Param("q1", "q1", "deg", -180, 180, 1, 0, joint=1, per_joint="position"),
         ...     Param("q3", "q3", "deg", -180, 180, 1, 0, joint=3, per_joint="position")),
         ...     (Signal("q", "rad", (3,), per_joint=True),),
-        ...     (Plot("q3", "Joint 3", "rad", (Series("q", 2),)),))
+        ...     (Plot("q3", "Joint 3", "rad", (Series("q", 2),)),), n_max=3)
         >>> s = spec.shaped(Shape(2, "PR", (0.0, -1.0), (0.5, 1.0)))
         >>> [(p.name, p.unit, p.max) for p in s.params], s.signals[0].shape, s.plots
         ([('q1', 'cm', 50.0)], (2,), ())
-        >>> s.signals[0].units
-        ('m', 'rad')
+        >>> s.signals[0].units, s.full is spec, spec.shaped(s.shape) is s
+        (('m', 'rad'), True, True)
         """
-        if shape.n is None:
-            return self if not shape.hidden else replace(
-                self, params=tuple(p for p in self.params if p.name not in shape.hidden))
-        n = shape.n
-        params = []
-        for p in self.params:
-            if p.name in shape.hidden or (p.joint is not None and p.joint > n):
-                continue
-            if p.per_joint and p.joint is not None:
-                i = p.joint - 1
-                unit, k = shape.joint_unit(i, p.per_joint)
-                if p.per_joint == "position" and i < len(shape.lower):
-                    lo, hi = shape.lower[i] * k, shape.upper[i] * k
-                    default = min(max(float(p.default), lo), hi)
-                    p = replace(p, unit=unit, min=lo, max=hi, default=default)
-                else:
-                    p = replace(p, unit=unit)
-            params.append(p)
-        si = {"R": {"rad": "rad", "rad/s": "rad/s", "N m": "N m"},
-              "P": {"rad": "m", "rad/s": "m/s", "N m": "N"}}
-        signals = []
-        for s in self.signals:
-            if s.per_joint and s.shape:
-                units = tuple(si[k].get(s.unit, s.unit) for k in shape.kinds[:n])
-                s = replace(s, shape=(n, *s.shape[1:]), units=units)
-            signals.append(s)
-        per_joint = {s.name for s in self.signals if s.per_joint}
+        from app.lab.shape import shape_spec
 
-        def keeps(signal: str, index: int | None) -> bool:
-            return signal not in per_joint or index is None or index < n
-
-        plots: list[Plot | XYPlot] = []
-        for plot in self.plots:
-            if isinstance(plot, Plot):
-                series = tuple(s for s in plot.series if keeps(s.signal, s.index))
-                if series:
-                    plots.append(replace(plot, series=series))
-            else:
-                plots.append(plot)
-        return replace(self, params=tuple(params), signals=tuple(signals), plots=tuple(plots))
+        full = self.full
+        cache = full.__dict__.setdefault("_shaped", {})
+        out = cache.get(shape)
+        if out is None:
+            out = cache[shape] = shape_spec(full, shape)
+        return out
 
     def as_dict(self) -> dict[str, Any]:
+        shape = None if self.shape is None else {
+            "n": self.shape.n, "kinds": self.shape.kinds, "robot": self.shape.robot,
+            "hidden": sorted(self.shape.hidden)}
         return {
             "id": self.id, "title": self.title, "section": self.section,
             "summary": self.summary, "text": self.text,
@@ -662,9 +733,5 @@ class LabSpec:
             "presets": {p.name: dict(p.values) for p in self.presets},
             "preset_text": {p.name: p.text for p in self.presets if p.text},
             "tasks": list(self.tasks),
+            "shape": shape,
         }
-
-
-def series_of(signals: Sequence[Signal]) -> dict[str, Signal]:
-    """Signals by name."""
-    return {s.name: s for s in signals}
