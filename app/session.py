@@ -20,13 +20,14 @@ from __future__ import annotations
 import math
 import secrets
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 import labs
 from app.lab.runtime import LabRuntime
-from app.lab.spec import LabSpec, ParamError, SceneNode, excerpt
+from app.lab.spec import LabSpec, ParamError, SceneNode, Shape, excerpt
 
 __all__ = ["ParamError", "Session", "SessionError", "lab_ids", "lab_spec"]
 
@@ -124,7 +125,7 @@ class Session:
         checked against the NEW robot): the new full params, or `ParamError`."""
         full = self._full
         probe = _probe(full, changes, rt.params)
-        shape = rt.shape_of(probe)
+        shape = self._shape(rt, probe)
         spec = full.shaped(shape)
         for name in changes:
             if spec.has(name):
@@ -137,6 +138,13 @@ class Session:
                 raise ParamError(name, f"is a parameter of joint {p.joint}, but "
                                        f"{shape.describe()}")
         return spec.validate(changes, rt.params)
+
+    def _shape(self, rt: LabRuntime, params: dict[str, Any]) -> Shape:
+        """The runtime's shape for ``params`` (its robot) with the parameters the spec's
+        choices hide (`LabSpec.hidden`)."""
+        shape = rt.shape() if params is rt.params else rt.shape_of(params)
+        hidden = self._full.hidden(params)
+        return replace(shape, hidden=shape.hidden | hidden) if hidden else shape
 
     def _apply(self, new: dict[str, Any], rt: LabRuntime | None = None) -> dict[str, Any]:
         """Hand the runtime the values that differ, each with its route."""
@@ -151,7 +159,8 @@ class Session:
     @property
     def spec(self) -> LabSpec:
         """The lab's spec shaped for the robot in use (see the class docstring)."""
-        return self._full.shaped(self._runtime.shape())
+        rt = self._runtime
+        return self._full.shaped(self._shape(rt, rt.params))
 
     @property
     def params(self) -> dict[str, Any]:

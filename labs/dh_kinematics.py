@@ -23,10 +23,16 @@ from typing import Any
 import numpy as np
 
 from app.arm import dh, jacobian, rotations
-from app.arm.robot import Robot
+from app.lab.arm_params import (
+    dh_params,
+    joint_params,
+    joints_from_sliders,
+    robot_from_sliders,
+    robot_param,
+)
 from app.lab.runtime import KinematicRuntime
 from app.lab.scene import ArmScene, semi_axes_pose
-from app.lab.spec import LabSpec, MatrixPanel, Param, Plot, Preset, SceneNode, Series, Shape, Signal
+from app.lab.spec import LabSpec, MatrixPanel, Plot, Preset, SceneNode, Series, Shape, Signal
 from app.robots import shared
 
 TEXT = r"""
@@ -49,50 +55,6 @@ shows which tool velocities unit joint rates can make.
 
 ROBOTS = ("planar-2r", "tr-robot", "rrt", "cylindrical-3", "articulated-6r")
 NMAX, ELLIPSOID_SCALE = 6, 0.25  # drawn semi-axis [m] per (m/s per unit joint rate)
-KEYS = ("q", "theta", "d", "a", "alpha")
-
-
-def robot_defaults(name: str) -> dict[str, float]:
-    """The q_i (slider units) and DH slider values of a catalogue robot (beyond n: 0)."""
-    robot = shared(name)
-    home, shape = robot.pose("home"), Shape.of(robot)
-    out = {f"{key}{i + 1}": 0.0 for key in KEYS for i in range(NMAX)}
-    for i, lk in enumerate(robot.links):
-        vals = (home[i] * shape.joint_unit(i, "position")[1], math.degrees(lk.theta), lk.d,
-                lk.a, math.degrees(lk.alpha))
-        out.update({f"{key}{i + 1}": round(float(v), 9) for key, v in zip(KEYS, vals, strict=True)})
-    return out
-
-
-def _params() -> tuple[Param, ...]:
-    d0 = robot_defaults("articulated-6r")
-    out = [Param("robot", "Robot", "", 0, 0, 0, "articulated-6r", kind="choice", options=ROBOTS,
-                 route="rebuild", group="Robot", implies={r: robot_defaults(r) for r in ROBOTS},
-                 doc="catalogue robot; its DH table and home pose load into the sliders")]
-    out += [Param(f"q{i}", f"q{i}", "deg", -270.0, 270.0, 1.0, d0[f"q{i}"], group="Joints",
-                  joint=i, per_joint="position", doc=f"joint {i}: angle or travel, within its "
-                  "limits") for i in range(1, NMAX + 1)]
-    for i in range(1, NMAX + 1):
-        g, doc = f"DH link {i}", f" of link {i}, (3.1)"
-        out += [Param(f"theta{i}", f"θ{i},0", "deg", -180.0, 180.0, 1.0, d0[f"theta{i}"], group=g,
-                      route="rebuild", joint=i, doc=f"angle offset about z_{i - 1}" + doc),
-                Param(f"d{i}", f"d{i}", "m", -1.5, 1.5, 0.01, d0[f"d{i}"], group=g,
-                      route="rebuild", joint=i, doc=f"offset along z_{i - 1}" + doc),
-                Param(f"a{i}", f"a{i}", "m", -1.5, 1.5, 0.01, d0[f"a{i}"], group=g,
-                      route="rebuild", joint=i, doc=f"length along x_{i}" + doc),
-                Param(f"alpha{i}", f"α{i}", "deg", -180.0, 180.0, 1.0, d0[f"alpha{i}"], group=g,
-                      route="rebuild", joint=i, doc=f"twist about x_{i}" + doc)]
-    return tuple(out)
-
-
-def robot_of(params: Mapping[str, Any]) -> Robot:
-    """The catalogue robot with the DH sliders' θ, d, a, α (inertia unchanged)."""
-    robot = shared(params["robot"])
-    for i in range(robot.n):
-        k = i + 1
-        robot = robot.with_link(i, theta=math.radians(params[f"theta{k}"]), d=params[f"d{k}"],
-                                a=params[f"a{k}"], alpha=math.radians(params[f"alpha{k}"]))
-    return robot
 
 
 class DHRuntime(KinematicRuntime):
@@ -102,9 +64,8 @@ class DHRuntime(KinematicRuntime):
         return Shape.of(shared(params["robot"]))
 
     def compute(self, params: Mapping[str, Any]) -> dict[str, Any]:
-        robot, shape = robot_of(params), self.shape_of(params)
-        q = np.array([params[f"q{i + 1}"] / shape.joint_unit(i, "position")[1]
-                      for i in range(robot.n)])
+        robot = robot_from_sliders(params)
+        q = joints_from_sliders(robot, params)
         F, J = dh.frames(robot, q), jacobian.jacobian(robot, q)
         return {"q": q, "qd": np.zeros(robot.n), "T_0_n": F[-1], "frames": F,
                 "tcp": F[-1][:3, 3].copy(), "abc": np.degrees(list(rotations.abc_from_matrix(
@@ -113,7 +74,7 @@ class DHRuntime(KinematicRuntime):
                 "singular": float(jacobian.is_singular(robot, q)), "dh": robot.dh_table(q)}
 
     def commit(self) -> None:
-        robot, old = robot_of(self.params), getattr(self, "robot", None)
+        robot, old = robot_from_sliders(self.params), getattr(self, "robot", None)
         if old is None or old.name != robot.name or not np.array_equal(
                 old.dh_table(), robot.dh_table()):
             self.robot, self.arm = robot, ArmScene(robot)
@@ -144,7 +105,9 @@ def _signal(name: str, unit: str, shape: tuple[int, ...], doc: str, **kw: Any) -
 SPEC = LabSpec(
     id="dh-kinematics", title="DH kinematics", section="Seed 000 §3; seed 001 §2.2, §3.2-3.3",
     summary="Build a robot from its DH table; move it; see frames, Jacobian and singularities.",
-    text=TEXT, params=_params(), build=DHRuntime,
+    text=TEXT, build=DHRuntime, params=(robot_param(ROBOTS, "articulated-6r"),
+                                         *joint_params("articulated-6r"),
+                                         *dh_params("articulated-6r")),
     signals=(_signal("T_0_n", "m", (4, 4), "tool pose in the base frame, (3.3)"),
              _signal("frames", "m", (NMAX + 1, 4, 4), "T_0_i, i = 0..n", per_joint=True),
              _signal("tcp", "m", (3,), "TCP position in K_0"),

@@ -1,10 +1,8 @@
 """Euler angles: three turns build an orientation, and the inverse map gets them back.
 
-Seed 000 §2.4-2.5 (rotation matrices, Z-Y-X Euler angles A, B, C, eqs.
-(2.11)-(2.14)) and seed 001 §2.1 (ZYZ Euler angles, roll-pitch-yaw). The
-student turns three sliders, sees the intermediate frames K', K'' and the
-target K_W, the matrix R, the angles recovered from R (both solutions), and
-the singular configurations where the inverse map loses an angle.
+Seed 000 §2.4-2.5 (Z-Y-X Euler angles A, B, C, eqs. (2.11)-(2.14)) and seed 001 §2.1 (ZYZ,
+roll-pitch-yaw): three sliders, the frames K', K'' and K_W, the matrix R, the angles
+recovered from R (both solutions), and the singular cases where the inverse loses an angle.
 
 >>> rt = SPEC.build(SPEC.defaults())
 >>> rt.values()["angles"].round(9).tolist()
@@ -24,8 +22,7 @@ from app.lab.runtime import KinematicRuntime
 from app.lab.scene import pose_from
 from app.lab.spec import LabSpec, MatrixPanel, Param, Plot, Preset, SceneNode, Series, Signal
 
-TEXT = r"""
-### Orientation by three angles
+TEXT = r"""### Orientation by three angles
 
 **Seed 000, Z-Y-X Euler angles $A, B, C$** (§2.5). Turn $K_R$ about $z_R$ by $A$ (→ $K'$),
 then about $y'$ by $B$ — *in the negative $y'$ direction* — (→ $K''$, with $x'' = x_W$),
@@ -105,31 +102,19 @@ class EulerRuntime(KinematicRuntime):
     def compute(self, params: Mapping[str, Any]) -> dict[str, Any]:
         forward, inverse, steps = _MAPS[params["convention"]]
         angles = [math.radians(params[k]) for k in ("A", "B", "C")]
-        R = forward(*angles)
-        first = inverse(R)
-        second = inverse(R, branch=-1)
-        frames = steps(*angles)
-        return {
-            "q": np.array(angles), "qd": np.zeros(3),
-            "R": R,
-            "angles": np.degrees(list(first)),
-            "angles_alt": np.degrees(list(second)),
-            "singular": float(first.singular),
-            "R_R_1": frames.R_R_1,
-            "R_R_2": frames.R_R_2,
-        }
+        R, frames = forward(*angles), steps(*angles)
+        first, second = inverse(R), inverse(R, branch=-1)
+        return {"q": np.array(angles), "qd": np.zeros(3), "R": R,
+                "angles": np.degrees(list(first)), "angles_alt": np.degrees(list(second)),
+                "singular": float(first.singular), "R_R_1": frames.R_R_1, "R_R_2": frames.R_R_2}
 
     def singular_message(self) -> str:
         return _SINGULAR[self.params["convention"]]
 
     def scene_nodes(self) -> list[SceneNode]:
-        return [
-            SceneNode("K_R", "frame", (0.4,), label="K_R"),
-            SceneNode("K1", "frame", (0.4,), label="K′"),
-            SceneNode("K2", "frame", (0.4,), label="K″"),
-            SceneNode("K_W", "frame", (0.4,), label="K_W"),
-            SceneNode("body", "box", (0.3, 0.18, 0.08), (90, 160, 220), 0.6),
-        ]
+        return [*(SceneNode(name, "frame", (0.4,), label=label) for name, label in (
+            ("K_R", "K_R"), ("K1", "K′"), ("K2", "K″"), ("K_W", "K_W"))),
+            SceneNode("body", "box", (0.3, 0.18, 0.08), (90, 160, 220), 0.6)]
 
     def scene_poses(self) -> dict[str, np.ndarray]:
         v = self._values
@@ -140,16 +125,9 @@ class EulerRuntime(KinematicRuntime):
 
 
 SPEC = LabSpec(
-    id="euler-angles",
-    title="Euler angles",
-    section="Seed 000 §2.4-2.5; seed 001 §2.1",
+    id="euler-angles", title="Euler angles", section="Seed 000 §2.4-2.5; seed 001 §2.1",
     summary="Three turns make an orientation; get them back from R, and see gimbal lock.",
-    text=TEXT,
-    params=PARAMS,
-    signals=SIGNALS,
-    plots=PLOTS,
-    build=EulerRuntime,
-    panels=PANELS,
+    text=TEXT, params=PARAMS, signals=SIGNALS, plots=PLOTS, build=EulerRuntime, panels=PANELS,
     presets=(
         Preset("gimbal lock (B = 90°)", {"B": 90.0}, "x_W points along z_R: A and C turn "
                "about the same axis, only A + C is recovered — the singular event fires."),

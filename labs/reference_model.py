@@ -1,9 +1,9 @@
 """Model-based control with a reference model: choose the response, compute the voltages.
 
-Seed 000 §4.2-4.3 (the plant U_s = M*(q) q'' + b*(q, q'), eq. (4.15)) and §5.1
-(reference model (5.2)-(5.10), control vector r0 (5.11), control law (5.13)/(5.14)).
-The controller inverts its OWN model of the arm; payload and model error change only
-the plant. planar-2r has no drive: its input is the joint torque τ [N m].
+Seed 000 §4.2-4.3 (the plant U_s = M*(q) q'' + b*(q, q'), eq. (4.15)) and §5.1 (reference
+model (5.2)-(5.10), control vector r0 (5.11), control law (5.13)/(5.14)). The controller
+inverts its OWN model; payload and model error change only the plant. planar-2r has no
+drive: its input is the joint torque τ [N m].
 
 >>> rt = SPEC.build(SPEC.defaults())
 >>> rt.run(0.05); round(rt.t, 6), rt.paused
@@ -13,21 +13,18 @@ the plant. planar-2r has no drive: its input is the joint torque τ [N m].
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
 
-from app.arm.robot import Robot
 from app.control.base import Measurement, Setpoint
 from app.control.model import RobotModel
 from app.control.reference_model import ReferenceModelController
+from app.lab.charts import joints_plot
 from app.lab.sim_runtime import ArmSimRuntime
-from app.lab.spec import Action, LabSpec, Param, Plot, Preset, Series, Signal
-from app.sim.scenario import QuinticMoves, Scenario, Steps
+from app.lab.spec import DEG, Action, LabSpec, Param, Params, Plot, Preset, Series, Signal
+from app.sim.scenario import Scenario, back_and_forth
 
-TEXT = r"""
-### Control law to achieve a desired transfer function (seed 000 §5.1)
+TEXT = r"""### Control law to achieve a desired transfer function (seed 000 §5.1)
 
 The plant, motors and gears included: $$U_s = M^*(q)\,\ddot q + b^*(q, \dot q) \tag{4.15}$$
 
@@ -49,7 +46,6 @@ $\tilde b^*$ cannot cancel it. planar-2r has no drive: there $U_s$ is the joint 
 $\tau$ [N m].
 """
 
-DEG = math.degrees(1.0)
 START_POSE = {"articulated-6r": "ready", "planar-2r": "home"}
 PLANT = "Plant (unknown to the controller)"
 PARAMS = (
@@ -88,9 +84,8 @@ SIGNALS = tuple(Signal(name, unit, (6,), doc, label, per_joint=True) for name, u
 PLOTS = (*(Plot(f"q{i + 1}", f"Joint {i + 1}", "deg", (
     Series("q", i, f"q{i + 1}"), Series("q_ref", i, f"q_ref,{i + 1}", True),
     Series("q_d", i, f"q_d,{i + 1}", True)), DEG) for i in range(3)),
-    Plot("e", "Error e = q_ref − q", "deg", tuple(Series("e", i, f"e{i + 1}") for i in range(6)),
-         DEG),
-    Plot("U_s", "Plant input U_s", "V", tuple(Series("U_s", i, f"U_s,{i + 1}") for i in range(6))))
+    joints_plot("e", "Error e = q_ref − q", "deg", "e", scale=DEG),
+    joints_plot("U_s", "Plant input U_s", "V", "U_s,"))
 
 
 class ReferenceModelRuntime(ArmSimRuntime):
@@ -98,40 +93,22 @@ class ReferenceModelRuntime(ArmSimRuntime):
 
     signal_names = ("q", "qd", "q_d", "q_ref", "e", "U_s")
     ghost_signal = "q_ref"
-    drive_units = {"U_s": "N m"}
 
-    def __init__(self, params: Mapping[str, Any]) -> None:
-        super().__init__(params)
-        self.actions = {"step": self.step_now}
+    def build_controller(self, params: Params, model: RobotModel) -> ReferenceModelController:
+        return ReferenceModelController(model, **self.gains(params), dt=int(params["h"]) * 1e-3)
 
-    def plant_robot(self, params: Mapping[str, Any], nominal: Robot) -> Robot:
-        f = params["model_error"]
-        return nominal if f == 1.0 else nominal.scaled_inertia(f)
-
-    def build_controller(self, params: Mapping[str, Any], model: RobotModel
-                         ) -> ReferenceModelController:
-        return ReferenceModelController(model, kind=params["kind"], T=params["T"],
-                                        d=params["d"], dt=int(params["h"]) * 1e-3)
-
-    def gains(self, params: Mapping[str, Any]) -> dict[str, Any]:
+    def gains(self, params: Params) -> dict:
         return {k: params[k] for k in ("kind", "T", "d")}
 
-    def start_pose(self, model: RobotModel, scenario: Scenario | None) -> np.ndarray:
+    def start_pose(self, model: RobotModel, scenario: Scenario | None = None) -> np.ndarray:
         return model.robot.pose(START_POSE[model.robot.name])
 
-    def build_scenario(self, params: Mapping[str, Any], model: RobotModel) -> Scenario:
+    def build_scenario(self, params: Params, model: RobotModel) -> Scenario:
         """Steps or quintic moves between q0 and q0 + Δq_d on the chosen joint (0: all)."""
-        q0 = self.start_pose(model, None)
-        mask = np.ones(q0.size) if params["joint"] == 0 else np.eye(q0.size)[params["joint"] - 1]
+        q0, j = self.start_pose(model), params["joint"]
+        mask = np.ones(q0.size) if j == 0 else np.eye(q0.size)[j - 1]
         target = q0 + math.radians(params["amplitude"]) * mask
-        if params["trajectory"] == "steps":
-            return Steps([target, q0], period=params["period"])
-        return QuinticMoves([q0, target], move_time=0.5 * params["period"],
-                            dwell=0.5 * params["period"])
-
-    def step_now(self) -> None:
-        self.scenario.trigger(self.t)
-        self.log.emit(self.t, "info", "step: next target now")
+        return back_and_forth(params["trajectory"], q0, target, params["period"])
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
         s = self.controller.signals()

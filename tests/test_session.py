@@ -1,16 +1,19 @@
-"""The Session contract (brief SESSION_API.md): validation, isolation, pause, reset, scene."""
+"""The Session contract (DESIGN.md): validation, isolation, pause, reset, scene, shapes."""
 
 from __future__ import annotations
 
 import doctest
+import gc
 import json
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
 
 import app.session
 from app.lab.spec import ParamError
+from app.robots import load
 from app.session import Session, SessionError, lab_ids, lab_spec
 
 FIRST_FIVE = ["euler-angles", "dh-kinematics", "reference-model", "mrac", "flexible-joint"]
@@ -238,3 +241,92 @@ def test_a_change_after_a_divergence_restarts_the_run():
     assert any("after the divergence" in e["message"] for e in s.events())
     s.run(0.3)
     assert s.state()["t"] == pytest.approx(0.3)
+
+
+def test_spec_is_shaped_for_the_robot_in_use_and_kept_per_shape():
+    s = Session.open("dh-kinematics")
+    full = lab_spec("dh-kinematics")
+    assert s.spec.full is full and s.spec is s.spec  # one shaped spec per shape
+    assert {p.name for p in full.params} >= {"q6", "theta6"}
+    s.set(robot="planar-2r")
+    names = {p.name for p in s.spec.params}
+    assert {"q1", "q2", "a2"} <= names and not names & {"q3", "q6", "theta3", "a6"}
+    assert s.spec.param("q2").unit == "deg"
+    lo, hi = load("planar-2r").q_limits
+    assert (s.spec.param("q2").min, s.spec.param("q2").max) == pytest.approx(
+        (math.degrees(lo[1]), math.degrees(hi[1])))
+    assert set(s.params) == names  # what the page shows is what can be set
+    s.set(robot="cylindrical-3")
+    assert s.spec.param("q2").unit == "cm" and s.spec.param("q2").max == pytest.approx(80.0)
+    assert s.spec.signal("dh").shape == (3, 4) and s.spec.signal("J").shape == (6, 3)
+
+
+def test_a_joint_the_robot_lacks_is_refused_with_its_joints_named():
+    s = Session.open("dh-kinematics", robot="planar-2r")
+    before = snapshot(s)
+    with pytest.raises(ParamError, match=r"q6.*planar-2r has 2 joints: q1, q2"):
+        s.set(q6=10.0)
+    with pytest.raises(ParamError, match="q2"):  # outside planar-2r's ±160°, fine on the 6R
+        s.set(q2=170.0)
+    assert snapshot(s) == before
+    # a change that switches the robot is checked against the NEW robot
+    s.set(robot="articulated-6r", q2=170.0, q6=10.0)
+    assert s.params["q6"] == 10.0 and s.state()["q"][1] == pytest.approx(math.radians(170.0))
+    with pytest.raises(ParamError, match=r"q3.*planar-2r has 2 joints"):
+        s.set(robot="planar-2r", q3=10.0)
+    assert s.params["q6"] == 10.0 and lab_spec("dh-kinematics").param("robot").name == "robot"
+    s.set(robot="rrt", q3=50.0)  # the prismatic third joint of rrt, in cm
+    assert s.state()["q"][2] == pytest.approx(0.5)
+
+
+def test_a_parameter_without_effect_now_is_hidden_and_refused_until_its_choice_is_made():
+    s = Session.open("flexible-joint")
+    assert not {"p1", "p2", "p3", "p4"} & {p.name for p in s.spec.params}
+    with pytest.raises(ParamError, match="p1: has no effect"):
+        s.set(p1=-3.0)
+    s.set(controller="FL", p1=-3.0)
+    assert s.params["p1"] == -3.0 and "Kp" not in s.params
+    with pytest.raises(ParamError, match="Kp: has no effect"):
+        s.set(Kp=50.0)
+
+
+def test_history_is_the_whole_run_since_reset_in_bounded_memory():
+    s = Session.open("reference-model", robot="planar-2r")
+    s.run(90.0)
+    h = s.history_arrays(["q"])
+    t = h["t"]
+    assert t[0] == 0.0 and t[-1] == pytest.approx(90.0, abs=0.005)
+    rec = s._runtime.recorder
+    assert len(t) <= rec.capacity + rec.archive_capacity
+    recent = t[t > 90.0 - 19.0]  # the last 20 s at the record period
+    np.testing.assert_allclose(np.diff(recent), rec.period, atol=1e-9)
+    assert np.all(np.diff(t) > 0)
+    # the CSV's units: one per element, for the robot in use
+    assert s.units(["q", "U_s"]) == {"q": ["rad", "rad"], "U_s": ["N m", "N m"]}
+    s.reset()
+    assert len(s.history()["t"]) <= 1
+
+
+def test_an_idle_session_does_not_grow_with_the_length_of_its_run():
+    """tracemalloc: a reference-model session after 30 s and after 300 s of running holds
+    the same memory (the ring and the archive are preallocated, the archive halves)."""
+    s = Session.open("reference-model")
+    s.run(30.0)
+    gc.collect()
+    tracemalloc.start()
+    try:
+        base = tracemalloc.get_traced_memory()[0]
+        for _ in range(5):
+            s.run(60.0)
+        gc.collect()
+        grown = tracemalloc.get_traced_memory()[0] - base
+    finally:
+        tracemalloc.stop()
+    assert grown < 50_000, f"{grown} bytes more after 300 s"
+
+
+def test_scene_data_is_empty_for_labs_without_dynamic_nodes():
+    for lab in FIRST_FIVE:
+        s = Session.open(lab)
+        _, nodes = s.scene_nodes()
+        assert not [n for n in nodes if n.dynamic] and s.scene_data() == {}

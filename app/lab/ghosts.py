@@ -1,7 +1,7 @@
 """Several ghost arms of one robot (LABS.md S6): IK solutions, PRM samples, via points.
 
 `GhostArms` draws up to `MAX_GHOSTS` translucent copies of an arm (capsules, no
-frames), each with its own node prefix ``ghost<k>/`` and colour; the one in use
+frames), each with its own node prefix ``ghost<k>/`` and one colour (joints too); the one in use
 is drawn with ``style="highlight"`` and more opaque. `GhostArms.pose_array(Q)`
 poses all of them from a list of joint vectors Q (m, n) at once: the DH frames of
 every ghost by one batched product per link (`batched_frames`, seed 000 eq.
@@ -95,7 +95,7 @@ class GhostArms:
         out: list[SceneNode] = []
         for k, arm in enumerate(self.arms):
             style = "highlight" if k == self.active else ""
-            out += [replace(nd, style=style) for nd in arm.nodes()]
+            out += [replace(nd, style=style, color=GHOST_COLORS[k]) for nd in arm.nodes()]
         return out
 
     def pose_array(self, Q: np.ndarray) -> np.ndarray:

@@ -234,10 +234,10 @@ class LabRuntime(ABC):
         self.log.emit(0.0, "info", "reset: t = 0")
 
     def act(self, name: str) -> None:
-        try:
-            action = self.actions[name]
-        except KeyError:
-            raise ParamError(name, f"unknown action; actions: {list(self.actions)}") from None
+        """Run action ``name``: ``self.actions[name]``, else the method ``act_<name>``."""
+        action = self.actions.get(name) or getattr(self, f"act_{name}", None)
+        if action is None:
+            raise ParamError(name, f"unknown action; actions: {list(self.actions)}")
         action()
 
     def state(self) -> dict[str, Any]:

@@ -22,9 +22,11 @@ everything anew at t = 0; "model" rebuilds the model, changes the plant and
 rebuilds the controller on it, state going on; "view" touches nothing physical.
 
 `ArmSimRuntime` supplies the builders of a rigid arm (`app.sim.plant.Plant`)
-from three smaller ones: ``robot_of`` (the nominal robot, from ``params["robot"]``),
-``plant_robot`` (the plant's robot: model error) and ``payload`` (kg at the
-flange), and draws the arm, the payload and a ghost arm of a controller signal.
+from three smaller ones: ``robot_of`` (the nominal robot, ``params["robot"]``),
+``plant_robot`` (the plant's robot: ``params["model_error"]`` scales its inertia) and
+``payload`` (``params["payload"]`` kg at the flange), and draws the arm, the payload
+and a ghost arm of a controller signal. Actions: ``act_step`` (the next target now)
+and ``act_drop_load`` (the load falls off), offered by a lab that declares them.
 """
 
 from __future__ import annotations
@@ -178,6 +180,11 @@ class SimRuntime(LabRuntime):
         """Swap in a new desired motion; it starts at the current time."""
         self.scenario = self.loop.scenario = scenario
 
+    def act_step(self) -> None:
+        """The action "step": the scenario jumps to its next target now."""
+        self.scenario.trigger(self.t)
+        self.log.emit(self.t, "info", "step: next target now")
+
     def _record(self, t: float, meas: Measurement, ref: Setpoint, u: np.ndarray) -> None:
         self.recorder.append(t, self.sample(meas, ref, u))
 
@@ -250,8 +257,9 @@ class ArmSimRuntime(SimRuntime):
     plant's own MuJoCo kinematics when both arms have the same geometry, else
     app.arm.dh.world_frames (T_w_0 T_0_i).
 
-    ``drive_units``: signal -> its unit on a robot without a drive (τ [N m]) where the
-    spec declares the unit with a drive (U_s [V]); `shape_of` hands them to the page.
+    The spec declares units for the RV6 drive (U_s [V]); on a robot without a drive the
+    page shows torque units (`app.lab.spec.direct_drive_unit`), or ``drive_units``
+    (signal -> unit) where that rule does not fit.
     """
 
     ghost_signal: str | None = None
@@ -263,8 +271,10 @@ class ArmSimRuntime(SimRuntime):
         return shared(params["robot"])
 
     def plant_robot(self, params: Mapping[str, Any], nominal: Robot) -> Robot:
-        """The plant's robot (default: the nominal one; a model error scales it)."""
-        return nominal
+        """The plant's robot: the nominal one with its link masses and inertias scaled by
+        ``params["model_error"]`` (M / M~; default 1: the model is exact)."""
+        f = float(params.get("model_error", 1.0))
+        return nominal if f == 1.0 else nominal.scaled_inertia(f)
 
     def payload(self, params: Mapping[str, Any]) -> float:
         """Payload point mass [kg] at the flange (default: ``params["payload"]`` or 0)."""
@@ -338,9 +348,9 @@ class ArmSimRuntime(SimRuntime):
         if had != (mass > 0.0):
             self.scene_version += 1
 
-    def drop_load(self) -> None:
-        """The payload falls off now (the controller is not told); reset brings it back.
-        A lab offers it as an action ("Drop load")."""
+    def act_drop_load(self) -> None:
+        """The action "drop_load": the payload falls off now (the controller is not told);
+        reset brings it back."""
         if self.plant.payload_mass == 0.0:
             self.log.emit(self.t, "info", "no load to drop")
             return

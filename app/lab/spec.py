@@ -28,6 +28,7 @@ app.lab.spec.ParamError: T: expected a finite number in [0.01, 1] s, got nan
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -37,8 +38,14 @@ import numpy as np
 __all__ = [
     "Action", "ImagePanel", "LabSpec", "MatrixPanel", "Param", "ParamError", "Pick", "Plot",
     "Preset", "Route", "SceneNode", "Series", "Shape", "Signal", "XYPlot", "XYSeries",
-    "excerpt", "prismatic_unit",
+    "DEG", "Params", "direct_drive_unit", "excerpt", "prismatic_unit",
 ]
+
+#: Parameter values by name, in spec units: what a runtime's builders read.
+Params = Mapping[str, Any]
+
+#: Degrees per radian: the `Plot.scale` of an angle plot in the sliders' degrees.
+DEG = math.degrees(1.0)
 
 #: Longest excerpt of a refused value an error message quotes [characters].
 EXCERPT = 60
@@ -108,6 +115,18 @@ def prismatic_unit(unit: str) -> str:
     return unit
 
 
+def direct_drive_unit(unit: str) -> str:
+    """The unit of a quantity of a robot without a drive where the spec, written for the
+    RV6 drive (seed 000 §4.2), has ``unit``: the plant input U_s [V] is then the joint
+    torque τ [N m] (and the inertia seen at the input, V s²/rad, is kg m²).
+
+    >>> [direct_drive_unit(u) for u in ("V", "V/rad", "V s/rad", "V s²/rad", "rad", "")]
+    ['N m', 'N m/rad', 'N m s/rad', 'kg m²', 'rad', '']
+    """
+    out = re.sub(r"\bV\b", "N m", unit)
+    return "kg m²" if out == "N m s²/rad" else out
+
+
 @dataclass(frozen=True)
 class Param:
     """One slider, checkbox or dropdown, in the lecture's own symbol.
@@ -130,6 +149,8 @@ class Param:
     implies: per option of a choice, the values other parameters take when this one is
              switched to it, unless the same change names them (a controller switch
              brings gains that suit it: link-PD comes with K_P below k).
+    hides:   per option of a choice, the parameters without effect while it is chosen
+             (feedback linearization hides the PD gains): `LabSpec.hidden`.
     """
 
     name: str
@@ -148,13 +169,14 @@ class Param:
     joint: int | None = None
     per_joint: PerJoint = ""
     implies: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    hides: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.scale == "log" and not (self.kind in ("float", "int") and self.min > 0):
             raise ValueError(f"{self.name}: a log-scale slider needs a number range above 0")
-        for option in self.implies:
+        for option in (*self.implies, *self.hides):
             if option not in self.options:
-                raise ValueError(f"{self.name}: implies names {option!r}, not an option")
+                raise ValueError(f"{self.name}: implies or hides names {option!r}, not an option")
 
     @property
     def rebuild(self) -> bool:
@@ -530,9 +552,11 @@ class Shape:
     hidden: parameters that have no effect in the current situation (the FL poles while
             a PD runs): the page hides them and `app.session.Session.set` refuses them.
     robot:  the robot's name (refusals name it).
-    units:  (signal, unit) pairs: a signal's unit for this robot where it depends on more
-            than the joint kinds (U_s in V with a drive, τ in N m without); per-element
-            units of per-joint signals then follow the kinds (`prismatic_unit`).
+    drive:  False for a robot without a drive: units declared for the RV6 drive (V, V/rad,
+            V s²/rad) become the torque units (`direct_drive_unit`); None: not an arm.
+    units:  (signal, unit) pairs: a signal's unit for this robot where neither rule gives
+            it; per-element units of per-joint signals then follow the kinds
+            (`prismatic_unit`).
 
     Hashable: `LabSpec.shaped` keeps one shaped spec per shape.
     """
@@ -544,6 +568,7 @@ class Shape:
     hidden: frozenset[str] = frozenset()
     robot: str = ""
     units: tuple[tuple[str, str], ...] = ()
+    drive: bool | None = None
 
     @classmethod
     def of(cls, robot: Any, hidden: frozenset[str] | set[str] = frozenset(),
@@ -552,11 +577,14 @@ class Shape:
         lo, hi = robot.q_limits
         return cls(robot.n, robot.kinds, tuple(map(float, lo)), tuple(map(float, hi)),
                    frozenset(hidden), str(getattr(robot, "name", "")),
-                   tuple(sorted((units or {}).items())))
+                   tuple(sorted((units or {}).items())), getattr(robot, "drive", None) is not None)
 
     def unit_for(self, signal: Signal) -> str:
         """The unit of ``signal`` (its revolute-joint unit, for a per-joint one) here."""
-        return dict(self.units).get(signal.name, signal.unit)
+        unit = dict(self.units).get(signal.name)
+        if unit is not None:
+            return unit
+        return direct_drive_unit(signal.unit) if self.drive is False else signal.unit
 
     def joint_unit(self, i: int, per_joint: PerJoint) -> tuple[str, float]:
         """(unit, slider units per SI unit) of joint i (0-based) for a per-joint param.
@@ -632,6 +660,9 @@ class LabSpec:
                 raise ValueError(f"{self.id}: preset {preset.name!r} names unknown "
                                  f"parameters {sorted(unknown)}")
         for p in self.params:  # an implied value is a value like any other
+            unknown = {x for hidden in p.hides.values() for x in hidden} - set(names)
+            if unknown:
+                raise ValueError(f"{self.id}: {p.name} hides unknown parameters {sorted(unknown)}")
             for option, values in p.implies.items():
                 for other, value in values.items():
                     try:
@@ -684,6 +715,18 @@ class LabSpec:
                     spec = self if self.has(other) else self.full
                     out[other] = spec.param(other).validate(value)
         return out
+
+    def hidden(self, params: Mapping[str, Any]) -> frozenset[str]:
+        """The parameters the chosen options hide (`Param.hides`) for ``params``.
+
+        >>> spec = LabSpec("x", "", "", "", "", (Param("law", "", "", 0, 0, 0, "PD",
+        ...     kind="choice", options=("PD", "FL"), hides={"FL": ("K",)}),
+        ...     Param("K", "K", "", 0, 1, 0.1, 0.5)), ())
+        >>> sorted(spec.hidden({"law": "FL"})), sorted(spec.hidden({"law": "PD"}))
+        (['K'], [])
+        """
+        return frozenset(x for p in self.params if p.hides
+                         for x in p.hides.get(params.get(p.name), ()))
 
     def signal_names(self) -> list[str]:
         """The recorded signals (``record``), in spec order."""

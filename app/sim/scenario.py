@@ -37,7 +37,7 @@ from numba import njit
 from app.arm.trajectories import quintic_coefficients
 from app.control.base import Setpoint
 
-__all__ = ["Hold", "QuinticMoves", "Scenario", "Steps"]
+__all__ = ["Hold", "QuinticMoves", "Scenario", "Steps", "back_and_forth"]
 
 
 def _points(points: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
@@ -181,6 +181,22 @@ class QuinticMoves(Scenario):
         if m > 1:
             self._j = (self._j + 1) % m
             self._t0 = t
+
+
+def back_and_forth(kind: str, a: np.ndarray, b: np.ndarray, period: float,
+                   move_share: float = 0.5) -> Scenario:
+    """Between two joint vectors a, b (n,), forever: ``kind`` "steps" jumps to b at t = 0
+    and back to a one ``period`` [s] later (`Steps`); "quintic" moves a -> b in
+    ``move_share`` of the period, dwells the rest, and back (`QuinticMoves`).
+
+    >>> [float(back_and_forth("steps", [0.0], [1.0], 2.0).setpoint(t).q_d[0]) for t in (0, 2)]
+    [1.0, 0.0]
+    """
+    if kind == "steps":
+        return Steps([b, a], period=period)
+    if kind != "quintic":
+        raise ValueError(f"kind must be 'steps' or 'quintic', got {kind!r}")
+    return QuinticMoves([a, b], move_time=move_share * period, dwell=(1 - move_share) * period)
 
 
 @njit(cache=True)

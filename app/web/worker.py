@@ -421,10 +421,12 @@ class Worker:
         return out
 
     def op_history(self, sid: str, names: list[str] | None = None, since: float | None = None,
-                   max_points: int | None = None) -> dict[str, Any]:
+                   max_points: int | None = None, units: bool = False) -> dict[str, Any]:
+        """The history; with ``units`` {"history": ..., "units": one per element} (the CSV)."""
         h = self._get(sid)
         with h.lock:
-            return jsonable(h.s.history(names, since=since, max_points=max_points))
+            hist = jsonable(h.s.history(names, since=since, max_points=max_points))
+            return {"history": hist, "units": h.s.units(names)} if units else hist
 
     def op_close(self, sid: str) -> dict[str, Any]:
         self._get(sid)

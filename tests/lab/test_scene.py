@@ -6,11 +6,17 @@ import doctest
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+import app.lab.ghosts
 import app.lab.runtime
 import app.lab.scene
+import app.lab.shape
+import app.lab.sim_runtime
 from app.arm.dh import world_frames
-from app.lab.scene import ArmScene
+from app.lab.ghosts import GHOST_COLORS, GhostArms
+from app.lab.scene import ArmScene, arrow_pose
 from app.robots import load, names
 
 
@@ -53,6 +59,43 @@ def test_ghost_nodes_are_prefixed_and_translucent():
     assert not any(n.kind == "frame" for n in nodes)
 
 
-@pytest.mark.parametrize("module", [app.lab.scene, app.lab.runtime])
+@pytest.mark.parametrize("module", [app.lab.scene, app.lab.runtime, app.lab.ghosts, app.lab.shape,
+                                    app.lab.sim_runtime])
 def test_docstring_examples(module):
     assert doctest.testmod(module).failed == 0
+
+
+@given(tail=st.lists(st.floats(-2, 2), min_size=3, max_size=3),
+       v=st.lists(st.floats(-3, 3), min_size=3, max_size=3))
+@settings(max_examples=80, deadline=None)
+def test_an_arrow_pose_carries_its_vector_in_z_on_a_right_handed_frame(tail, v):
+    T = arrow_pose(tail, v)
+    np.testing.assert_allclose(T[:3, 3], tail, atol=0)
+    np.testing.assert_allclose(T[:3, 2], v, atol=1e-12)
+    np.testing.assert_allclose(T[3], [0, 0, 0, 1])
+    x, y = T[:3, 0], T[:3, 1]
+    np.testing.assert_allclose([x @ x, y @ y, x @ y], [1, 1, 0], atol=1e-12)
+    if np.linalg.norm(v) > 1e-9:
+        np.testing.assert_allclose(np.cross(x, y), np.asarray(v) / np.linalg.norm(v), atol=1e-9)
+
+
+@pytest.mark.parametrize("name", names())
+def test_ghost_arms_are_each_arm_posed_by_forward_kinematics(name):
+    robot = load(name)
+    rng = np.random.default_rng(3)
+    lo, hi = robot.q_limits
+    Q = rng.uniform(lo, hi, size=(5, robot.n))
+    ghosts = GhostArms(robot, 5, active=2)
+    poses = ghosts.pose_array(Q)
+    nodes = ghosts.nodes()
+    assert len(nodes) == len(poses) and len({n.name for n in nodes}) == len(nodes)
+    per = len(nodes) // 5
+    for k in range(5):
+        single = ArmScene(robot, prefix=f"ghost{k}/", frames=False, meshes=False)
+        np.testing.assert_allclose(poses[k * per:(k + 1) * per],
+                                   single.pose_array(world_frames(robot, Q[k])), atol=1e-12)
+        assert {n.style for n in nodes[k * per:(k + 1) * per]} == {"highlight" if k == 2 else ""}
+        assert {n.color for n in nodes[k * per:(k + 1) * per]} == {GHOST_COLORS[k]}
+    assert ghosts.set_active(0) and not ghosts.set_active(0)
+    with pytest.raises(ValueError, match="1 to 8"):
+        GhostArms(robot, 9)

@@ -7,6 +7,8 @@ robot model, not from the controller.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -46,40 +48,56 @@ def test_frozen_gains_stay_put_and_adapted_gains_move():
 
 
 def step_shapes(s: Session, joint: int, starts: list[float], period: float) -> list[tuple]:
-    """Per step window: (first peak of eps, opposite-sign peak / first peak, |eps| at the end)."""
+    """Per step window, with eps taken relative to where it settles (its value at the end
+    of the window: a geared arm keeps a small steady error): (first peak, opposite-sign
+    peak / first peak, peak-to-peak of the last 0.5 s / first peak)."""
     h = s.history(["eps"])
     t, e = np.array(h["t"]), np.array(h["eps"])[:, joint]
     out = []
     for ts in starts:
-        x = e[(t >= ts) & (t < ts + period)]
+        inside = (t >= ts) & (t < ts + period)
+        x = e[inside] - e[inside][-1]
         k = int(np.argmax(np.abs(x)))
         p1 = x[k]
-        out.append((p1, float(np.max(-np.sign(p1) * x[k:]) / abs(p1)), abs(x[-1])))
+        tail = x[t[inside] > ts + period - 0.5]
+        out.append((p1, float(np.max(-np.sign(p1) * x[k:]) / abs(p1)), np.ptp(tail) / abs(p1)))
     return out
 
 
-def test_load_drop_makes_the_response_ring_then_it_recovers():
+@pytest.mark.parametrize("preset,joints", [
+    ("direct drive: drop the load, watch it ring", (0, 1)),
+    ("drop the load, watch it ring", (1,)),
+])
+def test_load_drop_makes_the_response_ring_then_it_recovers(preset, joints):
     """Seed 000 §5.3: "if the load is dropped then weakly damped oscillations appear".
 
-    Direct-drive planar-2r (M*_22 changes 5x with a 1 kg load), gravity of the arm
-    compensated, steps every 3 s; the load falls at t = 4.5 s, between two steps.
-    Before the drop a step gives a one-sided error; after it the gains adapted to
-    the heavy arm make the light arm ring (an opposite-sign swing), and the error
-    still decays within each step (no divergence)."""
+    planar-2r (direct drive, M*_22 changes 5x with its 1 kg load) and articulated-6r
+    (20 kg; the RV6 gears shrink the load's share of M*, most where the arm is
+    stretched): gravity of the arm compensated, steps of 20° every 3 s from the stretched
+    arm; the load falls at t = 4.5 s, between two steps. Before the drop a step gives an
+    error that swings back little; after it the gains adapted to the heavy arm make the
+    light arm ring: the next step swings back at least twice as far (relative to its
+    peak) and by 40 % or more, and the oscillation still dies out within each step (no
+    divergence). The swing is visible on the page's ε plot: that joint's series is
+    there, in degrees, and the swing back is at least a few tenths of a degree."""
     period = 3.0
-    s = Session.open("mrac", robot="planar-2r", payload=1.0, gravity=True, motion="steps",
-                     period=period, amplitude=20.0)
+    s = Session.open("mrac")
+    s.preset(preset)
     M_loaded = s.state()["M_star"]
     s.run(4.5)
+    M_before = np.array(s.state()["M_star"])
     s.act("drop_load")
+    assert (np.array(s.state()["M_star"]) / M_before).min() < 0.6  # the arm got much lighter
     s.run(7.5)
     assert not s.paused
-    before, *after = step_shapes(s, 1, [3.0, 6.0, 9.0], period)
-    assert before[1] < 0.1                       # no swing back before the drop
-    assert all(a[1] > 0.3 for a in after)        # rings after it
-    assert all(a[2] < 0.1 * abs(a[0]) for a in after)  # and recovers within each step
+    plot = next(p for p in s.spec.plots if p.id == "eps")
+    for joint in joints:
+        before, after, later = step_shapes(s, joint, [3.0, 6.0, 9.0], period)
+        assert after[1] > max(0.4, 2.0 * before[1])           # rings after the drop
+        assert all(x[2] < 0.1 for x in (before, after, later))  # and dies out in each step
+        assert joint in [x.index for x in plot.series] and plot.unit == "deg"
+        assert math.degrees(after[1] * abs(after[0])) > 0.3
     assert any(e["kind"] == "info" and "dropped" in e["message"] for e in s.events())
-    assert s.state()["M_star"][1] < 0.5 * M_loaded[1]
     s.reset()
     assert s.state()["t"] == 0.0
     assert s.state()["M_star"] == pytest.approx(M_loaded)  # reset brings the load back

@@ -127,7 +127,8 @@ def test_history_csv_has_one_column_per_element_and_one_row_per_sample(api, sid)
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
     assert "attachment" in r.headers["content-disposition"]
     rows = list(csv.reader(io.StringIO(r.text)))
-    assert rows[0] == ["t"] + [f"q[{i}]" for i in range(1, 7)] + [f"e[{i}]" for i in range(1, 7)]
+    assert rows[0] == (["t [s]"] + [f"q[{i}] [rad]" for i in range(1, 7)]
+                       + [f"e[{i}] [rad]" for i in range(1, 7)])
     hist = api.get(f"/api/sessions/{sid}/history", params={"signals": "q,e"}).json()
     assert len(rows) - 1 == len(hist["t"])
     assert [float(x) for x in rows[-1][1:7]] == pytest.approx(hist["q"][-1])

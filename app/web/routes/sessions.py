@@ -90,31 +90,42 @@ async def history(sid: str, pool: PoolDep,
                            max_points=max_points)
 
 
-def history_csv(hist: dict[str, Any]) -> str:
-    """The history as CSV: t, then one column per element (q[1], T[1,2], ...).
+def history_csv(hist: dict[str, Any], units: dict[str, list[str]] | None = None) -> str:
+    """The history as CSV: t, then one column per element (q[1], T[1,2], ...), each header
+    with its unit where ``units`` gives one per element (`app.session.Session.units`).
 
-    >>> print(history_csv({"t": [0.0, 0.1], "q": [[1.0, 2.0], [3.0, 4.0]], "e": [0.5, None]}))
-    t,q[1],q[2],e
+    >>> print(history_csv({"t": [0.0, 0.1], "q": [[1.0, 2.0], [3.0, 4.0]], "e": [0.5, None]},
+    ...                   {"q": ["rad", "m"], "e": ["rad"]}))
+    t [s],q[1] [rad],q[2] [m],e [rad]
     0.0,1.0,2.0,0.5
     0.1,3.0,4.0,
     <BLANKLINE>
     """
+    units = units or {}
     t = hist.get("t", [])
     names = [k for k in hist if k != "t"]
-    header, getters = ["t"], []
+    header, getters = ["t [s]" if units else "t"], []
+
+    def with_units(name: str, cols: list[str]) -> list[str]:
+        u = units.get(name)
+        if not u or len(u) != len(cols):
+            return cols
+        return [f"{c} [{x}]" if x else c for c, x in zip(cols, u, strict=True)]
+
     for name in names:
         first = hist[name][0] if hist[name] else None
         if isinstance(first, list) and first and isinstance(first[0], list):
             rows, cols = len(first), len(first[0])
-            header += [f"{name}[{r + 1},{c + 1}]" for r in range(rows) for c in range(cols)]
+            header += with_units(name, [f"{name}[{r + 1},{c + 1}]" for r in range(rows)
+                                        for c in range(cols)])
             getters.append(lambda v, n=rows * cols: [x for row in v for x in row] if v
                            else [None] * n)
         elif isinstance(first, list):
             width = len(first)
-            header += [f"{name}[{i + 1}]" for i in range(width)]
+            header += with_units(name, [f"{name}[{i + 1}]" for i in range(width)])
             getters.append(lambda v, n=width: list(v) if v is not None else [None] * n)
         else:
-            header.append(name)
+            header += with_units(name, [name])
             getters.append(lambda v: [v])
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
@@ -131,10 +142,11 @@ def history_csv(hist: dict[str, Any]) -> str:
             summary="Recorded signals as a CSV download")
 async def history_download(sid: str, pool: PoolDep,
                            signals: Annotated[str | None, Query()] = None) -> Response:
-    hist = await pool.call(sid, "history", names=_signals(signals), since=None, max_points=None)
+    out = await pool.call(sid, "history", names=_signals(signals), since=None, max_points=None,
+                          units=True)
     info = pool.where.get(sid)
     lab = info[1] if info else "session"
-    return Response(history_csv(hist), media_type="text/csv", headers={
+    return Response(history_csv(out["history"], out["units"]), media_type="text/csv", headers={
         "Content-Disposition": f'attachment; filename="{lab}-{sid[:8]}.csv"'})
 
 

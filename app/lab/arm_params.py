@@ -1,0 +1,97 @@
+"""The sliders of a lab about a catalogue arm: robot picker, joint values, a live DH table.
+
+Written for the largest arm (``n_max`` joints); the page's shape keeps the robot's
+(`app.lab.spec.LabSpec.shaped`): q_i in degrees for a revolute joint and centimetres
+for a prismatic one, within its limits. Choosing a robot brings its home pose and
+(with ``dh=True``) its DH table into the sliders (``Param.implies``). The DH sliders
+are seed 000 eq. (3.1)'s θ_i offset [deg], d_i [m], a_i [m], α_i [deg]; changing one
+rebuilds the model (route "rebuild").
+
+>>> values = robot_sliders("planar-2r")
+>>> values["a1"], values["q2"], values["a3"]
+(0.5, 90.0, 0.0)
+>>> q = joints_from_sliders(robot_from_sliders({"robot": "planar-2r", **values}), values)
+>>> np.degrees(q).round(9).tolist()
+[-45.0, 90.0]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from app.arm.robot import Robot
+from app.lab.spec import Param, Params, Shape
+from app.robots import shared
+
+__all__ = ["dh_params", "joint_params", "joints_from_sliders", "robot_from_sliders",
+           "robot_param", "robot_sliders"]
+
+KEYS = ("q", "theta", "d", "a", "alpha")
+
+
+def robot_sliders(name: str, n_max: int = 6, dh: bool = True) -> dict[str, float]:
+    """The slider values of catalogue robot ``name``: q_i of its home pose (slider units)
+    and, with ``dh``, its DH table (joints beyond its n: 0)."""
+    robot = shared(name)
+    home, shape = robot.pose("home"), Shape.of(robot)
+    keys = KEYS if dh else KEYS[:1]
+    out = {f"{key}{i + 1}": 0.0 for key in keys for i in range(n_max)}
+    for i, lk in enumerate(robot.links):
+        values = (home[i] * shape.joint_unit(i, "position")[1], math.degrees(lk.theta), lk.d,
+                  lk.a, math.degrees(lk.alpha))
+        out.update({f"{key}{i + 1}": round(float(v), 9)
+                    for key, v in zip(keys, values[:len(keys)], strict=True)})
+    return out
+
+
+def robot_param(robots: Sequence[str], default: str, dh: bool = True, n_max: int = 6) -> Param:
+    """The robot picker; a choice brings the robot's slider values (`robot_sliders`)."""
+    return Param("robot", "Robot", "", 0, 0, 0, default, "catalogue robot; its home pose"
+                 + (" and DH table load" if dh else " loads") + " into the sliders",
+                 kind="choice", options=tuple(robots), route="rebuild", group="Robot",
+                 implies={r: robot_sliders(r, n_max, dh) for r in robots})
+
+
+def joint_params(default: str, n_max: int = 6, group: str = "Joints") -> tuple[Param, ...]:
+    """q_1 .. q_n_max: joint angle [deg] or travel [cm], within the joint's limits."""
+    d0 = robot_sliders(default, n_max, dh=False)
+    return tuple(Param(f"q{i}", f"q{i}", "deg", -270.0, 270.0, 1.0, d0[f"q{i}"],
+                       f"joint {i}: angle or travel, within its limits", group=group, joint=i,
+                       per_joint="position") for i in range(1, n_max + 1))
+
+
+def dh_params(default: str, n_max: int = 6) -> tuple[Param, ...]:
+    """θ_i offset, d_i, a_i, α_i of every link i (seed 000 eq. (3.1)), route "rebuild"."""
+    d0, out = robot_sliders(default, n_max), []
+    for i in range(1, n_max + 1):
+        kw = {"group": f"DH link {i}", "route": "rebuild", "joint": i}
+        out += [Param(f"theta{i}", f"θ{i},0", "deg", -180.0, 180.0, 1.0, d0[f"theta{i}"],
+                      f"angle offset about z_{i - 1}, (3.1)", **kw),
+                Param(f"d{i}", f"d{i}", "m", -1.5, 1.5, 0.01, d0[f"d{i}"],
+                      f"offset along z_{i - 1}, (3.1)", **kw),
+                Param(f"a{i}", f"a{i}", "m", -1.5, 1.5, 0.01, d0[f"a{i}"],
+                      f"length along x_{i}, (3.1)", **kw),
+                Param(f"alpha{i}", f"α{i}", "deg", -180.0, 180.0, 1.0, d0[f"alpha{i}"],
+                      f"twist about x_{i}, (3.1)", **kw)]
+    return tuple(out)
+
+
+def robot_from_sliders(params: Params) -> Robot:
+    """The catalogue robot ``params["robot"]`` with the DH sliders' θ, d, a, α (inertia
+    unchanged)."""
+    robot = shared(params["robot"])
+    for i in range(robot.n):
+        k = i + 1
+        robot = robot.with_link(i, theta=math.radians(params[f"theta{k}"]), d=params[f"d{k}"],
+                                a=params[f"a{k}"], alpha=math.radians(params[f"alpha{k}"]))
+    return robot
+
+
+def joints_from_sliders(robot: Robot, params: Params) -> np.ndarray:
+    """(n,) joint values in SI (rad, m) from the q_i sliders (deg, cm)."""
+    shape = Shape.of(robot)
+    return np.array([params[f"q{i + 1}"] / shape.joint_unit(i, "position")[1]
+                     for i in range(robot.n)])

@@ -1,0 +1,39 @@
+"""Plots several labs declare the same way: a signal over the joints, a root locus.
+
+>>> p = root_locus_plot("locus", "Root locus over K_P")
+>>> [(s.kind, s.x.signal, s.x.index) for s in p.series][::4]
+[('line', 'locus', (None, 0, 0)), ('marker', 'poles', (0, 0))]
+>>> [s.label for s in joints_plot("e", "Error", "rad", "e", 2).series]
+['e1', 'e2']
+"""
+
+from __future__ import annotations
+
+from app.lab.spec import Pick, Plot, Series, XYPlot, XYSeries
+
+__all__ = ["joints_plot", "root_locus_plot"]
+
+
+def joints_plot(signal: str, title: str, unit: str, label: str, joints: int = 6,
+                scale: float = 1.0) -> Plot:
+    """A time plot of a per-joint signal, one series per joint (``label`` + joint number)
+    for the first ``joints`` joints; the page's shape keeps the robot's (`LabSpec.shaped`)."""
+    return Plot(signal, title, unit, tuple(Series(signal, i, f"{label}{i + 1}")
+                                           for i in range(joints)), scale)
+
+
+def root_locus_plot(id: str, title: str, locus: str = "locus", poles: str = "poles",
+                    branches: int = 4, unit: str = "1/s") -> XYPlot:
+    """Im against Re of each branch of a state value ``locus`` (N, branches, 2) (the poles
+    over a gain range, one branch per column), and one marker per pole of the signal
+    ``poles`` (branches, 2) (Re, Im now), on equal axes."""
+    def branch(b: int) -> XYSeries:
+        return XYSeries(Pick(locus, (None, b, 0), "state"), Pick(locus, (None, b, 1), "state"),
+                        f"branch {b + 1}")
+
+    def pole(b: int) -> XYSeries:
+        return XYSeries(Pick(poles, (b, 0), "state"), Pick(poles, (b, 1), "state"),
+                        f"p{b + 1}", "marker")
+
+    return XYPlot(id, title, "Re", unit, "Im", unit,
+                  (*map(branch, range(branches)), *map(pole, range(branches))), equal=True)
