@@ -122,7 +122,7 @@ class FlexibleJointRuntime(FlexibleSimRuntime):
     def values(self) -> dict[str, Any]:
         out, kind, gains = super().values(), _KIND[self.params["controller"]], LOCUS_KP
         out["locus"] = (np.broadcast_to(out["poles"], (LOCUS_POINTS, 4, 2)).copy()
-                        if kind == "fl" else self.locus(kind, self.params["Kd"], gains))
+                        if kind == "fl" else self.locus(kind, self.params["Kd"], gains, out["q_d"]))
         out["locus_Kp"] = gains
         out["link_pd_limit"] = fx.link_pd_stability_limit(self.model, Kd=self.params["Kd"])
         return out

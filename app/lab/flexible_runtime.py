@@ -46,8 +46,9 @@ def flexible_params(params: Mapping[str, Any]) -> FlexibleJointParams:
 
 
 @lru_cache(maxsize=64)
-def _locus(kind: str, Kd: float, gains: tuple[float, ...], p: FlexibleJointParams) -> np.ndarray:
-    L = fx.root_locus(kind, np.array(gains), Kd, p)
+def _locus(kind: str, Kd: float, gains: tuple[float, ...], p: FlexibleJointParams,
+           q1_eq: float) -> np.ndarray:
+    L = fx.root_locus(kind, np.array(gains), Kd, p, q1_eq)
     return np.stack((L.real, L.imag), axis=-1)
 
 
@@ -85,10 +86,12 @@ class FlexibleSimRuntime(SimRuntime):
             kept = self._poles = (q_d, self.params, np.column_stack((pl.real, pl.imag)))
         return kept[2]
 
-    def locus(self, kind: str, Kd: float, gains: np.ndarray) -> np.ndarray:
+    def locus(self, kind: str, Kd: float, gains: np.ndarray, q1_eq: float = 0.0) -> np.ndarray:
         """(N, 4, 2) Re, Im of a PD's poles at each K_P of ``gains`` (N,), one branch per
-        column (`app.control.flexible.root_locus`), K_D = Kd; a copy."""
-        return _locus(kind, float(Kd), tuple(map(float, gains)), self.model).copy()
+        column (`app.control.flexible.root_locus`), K_D = Kd, linearised at q1 = q1_eq (the
+        set point, as `poles_at`); a copy."""
+        return _locus(kind, float(Kd), tuple(map(float, gains)), self.model,
+                      float(q1_eq)).copy()
 
     def scene_nodes(self) -> list[SceneNode]:
         return FlexibleJointScene().nodes()

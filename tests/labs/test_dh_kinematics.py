@@ -90,3 +90,31 @@ def test_robot_change_loads_its_table_and_home_pose():
     assert np.array(s.state()["J"]).shape == (6, 3)
     h = s.history(["tcp"])
     assert all(len(v) == 3 for v in h["tcp"])
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_page_shows_this_robots_joints_in_their_units_and_its_dh_table_in_degrees(name):
+    """q_i sliders: deg for a revolute joint, cm for a prismatic one, range = the joint's
+    limits; DH links beyond n are gone; the DH table panel is the table at q with the
+    headers θ, d, a, α in deg, m, m, deg, one row per link; J has one column per joint."""
+    robot = load(name)
+    s = Session.open("dh-kinematics", robot=name)
+    spec = s.spec
+    lo, hi = robot.q_limits
+    for i in range(1, 7):
+        assert spec.has(f"q{i}") == spec.has(f"a{i}") == (i <= robot.n)
+    for i, lk in enumerate(robot.links):
+        p = spec.param(f"q{i + 1}")
+        assert p.unit == ("deg" if lk.kind == "R" else "cm")
+        assert (p.min, p.max) == pytest.approx((lo[i] * unit(robot, i), hi[i] * unit(robot, i)))
+        assert p.min <= s.params[p.name] <= p.max
+    table = next(p for p in spec.panels if p.id == "dh")
+    assert table.cols == ("θ", "d", "a", "α") and table.col_units == ("deg", "m", "m", "deg")
+    assert table.rows == tuple(f"link {i}" for i in range(1, robot.n + 1))
+    shown = np.array(s.state()["dh"]) * np.array(table.col_scale)
+    q = np.array(s.state()["q"])
+    np.testing.assert_allclose(shown[:, [1, 2]], robot.dh_table(q)[:, [1, 2]], atol=1e-12)
+    np.testing.assert_allclose(shown[:, 0], np.degrees(robot.dh_table(q)[:, 0]), atol=1e-9)
+    J = next(p for p in spec.panels if p.id == "J")
+    assert J.cols == tuple(f"q{i}" for i in range(1, robot.n + 1))
+    assert np.array(s.state()["J"]).shape == (6, robot.n)

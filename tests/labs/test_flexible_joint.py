@@ -114,3 +114,50 @@ def test_root_locus_and_scene():
     twist = math.acos(np.clip((np.trace(R_link.T @ R_rotor) - 1) / 2, -1, 1))
     assert twist > 0 and abs(st["q2"] - st["q1"]) > 1e-3
     assert set(poses) == {n.name for n in s.scene_nodes()[1]} and (q1, q2) == (0.0, 0.0)
+
+
+def test_the_root_locus_is_an_xy_plot_of_continuous_branches_through_the_current_poles():
+    """Seed 001 §7.7: link-PD with K_D = 0 crosses the imaginary axis at K_P = k; the page's
+    XY plot draws the branches of `locus` (each continuous in K_P: the poles at every
+    gain are the roots of the characteristic polynomial linearised at the set point, in
+    branch order) and marks the poles of the moment, which lie on the locus when K_P is
+    one of its gains."""
+    s = Session.open("flexible-joint", controller="link-PD")
+    plot = next(p for p in s.spec.plots if p.id == "locus")
+    st = s.state()
+    locus, gains = np.array(st["locus"]), np.array(st["locus_Kp"])
+    lines = [x for x in plot.series if x.kind == "line"]
+    marks = [x for x in plot.series if x.kind == "marker"]
+    assert len(lines) == 4 == len(marks) and plot.equal
+    for x in lines:  # each branch moves little from one gain to the next
+        re, im = x.x.take(locus), x.y.take(locus)
+        assert re.shape == gains.shape and np.max(np.hypot(np.diff(re), np.diff(im))) < 2.0
+    P = s.params  # §7.7: p_l(s) p_m(s) - k^2 + k K_P, p_l with gravity's Mgl cos q_d
+    p_l = [P["I"], P["B_l"], P["k"] + P["Mgl"] * math.cos(st["q_d"])]
+    p_m = [P["J"], P["B_m"], P["k"]]
+    for j in range(0, len(gains), 7):
+        poly = np.polymul(p_l, p_m) + np.r_[0, 0, 0, 0, P["k"] * gains[j] - P["k"] ** 2]
+        got = np.sort_complex(locus[j, :, 0] + 1j * locus[j, :, 1])
+        np.testing.assert_allclose(got, np.sort_complex(np.roots(poly)), atol=1e-6)
+    crossing = gains[np.argmax(locus[:, :, 0].max(axis=1) > 0)]
+    assert gains[np.searchsorted(gains, 20.0) - 1] < 20.0 <= crossing <= 20.0 + np.diff(gains)[0]
+    s.set(Kp=float(gains[3]))
+    poles = np.array(s.state()["poles"])
+    on_locus = locus[3, :, 0] + 1j * locus[3, :, 1]
+    for b, x in enumerate(marks):
+        z = x.x.take(poles)[0] + 1j * x.y.take(poles)[0]
+        assert np.min(np.abs(on_locus - z)) < 1e-9, b
+
+
+def test_switching_to_link_pd_brings_a_stable_gain_and_back_again():
+    s = Session.open("flexible-joint", period=20.0)
+    assert s.params["Kp"] == 30.0 > s.params["k"]  # the motor-PD default is above k
+    s.set(controller="link-PD")
+    assert s.params["Kp"] == 10.0 < s.params["k"] and s.params["Kd"] == 0.0
+    s.run(20.0)
+    assert not s.paused
+    assert envelope_ratio(s, (1.0, 3.0), (15.0, 17.0)) < 0.8  # rings down
+    s.set(controller="motor-PD")
+    assert (s.params["Kp"], s.params["Kd"]) == (30.0, 1.0)
+    s.set(controller="link-PD", Kp=15.0)  # a value named in the change wins
+    assert s.params["Kp"] == 15.0

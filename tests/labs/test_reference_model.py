@@ -149,3 +149,18 @@ def test_slower_controller_sampling_degrades_the_tracking():
         worst[h] = np.abs(q - (q[0] + D * pt2_step(t, 0.1, 1.0)[:, None])).max() / D
         np.testing.assert_allclose(np.diff(t), max(0.004, int(h) * 1e-3), atol=1e-9)
     assert worst["20"] > 3 * worst["1"]
+
+
+def test_planar_2r_pages_show_two_joints_with_data_and_torques_in_newton_metres():
+    """No "Joint 3" plot and no series of a joint the arm lacks (they were drawn as NaN,
+    which blanked the e and U_s charts); U_s is the joint torque, plotted in N m; the
+    angle plots are in the sliders' degrees."""
+    s = Session.open("reference-model", robot="planar-2r")
+    s.run(0.5)
+    plots = {p.id: p for p in s.spec.plots}
+    assert set(plots) == {"q1", "q2", "e", "U_s"}
+    assert [x.index for x in plots["e"].series] == [0, 1] == [x.index for x in plots["U_s"].series]
+    assert plots["U_s"].unit == "N m" and plots["q1"].unit == plots["e"].unit == "deg"
+    h = s.history_arrays(["e", "U_s"])
+    assert h["e"].shape[1] == 2 and np.all(np.isfinite(h["U_s"]))
+    assert plots["e"].scale == pytest.approx(180.0 / math.pi)
