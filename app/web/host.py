@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from app.web.numbers import numbers_html
-from app.web.plots import history_arrays, plot_arrays, plot_signals
+from app.web.plots import history_arrays, plot_arrays, plot_signals, time_plots
 from app.web.scene import SceneLayout
 
 __all__ = ["HostedSession", "jsonable"]
@@ -92,7 +92,7 @@ class HostedSession:
         self._post = post if post is not None else (lambda fn: fn())
         self._layout: SceneLayout | None = None
         self._event_seq = -1
-        self._plot_names = plot_signals(self.spec.plots)
+        self._plot_names = plot_signals(time_plots(self.spec.plots))
         self._plot_window = plot_window_s
         self._plot_points = plot_points
         # Real-time factor over a sliding window: simulated / wall seconds.
@@ -291,7 +291,7 @@ class HostedSession:
             arrays = history_arrays(history, self._plot_names)
             plot_data = [tuple(np.ascontiguousarray(a, dtype=np.float64)
                                for a in plot_arrays(p, history, arrays))
-                         for p in self.spec.plots]
+                         for p in time_plots(self.spec.plots)]
         status = (t, self.playing, paused, self.rtf)
 
         def apply() -> None:

@@ -17,10 +17,16 @@ import numpy as np
 
 from app.lab.spec import Plot
 
-__all__ = ["PALETTE", "history_arrays", "plot_arrays", "plot_signals", "uplot_config"]
+__all__ = ["PALETTE", "history_arrays", "plot_arrays", "plot_signals", "time_plots",
+           "uplot_config"]
 
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
            "#5c7cfa")
+
+
+def time_plots(plots: Sequence[Any]) -> list[Plot]:
+    """The time plots of a spec's plots (the charts drawn here; XY plots are not)."""
+    return [p for p in plots if isinstance(p, Plot)]
 
 
 def plot_signals(plots: Sequence[Plot]) -> list[str]:

@@ -17,7 +17,7 @@ import numpy as np
 from app.lab.spec import LabSpec
 from app.web.fastpath import update_gui
 from app.web.panel import Panel, PanelHost
-from app.web.plots import uplot_config
+from app.web.plots import time_plots, uplot_config
 from app.web.scene import Frame, SceneLayout, SceneView
 
 __all__ = ["LabView"]
@@ -64,7 +64,7 @@ class LabView:
         self.plots = []
         if self.panel.plot_folder is not None:
             with self.panel.plot_folder:
-                for p in spec.plots:
+                for p in time_plots(spec.plots):
                     # Never an empty x column: viser's chart keeps its x zoom relative to the
                     # data span, and the span of no data (inf - inf) would stick as NaN.
                     blank = (np.array([0.0, 1.0]),) + tuple(
