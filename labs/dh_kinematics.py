@@ -126,7 +126,8 @@ SPEC = LabSpec(
     panels=(MatrixPanel("dh", "DH table at q", "dh", tuple(f"link {i}" for i in range(1, 7)),
                         ("θ", "d", "a", "α"), ("deg", "m", "m", "deg"),
                         (math.degrees(1.0), 1.0, 1.0, math.degrees(1.0))),
-            MatrixPanel("T_0_n", "Tool pose T_0_n", "T_0_n", cols=("x_n", "y_n", "z_n", "o_n [m]")),
+            MatrixPanel("T_0_n", "Tool pose T_0_n", "T_0_n", cols=("x_n", "y_n", "z_n", "o_n"),
+                        col_units=("", "", "", "m")),
             MatrixPanel("J", "Jacobian J (3.4)", "J", ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z"),
                         tuple(f"q{i}" for i in range(1, 7)))),
     presets=(

@@ -1,10 +1,14 @@
 """The lab framework: what a lab page declares and how it runs.
 
 `app.lab.spec` is the declaration a module in ``labs/`` writes (parameters with
-the lecture's symbols, signals, plots, panels, scene nodes, presets, text);
-`app.lab.runtime` turns it into a running lab (kinematic, time-stepped
-kinematic, or a MuJoCo plant in the loop), `app.lab.recorder` keeps its
-history and `app.lab.scene` draws an arm from its DH table. It sits between
-the simulation (`app.sim`) and the Session API (`app.session`); it knows
-nothing of the web.
+the lecture's symbols and routes, signals, plots, panels, scene nodes, presets,
+tasks, text), sized for the robot in use by `app.lab.shape`; `app.lab.runtime`
+turns it into a running lab: `KinematicRuntime`, `app.lab.timed`'s
+time-stepped kinematic runtime, or `app.lab.sim_runtime`'s plant in the loop
+built from a lab's small builders (`app.lab.flexible_runtime` for the flexible
+joint). `app.lab.recorder` keeps the history of the whole run, `app.lab.scene`
+and `app.lab.ghosts` draw arms, arrows and ghosts, `app.lab.arm_params` and
+`app.lab.charts` are the sliders and plots several labs declare alike. It sits
+between the simulation (`app.sim`) and the Session API (`app.session`); it
+knows nothing of the web.
 """

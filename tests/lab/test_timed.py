@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import app.lab.timed
-from app.lab.spec import LabSpec, Param, ParamError, Plot, Series, Signal
+from app.lab.spec import LabSpec, Param, ParamError, Plot, SceneNode, Series, Signal
 from app.lab.timed import TimedKinematicRuntime
 from app.session import Session
 
@@ -34,11 +34,16 @@ class Decay(TimedKinematicRuntime):
         return {"q": x.copy(), "norm": float(np.linalg.norm(x)),
                 "small": float(np.linalg.norm(x) < 0.05)}
 
-    def scene_nodes(self):
-        return []
+    def scene_nodes(self):  # a trail of q and a label: both dynamic (geometry from scene_data)
+        return [SceneNode("trail", "polyline", (0.005,)), SceneNode("norm", "label")]
 
     def scene_poses(self):
-        return {}
+        return {"trail": np.eye(4), "norm": np.eye(4)}
+
+    def scene_data(self):
+        q = self.history_arrays(["q"])["q"]
+        return {"trail": np.column_stack((q, np.zeros(len(q)))),
+                "norm": f"|q| = {np.linalg.norm(self.x):.3f} rad"}
 
 
 SPEC = LabSpec(
@@ -126,6 +131,20 @@ def test_entering_a_singular_region_emits_one_event():
     singular = [e for e in s.events() if e["kind"] == "singular"]
     assert len(singular) == 1 and singular[0]["t"] == pytest.approx(
         math.log(1.118034 / 0.05) / 2.0, abs=0.005)
+
+
+def test_dynamic_nodes_take_their_geometry_from_scene_data():
+    s = Session(SPEC, SPEC.build(SPEC.defaults()))
+    _, nodes = s.scene_nodes()
+    assert all(n.dynamic for n in nodes)
+    s.run(0.5)
+    data = s.scene_data()
+    trail = data["trail"]
+    assert trail.shape == (len(s.history()["t"]), 3)
+    np.testing.assert_allclose(trail[-1, :2], s.state()["q"], atol=1e-12)
+    assert data["norm"] == f"|q| = {math.hypot(*s.state()['q']):.3f} rad"
+    trail[:] = 0.0  # a copy: the lab's own data is not the caller's
+    assert s.scene_data()["trail"].any()
 
 
 def test_docstring_examples():
