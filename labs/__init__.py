@@ -7,8 +7,8 @@ and ``SPEC.build(params)`` assembles the running model (app.lab.runtime).
 
 Lecture order first, any further labs after them by id:
 
->>> ids()[:5]
-['euler-angles', 'dh-kinematics', 'reference-model', 'mrac', 'flexible-joint']
+>>> ids().index("euler-angles") < ids().index("dh-kinematics") < ids().index("mrac")
+True
 >>> spec("mrac").section.startswith("Seed 000")
 True
 """
@@ -24,7 +24,10 @@ from app.lab.spec import LabSpec
 __all__ = ["ids", "spec", "specs"]
 
 #: The order of the landing page (lecture order).
-ORDER = ("euler-angles", "dh-kinematics", "reference-model", "mrac", "flexible-joint")
+ORDER = ("frames", "euler-angles", "dh-kinematics", "jacobian-statics", "inverse-kinematics",
+         "path-planning", "trajectories", "dynamics", "actuators", "joint-pid",
+         "reference-model", "cascade", "mrac", "nonlinear-control", "flexible-joint",
+         "constrained-dynamics", "impedance", "camera-vision", "visual-servo")
 
 
 @cache

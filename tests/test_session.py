@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import app.session
+import labs
 from app.lab.spec import ParamError
 from app.robots import load
 from app.session import Session, SessionError, lab_ids, lab_spec
@@ -20,7 +21,9 @@ FIRST_FIVE = ["euler-angles", "dh-kinematics", "reference-model", "mrac", "flexi
 
 
 def test_registry_lists_the_first_five_labs_in_lecture_order():
-    assert lab_ids()[:5] == FIRST_FIVE
+    assert set(FIRST_FIVE) <= set(lab_ids())
+    known = [i for i in labs.ORDER if i in lab_ids()]
+    assert lab_ids()[:len(known)] == known  # the landing page in lecture order
 
 
 def test_unknown_lab_is_a_session_error_naming_the_labs():
