@@ -1,10 +1,8 @@
 """Euler angles: three turns build an orientation, and the inverse map gets them back.
 
-Seed 000 §2.4-2.5 (rotation matrices, Z-Y-X Euler angles A, B, C, eqs.
-(2.11)-(2.14)) and seed 001 §2.1 (ZYZ Euler angles, roll-pitch-yaw). The
-student turns three sliders, sees the intermediate frames K', K'' and the
-target K_W, the matrix R, the angles recovered from R (both solutions), and
-the singular configurations where the inverse map loses an angle.
+Seed 000 §2.4-2.5 (Z-Y-X Euler angles A, B, C, eqs. (2.11)-(2.14)) and seed 001 §2.1 (ZYZ,
+roll-pitch-yaw): three sliders, the frames K', K'' and K_W, the matrix R, the angles
+recovered from R (both solutions), and the singular cases where the inverse loses an angle.
 
 >>> rt = SPEC.build(SPEC.defaults())
 >>> rt.values()["angles"].round(9).tolist()
@@ -22,32 +20,30 @@ import numpy as np
 from app.arm import rotations as rot
 from app.lab.runtime import KinematicRuntime
 from app.lab.scene import pose_from
-from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
+from app.lab.spec import LabSpec, MatrixPanel, Param, Plot, Preset, SceneNode, Series, Signal
 
-TEXT = """\
-### Orientation by three angles
+TEXT = r"""### Orientation by three angles
 
-**Seed 000, Z-Y-X Euler angles A, B, C** (§2.5). Turn K_R about z_R by A (→ K′),
-then about y′ by B — *in the negative y′ direction* — (→ K″, with x″ = x_W), then
-about x″ by C (→ K_W):
+**Seed 000, Z-Y-X Euler angles $A, B, C$** (§2.5). Turn $K_R$ about $z_R$ by $A$ (→ $K'$),
+then about $y'$ by $B$ — *in the negative $y'$ direction* — (→ $K''$, with $x'' = x_W$),
+then about $x''$ by $C$ (→ $K_W$):
+$$R = R_z(A)\,R_y(-B)\,R_x(C) \tag{2.12}$$
+$$l = x_W = (\cos A\cos B,\; \sin A\cos B,\; \sin B)^T \tag{2.13}$$
+$$A = \operatorname{atan2}(l_y, l_x), \quad B = \arcsin l_z, \quad
+C = \operatorname{atan2}(m_z, n_z) \tag{2.14}$$
+Seed 000's $B$ turns about $-y'$, so its $R$ differs from the common
+$R_z(A)\,R_y(B)\,R_x(C)$ in the sign of $B$: seed 000's $(A, B, C)$ is seed 001's
+roll-pitch-yaw $(\phi, \theta, \psi) = (A, -B, C)$. (Seed 000 prints the elementary
+matrices with $R_y$ twice; the third is $R_x(C)$.)
 
-    R = Rz(A) · Ry(−B) · Rx(C)                                   (2.12)
+**Seed 001, ZYZ** (§2.1.4): $R = R_z(\phi)\,R_y(\theta)\,R_z(\psi)$,
+$\theta = \operatorname{atan2}(\pm\sqrt{1 - r_{33}^2},\, r_{33})$.
 
-    l = x_W = (cA·cB, sA·cB, sB)ᵀ                                (2.13)
+**Seed 001, roll-pitch-yaw** (§2.1.4): $R = R_z(\phi)\,R_y(\theta)\,R_x(\psi)$ — roll $\psi$
+about the fixed $x$, pitch $\theta$ about the fixed $y$, yaw $\phi$ about the fixed $z$.
 
-    A = atan2(l_y, l_x),  B = arcsin(l_z),  C = atan2(m_z, n_z)   (2.14)
-
-⚠ Seed 000's B turns about −y′, so its R differs from the common
-Rz(A)·Ry(B)·Rx(C) in the sign of B: seed 000 (A, B, C) is seed 001's roll-pitch-yaw
-(φ, θ, ψ) = (A, −B, C).
-
-**Seed 001, ZYZ** (§2.1.4): R = Rz(φ) · Ry(θ) · Rz(ψ), θ = atan2(±√(1 − r₃₃²), r₃₃).
-
-**Seed 001, roll-pitch-yaw** (§2.1.4): R = Rz(φ) · Ry(θ) · Rx(ψ) — roll ψ about the
-fixed x, pitch θ about fixed y, yaw φ about fixed z.
-
-Every R has two angle triples (*angles* and *angles_alt*). At **B = ±90°** (ABC, RPY)
-or **θ = 0°, 180°** (ZYZ) the first and last turn share an axis: only their sum or
+Every $R$ has two angle triples (*angles* and *angles_alt*). At $B = \pm 90°$ (ABC, RPY)
+or $\theta = 0°, 180°$ (ZYZ) the first and last turn share an axis: only their sum or
 difference is defined — the inverse map is *singular* (gimbal lock).
 """
 
@@ -79,6 +75,8 @@ PLOTS = (
         Series("angles", i, label) for i, label in enumerate(("A | φ", "B | θ", "C | ψ")))),
     Plot("singular", "Singular", "", (Series("singular", None, "singular"),)),
 )
+PANELS = (MatrixPanel("R", "R: the axes of K_W in K_R, (2.12)", "R", ("x_R", "y_R", "z_R"),
+                      ("x_W", "y_W", "z_W")),)
 
 #: Forward map, inverse map and intermediate frames of each convention (app.arm.rotations).
 _MAPS = {
@@ -104,31 +102,19 @@ class EulerRuntime(KinematicRuntime):
     def compute(self, params: Mapping[str, Any]) -> dict[str, Any]:
         forward, inverse, steps = _MAPS[params["convention"]]
         angles = [math.radians(params[k]) for k in ("A", "B", "C")]
-        R = forward(*angles)
-        first = inverse(R)
-        second = inverse(R, branch=-1)
-        frames = steps(*angles)
-        return {
-            "q": np.array(angles), "qd": np.zeros(3),
-            "R": R,
-            "angles": np.degrees(list(first)),
-            "angles_alt": np.degrees(list(second)),
-            "singular": float(first.singular),
-            "R_R_1": frames.R_R_1,
-            "R_R_2": frames.R_R_2,
-        }
+        R, frames = forward(*angles), steps(*angles)
+        first, second = inverse(R), inverse(R, branch=-1)
+        return {"q": np.array(angles), "qd": np.zeros(3), "R": R,
+                "angles": np.degrees(list(first)), "angles_alt": np.degrees(list(second)),
+                "singular": float(first.singular), "R_R_1": frames.R_R_1, "R_R_2": frames.R_R_2}
 
     def singular_message(self) -> str:
         return _SINGULAR[self.params["convention"]]
 
     def scene_nodes(self) -> list[SceneNode]:
-        return [
-            SceneNode("K_R", "frame", (0.4,), label="K_R"),
-            SceneNode("K1", "frame", (0.4,), label="K′"),
-            SceneNode("K2", "frame", (0.4,), label="K″"),
-            SceneNode("K_W", "frame", (0.4,), label="K_W"),
-            SceneNode("body", "box", (0.3, 0.18, 0.08), (90, 160, 220), 0.6),
-        ]
+        return [*(SceneNode(name, "frame", (0.4,), label=label) for name, label in (
+            ("K_R", "K_R"), ("K1", "K′"), ("K2", "K″"), ("K_W", "K_W"))),
+            SceneNode("body", "box", (0.3, 0.18, 0.08), (90, 160, 220), 0.6)]
 
     def scene_poses(self) -> dict[str, np.ndarray]:
         v = self._values
@@ -139,19 +125,21 @@ class EulerRuntime(KinematicRuntime):
 
 
 SPEC = LabSpec(
-    id="euler-angles",
-    title="Euler angles",
-    section="Seed 000 §2.4-2.5; seed 001 §2.1",
+    id="euler-angles", title="Euler angles", section="Seed 000 §2.4-2.5; seed 001 §2.1",
     summary="Three turns make an orientation; get them back from R, and see gimbal lock.",
-    text=TEXT,
-    params=PARAMS,
-    signals=SIGNALS,
-    plots=PLOTS,
-    build=EulerRuntime,
-    presets={
-        "gimbal lock (B = 90°)": {"convention": "abc", "A": 30.0, "B": 90.0, "C": 10.0},
-        "second solution (B = 160°)": {"convention": "abc", "A": 30.0, "B": 160.0, "C": 10.0},
-        "ZYZ singular (θ = 0°)": {"convention": "zyz", "A": 40.0, "B": 0.0, "C": 20.0},
-        "RPY equals ABC with θ = −B": {"convention": "rpy", "A": 30.0, "B": -20.0, "C": 10.0},
-    },
+    text=TEXT, params=PARAMS, signals=SIGNALS, plots=PLOTS, build=EulerRuntime, panels=PANELS,
+    presets=(
+        Preset("gimbal lock (B = 90°)", {"B": 90.0}, "x_W points along z_R: A and C turn "
+               "about the same axis, only A + C is recovered — the singular event fires."),
+        Preset("second solution (B = 160°)", {"B": 160.0}, "The recovered angles differ from "
+               "the sliders, yet rebuild the same R: (A ± 180°, 180° − B, C ± 180°)."),
+        Preset("ZYZ singular (θ = 0°)", {"convention": "zyz", "A": 40.0, "B": 0.0, "C": 20.0},
+               "Both turns about z: only φ + ψ = 60° is defined."),
+        Preset("RPY equals ABC with θ = −B", {"convention": "rpy", "B": -20.0}, "The same R as "
+               "the default seed 000 angles (30°, 20°, 10°): seed 000's B is −θ."),
+    ),
+    tasks=("Turn B to 90°: which two sliders now move K_W the same way?",
+           "Compare R for abc and rpy with the same three numbers.",
+           "Read the second solution: check that it rebuilds the same R.",
+           "ZYZ: find the two values of θ where the inverse map is singular."),
 )
