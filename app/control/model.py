@@ -15,9 +15,13 @@ Equations:
   (`M_star`, `b_star` via app.arm.actuators.M_star / b_star);
 - the same inverse model evaluated as eq. (4.16), U_s = K_M^-1 S_G^-1 tau +
   K_M^-1 [J_A T_G^-1 qdd + M_R], with tau from one RNE pass and the constant
-  matrices of `InputMap` formed once: `inverse`, the fast path every
-  model-based control law (5.13), (5.14) uses (app.arm.actuators.
-  inverse_model_from_tau computes the same with a solve per call).
+  matrices of `InputMap` formed once: `inverse`, what every model-based control law
+  (5.13), (5.14) calls for M*~ v + b*~. The law is written in numpy in app.arm.actuators
+  (`inverse_model` (4.15a), `inverse_model_from_tau` (4.16), a solve per call);
+  `inverse` is its fast form (hot: once per controller sample at 1 kHz), tested equal
+  to it (tests/control/test_model.py, to 1e-10: another order of summation), and
+  `bind_inverse` the same arithmetic on a loop's live arrays, bit for bit
+  (tests/control/test_bound_forms.py).
 
 Public API
 ----------
@@ -30,7 +34,6 @@ Public API
     ``inertia(q)`` (M* or M), ``bias(q, qd)`` (b* or b), ``gravity_input(q)``
     (K_M^-1 S_G^-1 g or g), ``inverse(q, qd, qdd, sigma=None)`` (M* qdd + b* or
     M qdd + b; sigma = sign(T_G^-1 qd) if the caller computed it already),
-    ``inverse_into(q, qd, qdd, sigma, out)`` (the same written into ``out``),
     ``bind_inverse(q, qd, out) -> f(qdd, sigma)`` (the same on fixed live arrays),
     ``friction_diag`` (n,) diagonal viscous friction in plant-input units
     (F_D* of seed 000 eq. (5.25): K_M^-1 (S_G^-1 F_D + F_v T_G^-1) diagonal, or F_D).
@@ -136,19 +139,22 @@ class RobotModel:
 
         Seed 000 eq. (4.15a) evaluated as (4.16): one RNE pass for
         tau = M qdd + b (eq. 4.4a), then U_s = K_M^-1 S_G^-1 tau +
-        K_M^-1 [J_A T_G^-1 qdd + M_R(T_G^-1 qd)]. Without a drive: tau.
-        The drive form is one product, the viscous joint friction F_D qd of tau folded
-        into it (`InputMap.stacked`): U_s = W (tau_RNE, qdd, qd, sigma), sigma =
-        sign(T_G^-1 qd) the motors' Coulomb direction (given, or computed here).
+        K_M^-1 [J_A T_G^-1 qdd + M_R(T_G^-1 qd)] (`actuators.inverse_model_from_tau`).
+        Without a drive: tau. The drive form is one product, the viscous joint friction
+        F_D qd of tau folded into it (`InputMap.stacked`): U_s = W (tau_RNE, qdd, qd,
+        sigma), sigma = sign(T_G^-1 qd) the motors' Coulomb direction (given, or computed
+        here).
         """
-        out = np.empty(self.n)
-        self.inverse_into(q, qd, qdd, sigma, out)
-        return out
+        tau = pin.rnea(self.model, self.data, q, qd, qdd)   # M qdd + C + G (eq. 4.4a)
+        if not self.has_drive:
+            return self.fd * qd + tau                        # + F_D qd (eq. 4.2)
+        return self.input_map.apply(self._W_inverse, tau, qdd, qd, sigma)  # (4.16)
 
     def bind_inverse(self, q: np.ndarray, qd: np.ndarray,
                      out: np.ndarray) -> Callable[[np.ndarray, np.ndarray | None], None]:
-        """`inverse_into` with q, qd (n,) and out (n,) fixed: ``f(qdd, sigma)`` writes the
-        plant input for (q, qd, qdd) as they are at the call into out. For a controller
+        """`inverse` with q, qd (n,) and out (n,) fixed: ``f(qdd, sigma)`` writes the
+        plant input for (q, qd, qdd) as they are at the call into out (which must not
+        share memory with them), with the arithmetic of `inverse`. For a controller
         bound to a loop's live arrays (`Controller.bind`); the model's constants are
         taken once here."""
         rnea, model, data = pin.rnea, self.model, self.data
@@ -171,14 +177,3 @@ class RobotModel:
                 sigma = np.sign(np.dot(T_G_inv, qd))        # sign(Omega), Omega = T_G^-1 qd
             stacked_apply(W, tau, qdd, qd, sigma, out)       # eq. (4.16)
         return voltage
-
-    def inverse_into(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
-                     sigma: np.ndarray | None, out: np.ndarray) -> None:
-        """`inverse` written into ``out`` (n,), which must not share memory with the inputs
-        (a loop that holds the plant input in place: `Controller.bind`)."""
-        tau = pin.rnea(self.model, self.data, q, qd, qdd)  # M qdd + C + G (eq. 4.4a)
-        if not self.has_drive:
-            np.multiply(self.fd, qd, out=out)               # + F_D qd (eq. 4.2)
-            out += tau
-        else:
-            self.input_map.apply_into(self._W_inverse, tau, qdd, qd, sigma, out)

@@ -82,13 +82,11 @@ adapt=True, gravity=False, dt=1e-3)`` (model: `RobotModel`; vectors (n,) or scal
 ``SingleAxisModel(M, F_D=0.0)``: a stand-in `RobotModel`-like for a 1-DOF (or n
 decoupled) plant M q'' + F_D q' = u, for labs/tests without a robot.
 
-Hot path: every per-joint LINEAR quantity of a sample (w1 = q_d - q, eps, eps_f, the
-regressors, the exact ZOH steps of q_R and of the MIT sensitivity filters) is one
-matrix-vector product y = F z (``_derive`` writes the equations next to the blocks);
-K_P and K_V are kept stacked as K = (K_P, K_V), so u = K_P w1 - K_V q' and both
-adaptation laws are a few operations on 2n-vectors. A sample evaluates all of it in one
-compiled call (`app.control.kernels.mrac_sample`; tests/control/test_kernels.py holds it to
-the numpy expressions of these laws), and `bind` runs it on a loop's live arrays.
+The law is `MRAC.update`: the lines above in numpy, one per equation, as a student
+reads them beside the seed. `bind` (the real-time loop's path, `Controller.bind`) runs
+the same lines compiled (`app.control.kernels.mrac_sample`, hot: once per sample at
+1 kHz) on the loop's live arrays; tests/control/test_bound_forms.py holds the two
+equal bit for bit, and tests/sim/test_loop.py a whole closed-loop run of each.
 """
 
 from __future__ import annotations
@@ -99,9 +97,9 @@ from collections.abc import Callable
 import numpy as np
 
 from app.control.base import DiscreteController, Measurement, Setpoint
-from app.control.kernels import diagonal_blocks, mrac_sample
+from app.control.kernels import mrac_sample
 from app.control.model import RobotModel
-from app.control.reference_model import diag_blocks, pt2_zoh
+from app.control.reference_model import pt2_zoh, zoh_step
 
 __all__ = ["MRAC", "SingleAxisModel"]
 
@@ -193,56 +191,20 @@ class MRAC(DiscreteController):
         return a
 
     def _derive(self) -> None:
-        """a, b of (5.23), lam, and the sample's linear part F (y = F z).
-
-        z = (q, q', q_d, x), state x = (q_R, q_R') [Lyapunov] or (q_R, q_R', z_P, z_P',
-        z_V, z_V') [MIT]; each block of F a diagonal of per-joint coefficients:
-            y0 = w1 = q_d - q,  y1 = -q'                   regressor of u (Fig. 5.8)
-            y2 = y3 = eps = q_R - q,  y4 = y5 = eps' = q_R' - q'   (twice: one per gain;
-                 eps_f = lam eps + eps' is formed from them)
-            y6, y7 = (z_P, -z_V)                           MIT regressor (MIT only)
-            then x+: (q_R, q_R')+ = Phi (q_R, q_R') + Gamma q_d   exact ZOH of (5.23)
-                     (z_P, z_P')+ = Phi (z_P, z_P') + Gamma w1,  (z_V, z_V')+ likewise
-                     with q'   (the G_R filters of the MIT rule)
-        Differences enter exactly (coefficients +-1), so the errors keep their digits.
-        """
-        self.a = self.T**2          # (5.23): a = T^2
+        """a, b of (5.23), lam, and the exact ZOH step of the reference model G_R."""
+        self.a = self.T**2              # (5.23): a = T^2
         self.b = 2.0 * self.d * self.T  # b = 2 d T
         a0, a1 = 1.0 / self.a, self.b / self.a
-        Phi, Gam = pt2_zoh(a0, a1, self.dt)
-        # (q, q')[k+1] = Phi (q, q')[k] + Gam q_d[k], unpacked into (n,) coefficient rows
-        self._p00, self._p01 = Phi[:, 0, 0].copy(), Phi[:, 0, 1].copy()
-        self._p10, self._p11 = Phi[:, 1, 0].copy(), Phi[:, 1, 1].copy()
-        self._g0, self._g1 = Gam[:, 0].copy(), Gam[:, 1].copy()
+        # q_R'' + a1 q_R' + a0 q_R = a0 q_d, i.e. (5.23) divided by a, held over a sample
+        self._Phi, self._Gam = pt2_zoh(a0, a1, self.dt)
         if not self._lam_given:
             self.lam = self.d / self.T  # = b/(2a), from Q = c diag(1, a) (module docstring)
         if np.any(self.lam >= a1):
             raise ValueError(f"lam must be < b/a = 2 d/T = {a1} (strict positive realness)")
-        one = np.ones(self.n)
-        Q, QD, QDES, QR, QDR, ZP, ZPD, ZV, ZVD = range(9)  # column blocks of z
-        mit = self.rule == "mit"
-        F = {(0, QDES): one, (0, Q): -one,                       # w1 = q_d - q
-             (1, QD): -one,                                      # -q'
-             (2, QR): one, (2, Q): -one, (3, QR): one, (3, Q): -one,      # eps = q_R - q
-             (4, QDR): one, (4, QD): -one, (5, QDR): one, (5, QD): -one}  # eps' = q_R' - q'
-        if mit:
-            F.update({(6, ZP): one, (7, ZV): -one})              # z_P, -z_V
-        r = 8 if mit else 6                                      # first row block of x+
-        self._x_at = r * self.n
-        F.update({(r, QR): self._p00, (r, QDR): self._p01, (r, QDES): self._g0,        # q_R+
-                  (r + 1, QR): self._p10, (r + 1, QDR): self._p11, (r + 1, QDES): self._g1})
-        if mit:
-            F.update({  # G_R[w1]: (z_P, z_P')+ = Phi (z_P, z_P') + Gamma (q_d - q)
-                      (10, ZP): self._p00, (10, ZPD): self._p01, (10, QDES): self._g0,
-                      (10, Q): -self._g0,
-                      (11, ZP): self._p10, (11, ZPD): self._p11, (11, QDES): self._g1,
-                      (11, Q): -self._g1,
-                      # G_R[q']: (z_V, z_V')+ = Phi (z_V, z_V') + Gamma q'
-                      (12, ZV): self._p00, (12, ZVD): self._p01, (12, QD): self._g0,
-                      (13, ZV): self._p10, (13, ZVD): self._p11, (13, QD): self._g1})
-        rows, cols = (14, 9) if mit else (8, 5)
-        self._F = diag_blocks(rows, cols, F)
-        self._C = diagonal_blocks(self._F, rows, self.n, cols)  # F's diagonals, for the kernel
+        # the same coefficients as rows for the compiled sample (`mrac_sample`'s Z)
+        Phi, Gam = self._Phi, self._Gam
+        self._Z = np.ascontiguousarray(np.stack((Phi[:, 0, 0], Phi[:, 0, 1], Phi[:, 1, 0],
+                                                 Phi[:, 1, 1], Gam[:, 0], Gam[:, 1])))
         if hasattr(self, "K_scale"):
             self._rates()
 
@@ -253,9 +215,6 @@ class MRAC(DiscreteController):
             self.lam, self.dt * self.K_scale, self.gamma_P, self.gamma_V,
             self.K_P_min, self.K_V_min, self.K_P_max, self.K_V_max,
             self.M_nominal_used, self.model.friction_diag)))
-
-    def _flags(self) -> int:
-        return (self.rule == "lyapunov") | (bool(self.adapt) << 1)
 
     def set_gains(self, **gains) -> None:
         """Change T, d, gamma_P, gamma_V, mu, lam, adapt, gravity live (no reset)."""
@@ -327,62 +286,79 @@ class MRAC(DiscreteController):
         zero = np.zeros(self.n)
         parts = [np.asarray(meas.q, dtype=float), np.asarray(meas.qd, dtype=float)]
         self._x = np.concatenate(parts + ([zero] * 4 if self.rule == "mit" else []))
-        self._last = None
-        self._sig0 = {"q_R": self._x[:self.n].copy(), "qd_R": self._x[self.n:2 * self.n].copy(),
-                      "eps": zero, "eps_f": zero, "K_P": K_P.copy(), "K_V": K_V.copy(),
-                      "u": zero}
+        # what the signals show (the last sample's, `signals`): x and K at the sample, u,
+        # and (eps, eps_f, alpha, beta); at rest eps = 0
+        self._shown = (self._x, self._K, zero, np.concatenate(
+            (zero, zero, M_nom / K_P, (K_V + F) / K_P)))
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
-        """(n,) u = K_P (q_d - q) - K_V q' (Fig. 5.8); then adapt and advance q_R."""
-        n = self.n
-        u = np.empty(n)
-        self._sample(np.asarray(meas.q, dtype=float), np.asarray(meas.qd, dtype=float),
-                     np.asarray(ref.q_d, dtype=float), u, np.empty(self._F.shape[0]),
-                     np.empty(6 * n), self._flags())
-        return u
+        """(n,) u = K_P (q_d - q) - K_V q' (Fig. 5.8); then adapt K_P, K_V and advance q_R.
 
-    def _sample(self, q: np.ndarray, qd: np.ndarray, q_d: np.ndarray, u: np.ndarray,
-                y: np.ndarray, w: np.ndarray, flags: int) -> None:
-        """One sample into u (n,), with y (r n,) and w (6n,) buffers that no input shares.
-
-        mrac_sample: y = F z (see _derive), u = K_P w1 - K_V q', w = (e_a, K+, alpha,
-        beta); Lyapunov: e_a = (eps_f, eps_f), dK_P = rate_P eps_f w1, dK_V = -rate_V
-        eps_f q'; MIT: e_a = (eps, eps), dK_P = rate_P eps z_P, dK_V = -rate_V eps z_V.
+        The law of seed 000 §5.3 (module docstring) for one sample, one line each.
         """
-        x, K, n = self._x, self._K, self.n
-        mrac_sample(self._C, self._P, q, qd, q_d, x, K, self.mu, flags, y, u, w)
+        n = self.n
+        q, qd, q_d = (np.asarray(v, dtype=float) for v in (meas.q, meas.qd, ref.q_d))
+        x, K = self._x, self._K
+        q_R, qd_R = x[:n], x[n:2 * n]            # reference model (5.23), at this sample
+        K_P, K_V = K[:n], K[n:]
+        w1 = q_d - q                             # position error
+        u = K_P * w1 - K_V * qd                  # Fig. 5.8
         if self.gravity:
-            u += self.model.gravity_input(q)
-        self._last = (x, y, K, u, w)
-        self._K = w[2 * n:4 * n]
-        self._x = y[self._x_at:]
+            u = u + self.model.gravity_input(q)  # + g*(q) (not in the seed's scheme)
+        eps = q_R - q                            # model-following error
+        eps_d = qd_R - qd
+        eps_f = self.lam * eps + eps_d           # eps_f = lam eps + eps'
+        # dK_P/dt = gamma_P e phi_P, dK_V/dt = -gamma_V e phi_V with, by the rule,
+        if self.rule == "lyapunov":              # e = eps_f, (phi_P, phi_V) = (w1, q')
+            e, phi_P, phi_V = eps_f, w1, qd
+        else:                                    # MIT: e = eps, (phi_P, phi_V) = (z_P, z_V)
+            z_P, z_Pd, z_V, z_Vd = x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:5 * n], x[5 * n:]
+            e, phi_P, phi_V = eps, z_P, z_V
+        alpha = self.M_nominal_used / K_P                # M*/K_P         -> a  (5.25)
+        beta = (K_V + self.model.friction_diag) / K_P    # (K_V + F_D)/K_P -> b
+        if self.adapt:  # forward Euler, rates times K_P0, normalised by 1 + mu |phi|^2
+            step = self.dt * self.K_scale / (1.0 + self.mu * (phi_P**2 + phi_V**2))
+            K_P = np.clip(K_P + step * self.gamma_P * e * phi_P, self.K_P_min, self.K_P_max)
+            K_V = np.clip(K_V - step * self.gamma_V * e * phi_V, self.K_V_min, self.K_V_max)
+        Phi, Gam = self._Phi, self._Gam          # exact ZOH steps, q_d and q held
+        state = [*zoh_step(Phi, Gam, q_R, qd_R, q_d)]           # (q_R, q_R') by (5.23)
+        if self.rule == "mit":                   # the sensitivity filters G_R[w1], G_R[q']
+            state += [*zoh_step(Phi, Gam, z_P, z_Pd, w1), *zoh_step(Phi, Gam, z_V, z_Vd, qd)]
+        self._shown = (x, K, u, np.concatenate((eps, eps_f, alpha, beta)))
+        self._x = np.concatenate(state)
+        self._K = np.concatenate((K_P, K_V))
+        return u
 
     def bind(self, q: np.ndarray, qd: np.ndarray,
              u: np.ndarray) -> Callable[[float, Setpoint], None] | None:
-        """`update` reading q, qd and writing u in place (`Controller.bind`)."""
+        """`update` compiled (`mrac_sample`), reading q, qd and writing u in place
+        (`Controller.bind`): the same numbers, bit for bit."""
         n = self.n
         if q.shape != (n,) or qd.shape != (n,) or u.shape != (n,):
             return None
-        # y and w alternate between two pairs of buffers: a sample reads x and K from the
-        # pair the last one wrote
-        m, flags, sample = self._F.shape[0], self._flags(), self._sample
-        buffers = itertools.cycle([(np.empty(m), np.empty(6 * n)) for _ in range(2)])
+        flags = (self.rule == "lyapunov") | (bool(self.adapt) << 1)
+        gravity = self.model.gravity_input if self.gravity else None
+        # (x, K, sig) alternate between two sets of buffers: a sample reads x and K from
+        # the set the last one wrote
+        m = self._x.size
+        buffers = itertools.cycle([(np.empty(m), np.empty(2 * n), np.empty(4 * n))
+                                   for _ in range(2)])
 
         def bound(t: float, ref: Setpoint) -> None:
-            y, w = next(buffers)
-            sample(q, qd, ref.q_d, u, y, w, flags)
+            x_next, K_next, sig = next(buffers)
+            x, K = self._x, self._K
+            mrac_sample(self._P, self._Z, q, qd, ref.q_d, x, K, self.mu, flags,
+                        x_next, K_next, sig, u)
+            if gravity is not None:
+                np.add(u, gravity(q), out=u)
+            self._shown = (x, K, u, sig)
+            self._x, self._K = x_next, K_next
         return bound
 
     def signals(self) -> dict[str, np.ndarray | float]:
-        if self._last is None:
-            s = dict(self._sig0)
-            s["alpha"] = self.M_nominal_used / s["K_P"]
-            s["beta"] = (s["K_V"] + self.model.friction_diag) / s["K_P"]
-            return s
-        x, y, K, u, w = self._last
+        # views, valid until the next sample (`Controller.signals`)
+        x, K, u, sig = self._shown
         n = self.n
-        eps = y[2 * n:3 * n]
-        eps_f = w[:n] if self.rule == "lyapunov" else self.lam * eps + y[4 * n:5 * n]
-        return {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": eps, "eps_f": eps_f,
-                "K_P": K[:n], "K_V": K[n:], "u": u, "alpha": w[4 * n:5 * n],
-                "beta": w[5 * n:]}
+        return {"q_R": x[:n], "qd_R": x[n:2 * n], "eps": sig[:n], "eps_f": sig[n:2 * n],
+                "K_P": K[:n], "K_V": K[n:], "u": u, "alpha": sig[2 * n:3 * n],
+                "beta": sig[3 * n:]}

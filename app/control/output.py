@@ -36,8 +36,7 @@ Public API
     ``stacked(F_D=None) -> (n, 3n | 4n)`` the blocks of (4.16) side by side (F_D (n,):
     joint viscous friction F_D qd added to tau), ``apply(W, tau, qdd, qd, sigma=None) -> (n,)``
     U_s = W (tau, qdd, qd[, sigma]) for such a W (sigma = sign(T_G^-1 qd), computed
-    here unless the caller has it); ``apply_into(W, tau, qdd, qd, sigma, out)`` the same
-    written into ``out``.
+    here unless the caller has it).
 """
 
 from __future__ import annotations
@@ -110,19 +109,13 @@ class InputMap:
         sigma: (n,) sign(Omega), Omega = T_G^-1 qd (computed here if None; used only
         with Coulomb friction).
         """
-        u = np.empty(W.shape[0])
-        self.apply_into(W, tau, qdd, qd, sigma, u)
-        return u
-
-    def apply_into(self, W: np.ndarray, tau: np.ndarray, qdd: np.ndarray, qd: np.ndarray,
-                   sigma: np.ndarray | None, out: np.ndarray) -> None:
-        """`apply` written into ``out`` (r,), which must not share memory with the inputs."""
-        if self.has_coulomb:
-            if sigma is None:
-                sigma = np.sign(np.dot(self.T_G_inv, qd))  # sign(Omega), Omega = T_G^-1 qd
-        else:
+        if not self.has_coulomb:
             sigma = _NO_SIGMA
-        stacked_apply(W, tau, qdd, qd, sigma, out)
+        elif sigma is None:
+            sigma = np.sign(np.dot(self.T_G_inv, qd))  # sign(Omega), Omega = T_G^-1 qd
+        u = np.empty(W.shape[0])
+        stacked_apply(W, tau, qdd, qd, sigma, u)
+        return u
 
     def motor_friction(self, qd: np.ndarray) -> np.ndarray:
         """(n,) K_M^-1 M_R(Omega) [V], Omega = T_G^-1 qd (seed 000 eq. 4.7, 4.8, 4.15b).

@@ -51,17 +51,21 @@ dt=1e-3)`` (model: `RobotModel`; T [s] and d scalar or (n,)).
     Signals: q_ref, qd_ref, e (= q_ref - q), r0, U_s (= u, the plant input).
 ``pt2_step(t, T, d) / pt1_step(t, T)``: the closed-form unit step responses of
 (5.5) / (5.7) (for plots and tests). ``pt2_zoh(a0, a1, h) -> (Phi (n,2,2), Gamma (n,2))``:
-the exact ZOH discretisation used for q_ref (also by `app.control.mrac`).
+the exact ZOH discretisation used for q_ref (also by `app.control.mrac`);
+``zoh_step(Phi, Gamma, x, xd, u) -> (x, xd)`` one sample of it.
 ``diag_blocks(rows, cols, {(i, j): c})``: stacks per-joint coefficient vectors into one
 matrix, so a per-joint linear law over several (n,) vectors is a single product.
 
-Hot path: at 1 kHz numpy's per-call overhead (not the flops) is what 6-vectors
-cost, so (5.11) and the q_ref update are evaluated together as ONE matrix-vector
-product over the stacked vector z = (q_d - q, qd, q_d, q, q_ref, qd_ref) (PT2) or
-(q_d - q, qd, q_d, q, qd_d, q_ref) (PT1), see ``_derive``; the equations are written next to
-each block. The same product gives the motor speeds Omega = T_G^-1 qd whose sign the
-inverse model's Coulomb term needs. The product (and that sign) is one compiled call,
-`app.control.kernels.diagonal_sample`, which uses that the per-joint blocks are diagonal.
+The law is `ReferenceModelController.update`: (5.11), (5.14) and the q_ref step in
+numpy, one line each. `bind` (the real-time loop's path, `Controller.bind`; hot: once per
+sample at 1 kHz, where numpy's per-call overhead, not the flops, is what 6-vectors cost)
+evaluates (5.11) and the q_ref step together as ONE product over the stacked vector
+z = (q_d - q, qd, q_d, q, q_ref, qd_ref) (PT2) or (q_d - q, qd, q_d, q, qd_d, q_ref) (PT1),
+see ``_derive``, in one compiled call (`app.control.kernels.diagonal_sample`, which uses
+that the per-joint blocks are diagonal); the same call gives the signs of the motor
+speeds Omega = T_G^-1 qd that the inverse model's Coulomb term needs. Its sums run in
+the order `update` writes them, so the two agree bit for bit
+(tests/control/test_bound_forms.py; tests/sim/test_loop.py for a whole closed-loop run).
 """
 
 from __future__ import annotations
@@ -69,7 +73,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
-from functools import partial
 
 import numpy as np
 
@@ -77,7 +80,8 @@ from app.control.base import DiscreteController, Measurement, Setpoint
 from app.control.kernels import diagonal_blocks, diagonal_sample
 from app.control.model import RobotModel
 
-__all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh"]
+__all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh",
+           "zoh_step"]
 
 _KINDS = ("PT1", "PT2")
 
@@ -150,6 +154,21 @@ def pt2_zoh(a0: np.ndarray, a1: np.ndarray, h: float) -> tuple[np.ndarray, np.nd
     return Phi, Gam
 
 
+def zoh_step(Phi: np.ndarray, Gam: np.ndarray, x: np.ndarray, xd: np.ndarray,
+             u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x, x')[k+1] = Phi (x, x')[k] + Gamma u[k] per joint: one sample of `pt2_zoh`.
+
+    Phi (n, 2, 2), Gamma (n, 2) from `pt2_zoh`; x, xd, u (n,) (u held over the sample).
+    Summed as Gamma u + Phi x, the order of the compiled samples (`app.control.kernels`).
+
+    >>> Phi, Gam = pt2_zoh([100.0], [20.0], 0.1)          # T = h = 0.1 s, d = 1
+    >>> [v.round(6).tolist() for v in zoh_step(Phi, Gam, np.zeros(1), np.zeros(1), np.ones(1))]
+    [[0.264241], [3.678794]]
+    """
+    return (Gam[:, 0] * u + Phi[:, 0, 0] * x + Phi[:, 0, 1] * xd,
+            Gam[:, 1] * u + Phi[:, 1, 0] * x + Phi[:, 1, 1] * xd)
+
+
 def pt1_step(t: np.ndarray | float, T: float) -> np.ndarray:
     """Unit step response 1 - exp(-t/T) of 1/(1 + T s), seed 000 eq. (5.7)."""
     return 1.0 - np.exp(-np.asarray(t, dtype=float) / T)
@@ -212,63 +231,57 @@ class ReferenceModelController(DiscreteController):
         return a
 
     def _derive(self) -> None:
-        """A0, A1, B0, B1, B2 of (5.9) / (5.10) and the exact ZOH q_ref update.
+        """A0, A1, B0, B1, B2 of (5.9) / (5.10), the exact ZOH q_ref step, and for `bind`
+        the sample's linear part as one matrix.
 
-        The sample's linear part as one matrix, y = F z (block rows and columns are (n,)
-        vectors; each block a diagonal of per-joint coefficients):
+        y = F z (block rows and columns are (n,) vectors; each block a diagonal of
+        per-joint coefficients), each row summed in the order `update` writes it:
         PT2, z = (q_d - q, qd, q_d, q, q_ref, qd_ref), y = (r0, e, q_ref+, qd_ref+, Omega):
-            r0      = B0 (q_d - q) - A1 qd                        (5.11) with (5.9), A0 = B0
+            r0      = B0 (q_d - q) - A1 qd                        (5.11) with (5.9)
             e       = q_ref - q
-            q_ref+  = Phi_00 q_ref + Phi_01 qd_ref + Gamma_0 q_d   exact ZOH of (5.4)
-            qd_ref+ = Phi_10 q_ref + Phi_11 qd_ref + Gamma_1 q_d
-        PT1, z = (q_d - q, qd, q_d, q, qd_d, q_ref), y = (r0, e, q_ref+, qd_ref, Omega):
-            r0      = B1 qd_d + B0 (q_d - q) - A1 qd              (5.11) with (5.10)
+            q_ref+  = Gamma_0 q_d + Phi_00 q_ref + Phi_01 qd_ref   exact ZOH of (5.4)
+            qd_ref+ = Gamma_1 q_d + Phi_10 q_ref + Phi_11 qd_ref
+        PT1, z = (q_d - q, qd, q_d, q, qd_d, q_ref), y = (r0, e, q_ref+, Omega):
+            r0      = B0 (q_d - q) - A1 qd + B1 qd_d              (5.11) with (5.10)
             e       = q_ref - q
-            q_ref+  = e^{-h/T} q_ref + (1 - e^{-h/T}) q_d          exact ZOH of 1/(1 + T s)
-            qd_ref  = (q_d - q_ref) / T                            its rate now
+            q_ref+  = (1 - e^{-h/T}) q_d + e^{-h/T} q_ref          exact ZOH of 1/(1 + T s)
         both: Omega = T_G^-1 qd (motor speeds, eq. 4.8), for the inverse model's sign(Omega)
-        (only with Coulomb friction in the model's drive). The tracking error enters as
-        the difference q_d - q (exact for small errors; B0 q_d - A0 q would lose digits).
+        (only with Coulomb friction in the model's drive).
         """
-        one = np.ones(self.n)
+        n, one = self.n, np.ones(self.n)
         T, h = self.T, self.dt
         self.A0 = 1.0 / T**2
         self.B0 = self.A0.copy()
-        self.B2 = np.zeros(self.n)
+        self.B2 = np.zeros(n)
         if self.kind == "PT2":
             self.A1 = 2.0 * self.d / T
-            self.B1 = np.zeros(self.n)
+            self.B1 = np.zeros(n)
             self._Phi, self._Gam = pt2_zoh(self.A0, self.A1, h)
             P, G = self._Phi, self._Gam
             # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 q_ref, 5 qd_ref
-            F = diag_blocks(5, 6, {
+            rows, F = 4, diag_blocks(5, 6, {
                 (0, 0): self.B0, (0, 1): -self.A1,
                 (1, 4): one, (1, 3): -one,
-                (2, 4): P[:, 0, 0], (2, 5): P[:, 0, 1], (2, 2): G[:, 0],
-                (3, 4): P[:, 1, 0], (3, 5): P[:, 1, 1], (3, 2): G[:, 1]})
+                (2, 2): G[:, 0], (2, 4): P[:, 0, 0], (2, 5): P[:, 0, 1],
+                (3, 2): G[:, 1], (3, 4): P[:, 1, 0], (3, 5): P[:, 1, 1]})
         else:
             self.A1 = 2.0 / T
             self.B1 = 1.0 / T
             self._decay = np.exp(-h / T)
             # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 qd_d, 5 q_ref
-            F = diag_blocks(5, 6, {
+            rows, F = 3, diag_blocks(4, 6, {
                 (0, 0): self.B0, (0, 1): -self.A1, (0, 4): self.B1,
                 (1, 5): one, (1, 3): -one,
-                (2, 5): self._decay, (2, 2): 1.0 - self._decay,
-                (3, 2): 1.0 / T, (3, 5): -1.0 / T})
-        n = self.n
+                (2, 2): 1.0 - self._decay, (2, 5): self._decay})
         imap = getattr(self.model, "input_map", None)
-        self._coulomb = bool(getattr(imap, "has_coulomb", False))
-        self._ns = n if self._coulomb else 0  # trailing rows of y taken as signs
-        if self._coulomb:
-            F[4 * n:, n:2 * n] = imap.T_G_inv  # Omega = T_G^-1 qd
-            self._F = F
-        else:
-            self._F = F[:4 * n]
-        # what the compiled sample evaluates: the diagonals of the four per-joint block
-        # rows, and the dense Omega block whose signs make the last rows
-        self._C = diagonal_blocks(self._F, 4, n)
-        self._S = np.ascontiguousarray(self._F[4 * n:, n:2 * n])
+        self._ns = n if bool(getattr(imap, "has_coulomb", False)) else 0  # sign rows of y
+        if self._ns:
+            F[rows * n:, n:2 * n] = imap.T_G_inv  # Omega = T_G^-1 qd
+        self._F = F[:rows * n + self._ns]
+        # what the compiled sample evaluates: the diagonals of the per-joint block rows,
+        # and the dense Omega block whose signs make the last rows
+        self._C = diagonal_blocks(self._F, rows, n)
+        self._S = np.ascontiguousarray(self._F[rows * n:, n:2 * n])
 
     def coefficients(self) -> dict[str, np.ndarray]:
         """The diagonals of A0, A1, B0, B1, B2 (eq. 5.8-5.10), each (n,)."""
@@ -284,93 +297,101 @@ class ReferenceModelController(DiscreteController):
                 new[k] = self._kind(v)
             else:
                 raise KeyError(f"ReferenceModelController has no gain {k!r}")
-        old_kind = self.kind
+        shown, old_kind = self.signals(), self.kind
         for k, v in new.items():
             setattr(self, k, v)
         self._derive()
         if self.kind != old_kind and self.kind == "PT2":
             # the ghost arm keeps its place and the PT1 velocity it last showed
-            self._x = np.concatenate((self._qR, self.signals()["qd_ref"]))
+            self._x = np.concatenate((self._x, shown["qd_ref"]))
         elif self.kind != old_kind:
-            self._qR = self._x[:self.n]  # PT1 goes on from the PT2's q_ref
+            self._x = self._x[:self.n]  # PT1 goes on from the PT2's q_ref
 
     # -- the loop ---------------------------------------------------------------
     def reset(self, meas: Measurement) -> None:
-        # PT2 state x = (q_ref, qd_ref) stacked; PT1 state q_ref (both start at the measurement)
-        self._x = np.concatenate((np.asarray(meas.q, dtype=float),
-                                  np.asarray(meas.qd, dtype=float)))
-        self._qR = self._x[:self.n]
-        self._q_d_prev = np.array(meas.q, dtype=float)
-        self._u = np.zeros(self.n)
-        # what the signals show: (q_ref, qd_ref) at the sample and its product y, laid out
-        # as PT2's (r0 = e = 0 at rest); `signals` slices it when asked, not every sample
-        self._shown = ("PT2", self._x.copy(), np.zeros(4 * self.n))
+        # the reference model's state starts at the measurement: x = (q_ref, qd_ref) for
+        # PT2, x = q_ref for PT1 (its qd_ref follows from q_d)
+        q, qd = np.array(meas.q, dtype=float), np.array(meas.qd, dtype=float)
+        self._x = np.concatenate((q, qd)) if self.kind == "PT2" else q.copy()
+        self._q_d_prev = q  # q_d[-1]: an initial offset counts as a step at t = 0
+        zero = np.zeros(self.n)
+        # what the signals show (`signals`): the last sample's kind, (q_ref, qd_ref), r0,
+        # e, U_s; at rest q_ref = q, qd_ref = qd, r0 = e = 0
+        self._shown = ("PT2", np.concatenate((q, qd)), zero, zero, zero)
 
     def update(self, meas: Measurement, ref: Setpoint) -> np.ndarray:
-        """(n,) U_s = M*~ r0 + b*~ (eq. 5.14); advances q_ref by one sample."""
-        u = np.empty(self.n)
-        self._sample(meas.q, meas.qd, u, meas.t, ref)
-        return u
+        """(n,) U_s = M*~(q) r0 + b*~(q, qd) (eq. 5.14); advances q_ref by one sample.
+
+        The law of seed 000 §5.1 for one sample, one line each (module docstring).
+        """
+        n, h = self.n, self.dt
+        q, qd = np.asarray(meas.q, dtype=float), np.asarray(meas.qd, dtype=float)
+        q_d, qd_d, qdd_d = (np.asarray(v, dtype=float) for v in ref)
+        if self.kind == "PT1" and self.pt1_qd == "difference":
+            qd_d = (q_d - self._q_d_prev) / h    # the step's impulse over one sample
+        # (5.11) r0 = B2 qdd_d + B1 qd_d + B0 q_d - A0 q - A1 qd, with A0 = B0 (5.9), (5.10)
+        r0 = self.B0 * (q_d - q) - self.A1 * qd + self.B1 * qd_d + self.B2 * qdd_d
+        U_s = self.model.inverse(q, qd, r0)      # (5.14) U_s = M*~(q) r0 + b*~(q, qd)
+        # the reference model's own response (the ghost arm), exact for q_d held
+        if self.kind == "PT2":
+            q_ref, qd_ref = self._x[:n], self._x[n:]
+            x_next = np.concatenate(zoh_step(self._Phi, self._Gam, q_ref, qd_ref, q_d))
+        else:
+            q_ref = self._x
+            x_next = (1.0 - self._decay) * q_d + self._decay * q_ref
+        e = q_ref - q
+        self._shown = (self.kind, self._x, r0, e, U_s)
+        self._x, self._q_d_prev = x_next, q_d.copy()
+        return U_s
 
     def bind(self, q: np.ndarray, qd: np.ndarray,
              u: np.ndarray) -> Callable[[float, Setpoint], None] | None:
-        """`update` reading q, qd and writing U_s into u in place (`Controller.bind`)."""
-        n = self.n
+        """`update` compiled, reading q, qd and writing U_s into u in place
+        (`Controller.bind`): the same numbers, bit for bit.
+
+        (5.11) and the q_ref step are one `diagonal_sample` (see ``_derive``), (5.14) the
+        model's bound inverse model (`RobotModel.bind_inverse`, the same arithmetic as
+        `RobotModel.inverse`).
+        """
+        n, ns = self.n, self._ns
         if q.shape != (n,) or qd.shape != (n,) or u.shape != (n,):
             return None
-        self._u = u
-        if self.kind != "PT2":
-            return partial(self._sample, q, qd, u)
-        # PT2, the same arithmetic as `_sample` with everything but the state looked up
-        # once: the product y alternates between two buffers (the next sample reads its
-        # x = (q_ref, qd_ref) from the one the last sample wrote), each with its views
-        C, S, m = self._C, self._S, self._F.shape[0]
+        # the product y alternates between two buffers (the next sample reads its state x
+        # from the one the last sample wrote), each with its views
+        C, S, m, kind = self._C, self._S, self._F.shape[0], self.kind
+        rows = 4 if kind == "PT2" else 3
         views = []
         for y in (np.empty(m), np.empty(m)):
-            views.append((y, y[:n], y[2 * n:4 * n], y[4 * n:] if self._ns else None))
+            views.append((y, y[:n], y[n:2 * n], y[2 * n:rows * n], y[rows * n:] if ns else None))
         buffers = itertools.cycle(views)
         inverse = self.model.bind_inverse(q, qd, u)
+        h, difference = self.dt, self.pt1_qd == "difference"
 
         def pt2(t: float, ref: Setpoint) -> None:
-            y, r0, x_next, sigma = next(buffers)
+            y, r0, e, x_next, sigma = next(buffers)
             x, q_d = self._x, ref.q_d
             diagonal_sample(C, S, q, qd, q_d, x, y)   # y = F (q_d - q, qd, q_d, q, x)
-            self._shown = ("PT2", x, y)
-            self._x = x_next
-            self._q_d_prev = q_d.copy()
             inverse(r0, sigma)                        # U_s = M*~ r0 + b*~ (5.14)
-        return pt2
+            self._shown = ("PT2", x, r0, e, u)
+            self._x, self._q_d_prev = x_next, q_d.copy()
 
-    def _sample(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray, t: float,
-                ref: Setpoint) -> None:
-        """One sample: u (n,) = M*~ r0 + b*~ (eq. 5.14) at (q, qd); q_ref one sample on."""
-        q_d = ref.q_d
-        n, ns = self.n, self._ns
-        y = np.empty(self._F.shape[0])
-        if self.kind == "PT2":
-            # y = (r0, e, q_ref+, qd_ref+[, sign Omega]) = F (q_d - q, qd, q_d, q, q_ref, qd_ref)
-            x = self._x
-            diagonal_sample(self._C, self._S, q, qd, q_d, x, y)
-            self._shown = ("PT2", x, y)
-            self._x = y[2 * n:4 * n]
-        else:
-            qd_d = (q_d - self._q_d_prev) / self._dt if self.pt1_qd == "difference" else ref.qd_d
-            # y = (r0, e, q_ref+, qd_ref[, sign Omega]) = F (q_d - q, qd, q_d, q, qd_d, q_ref)
-            diagonal_sample(self._C, self._S, q, qd, q_d, np.concatenate((qd_d, self._qR)), y)
-            self._shown = ("PT1", self._qR, y)
-            self._qR = y[2 * n:3 * n]
-        # q_d[k] for the next sample (a copy: the scenario reuses its arrays), both kinds,
-        # so a later PT1 sees no old step
-        self._q_d_prev = q_d.copy()
-        # r0 and sigma = sign(Omega) of the motors' Coulomb friction, from the same product
-        self.model.inverse_into(q, qd, y[:n], y[4 * n:] if ns else None, u)
-        self._u = u
+        def pt1(t: float, ref: Setpoint) -> None:
+            y, r0, e, x_next, sigma = next(buffers)
+            x, q_d = self._x, ref.q_d
+            qd_d = (q_d - self._q_d_prev) / h if difference else ref.qd_d
+            diagonal_sample(C, S, q, qd, q_d, np.concatenate((qd_d, x)), y)
+            inverse(r0, sigma)
+            self._shown = ("PT1", x, r0, e, u)
+            self._x, self._q_d_prev = x_next, q_d.copy()
+        return pt2 if kind == "PT2" else pt1
 
     def signals(self) -> dict[str, np.ndarray | float]:
         # views, valid until the next sample (`Controller.signals`): bound to a loop the
-        # controller writes its two product buffers in turn, and _u is the plant's input
-        kind, x, y = self._shown
+        # controller writes its two product buffers in turn, and U_s is the plant's input
+        kind, x, r0, e, U_s = self._shown
         n = self.n
-        q_ref, qd_ref = (x[:n], x[n:]) if kind == "PT2" else (x, y[3 * n:4 * n])
-        return {"q_ref": q_ref, "qd_ref": qd_ref, "e": y[n:2 * n],
-                "r0": y[:n], "U_s": self._u, "u": self._u}
+        if kind == "PT2":
+            q_ref, qd_ref = x[:n], x[n:]
+        else:  # the PT1's rate at the sample, from the q_d it was given
+            q_ref, qd_ref = x, (self._q_d_prev - x) / self.T
+        return {"q_ref": q_ref, "qd_ref": qd_ref, "e": e, "r0": r0, "U_s": U_s, "u": U_s}

@@ -1,10 +1,10 @@
-"""The controllers' fast (fused, closed-form) hot-path forms against the textbook forms.
+"""The controllers' laws and closed forms against independent evaluations of them.
 
-The 1 kHz paths evaluate the lecture's equations as a few stacked matrix products
-and closed forms; these tests compare them with independent evaluations of the
-same equations: scipy's matrix exponential for the exact ZOH of the PT2
-(seed 000 eq. 5.4), app.arm.actuators for the input map (4.16), and the
-equations (5.11), (5.14), (5.23)-(5.25) written out element by element.
+The closed-form ZOH against scipy's matrix exponential (seed 000 eq. 5.4), the stacked
+input map against app.arm.actuators (4.16), and the controllers' `update` (the laws in
+numpy, which their compiled bound samplers equal bit for bit: test_bound_forms.py)
+against (5.11), (5.14), (5.23)-(5.25) evaluated here with scipy's ZOH and app.arm's numpy
+RNE, Walker-Orin M(q) and M*, b*.
 """
 
 from __future__ import annotations

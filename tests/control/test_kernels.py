@@ -2,10 +2,11 @@
 
 `diagonal_sample` is y = F (q_d - q, qd, q_d, q, s) for an F of diagonal blocks (given
 as their diagonals, `diagonal_blocks`) with its last entries signs of a dense product;
-`stacked_apply` is u = W (tau, qdd, qd, sigma) (seed 000 eq. 4.16); `mrac_sample` is one
-sample of the MRAC laws of seed 000 §5.3 (`mrac_reference` writes them in numpy). The reference
+`stacked_apply` is u = W (tau, qdd, qd, sigma) (seed 000 eq. 4.16). The reference
 here is numpy's own product over the concatenated vector: same sums, another order
-of summation, so they agree to rounding; the signs must agree exactly.
+of summation, so they agree to rounding; the signs must agree exactly. `mrac_sample` is
+`MRAC.update` compiled: tests/control/test_bound_forms.py holds it to that readable law,
+bit for bit; here only its shape checks.
 """
 
 from __future__ import annotations
@@ -119,65 +120,14 @@ def test_a_shape_mismatch_is_refused_not_read_past(call):
         call()
 
 
-def mrac_reference(C, P, q, qd, q_d, x, K, mu, lyapunov, adapt):
-    """One MRAC sample in numpy, written from app.control.mrac's laws (seed 000 §5.3)."""
-    n = q.size
-    r, b = C.shape[0], C.shape[1]
-    F = np.zeros((r * n, b * n))
-    idx = np.arange(n)
-    for j in range(r):
-        for k in range(b):
-            F[j * n + idx, k * n + idx] = C[j, k]
-    y = F @ np.concatenate((q, qd, q_d, x))
-    lam, hs, g_P, g_V, kp_lo, kv_lo, kp_hi, kv_hi, M_nom, F_D = P
-    K_P, K_V = K[:n], K[n:]
-    u = K_P * y[:n] + K_V * y[n:2 * n]                      # u = K_P w1 - K_V q'
-    if lyapunov:
-        e_a = np.concatenate((lam * y[2 * n:3 * n] + y[4 * n:5 * n],
-                              lam * y[3 * n:4 * n] + y[5 * n:6 * n]))
-        phi = y[:2 * n]
-    else:
-        e_a, phi = y[2 * n:4 * n], y[6 * n:8 * n]
-    hs = hs / (1.0 + mu * (phi[:n] ** 2 + phi[n:] ** 2))   # normalised forward-Euler step
-    K_next = K
-    if adapt:
-        K_next = np.minimum(np.maximum(K + np.concatenate((hs * g_P, hs * g_V)) * e_a * phi,
-                                       np.concatenate((kp_lo, kv_lo))),
-                            np.concatenate((kp_hi, kv_hi)))
-    return y, u, np.concatenate((e_a, K_next, M_nom / K_P, (K_V + F_D) / K_P))
-
-
-@settings(max_examples=80, deadline=None)
-@given(n=_sizes, mit=st.booleans(), adapt=st.booleans(), mu=st.sampled_from([0.0, 0.5, 30.0]),
-       seed=st.integers(0, 2**31 - 1))
-def test_mrac_sample_is_the_numpy_form_of_the_laws(n, mit, adapt, mu, seed):
-    """y, u, (e_a, K+, alpha, beta) against numpy; gains driven past both bounds."""
-    rng = np.random.default_rng(seed)
-    rows, b = (8, 9) if mit else (6, 5)
-    C = rng.normal(size=(rows, b, n)) * (rng.random((rows, b, n)) < 0.7)
-    P = np.abs(rng.normal(size=(10, n))) + 0.1
-    P[1] *= 10.0 ** rng.integers(-2, 4)                     # large steps hit the bounds
-    P[6:8] = P[4:6] + rng.random((2, n))                    # K_min < K_max
-    q, qd, q_d = rng.normal(size=(3, n))
-    x = rng.normal(size=(b - 3) * n)
-    lo, hi = np.concatenate((P[4], P[5])), np.concatenate((P[6], P[7]))
-    K = lo + (hi - lo) * rng.random(2 * n)                  # within the bounds
-    y, u, w = np.full(rows * n, np.nan), np.full(n, np.nan), np.full(6 * n, np.nan)
-    flags = (0 if mit else 1) | (2 if adapt else 0)
-    mrac_sample(C, P, q, qd, q_d, x, K, mu, flags, y, u, w)
-    y_ref, u_ref, w_ref = mrac_reference(C, P, q, qd, q_d, x, K, mu, not mit, adapt)
-    for got, want in ((y, y_ref), (u, u_ref), (w, w_ref)):
-        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
-    assert np.all((lo <= w[2 * n:4 * n]) & (w[2 * n:4 * n] <= hi))
-
-
-@pytest.mark.parametrize("shape_of, bad", [("C", (6, 2, 2)), ("P", (9, 2)), ("x", (3,)),
-                                           ("K", (2,)), ("y", (11,)), ("w", (11,)),
-                                           ("C", (5, 5, 2))])
+@pytest.mark.parametrize("shape_of, bad", [("P", (9, 2)), ("Z", (6, 3)), ("x", (3,)),
+                                           ("x", (12,)), ("K", (2,)), ("x_next", (2,)),
+                                           ("K_next", (5,)), ("sig", (7,)), ("u", (1,))])
 def test_mrac_sample_refuses_a_shape_mismatch(shape_of, bad):
-    arrays = {"C": (6, 5, 2), "P": (10, 2), "x": (4,), "K": (4,), "y": (12,), "w": (12,)}
+    arrays = {"P": (10, 2), "Z": (6, 2), "x": (4,), "K": (4,), "x_next": (4,), "K_next": (4,),
+              "sig": (8,), "u": (2,)}                    # n = 2, the Lyapunov rule (x (2n,))
     arrays[shape_of] = bad
     a = {k: np.ones(v) for k, v in arrays.items()}
     with pytest.raises(ValueError, match="must be"):
-        mrac_sample(a["C"], a["P"], np.zeros(2), np.zeros(2), np.zeros(2), a["x"], a["K"],
-                    0.0, 3, a["y"], np.zeros(2), a["w"])
+        mrac_sample(a["P"], a["Z"], np.zeros(2), np.zeros(2), np.zeros(2), a["x"], a["K"],
+                    0.0, 3, a["x_next"], a["K_next"], a["sig"], a["u"])

@@ -251,10 +251,10 @@ def _bound_run(robot_name: str, kind: str, bound: bool) -> tuple:
                                                ("planar-2r", "MRAC-mu-gravity"),
                                                ("planar-2r", "MRAC-frozen")])
 def test_a_bound_controller_runs_exactly_the_samples_of_update(robot_name, kind):
-    """`Controller.bind` (state read and input written in place) against `update` with a
-    Measurement: the same records (with every signal), state, held input and signals, bit
-    for bit (the drive plant with Coulomb friction, PT2 and PT1, MRAC's two rules; a
-    torque plant)."""
+    """`Controller.bind` (the compiled law, state read and input written in place)
+    against `update` (the law in numpy) with a Measurement: the same records (with every
+    signal), state, held input and signals, bit for bit (the drive plant with Coulomb
+    friction, PT2 and PT1, MRAC's two rules; a torque plant)."""
     bound = _bound_run(robot_name, kind, bound=True)
     update = _bound_run(robot_name, kind, bound=False)
     assert len(bound[0]) == len(update[0]) == 400
