@@ -8,12 +8,17 @@ and the chain gives the pose of the last frame in the base frame (eq. (3.3))
 
     T_0_n = A_1(q_1) A_2(q_2) ... A_n(q_n).
 
-`dh_matrix` is the printed matrix (3.1) itself. `fkine` and `frames` compute the
-same product without building the n 4x4 matrices: they run the recursion of
-seed 001 §2.2.1 (R_0_i = R_0_{i-1} R_{i-1}_i, o_i = o_{i-1} + R_0_{i-1} o_i^{i-1})
-column by column on Python floats, which costs about 4 us for six links
-(the matrix product with numpy costs about 11 us), because `fkine` runs at the
-display rate and inside closed-loop inverse kinematics.
+`dh_matrix` is the printed matrix (3.1) itself; `fkine` and `frames` are the
+product (3.3), one matrix product per link, as a student computes it by hand.
+
+`fkine_fast` and `frames_fast` are their accelerations, tested equal to them
+(tests/arm/test_dh.py, to 1e-14: another order of summation): the recursion of seed
+001 §2.2.1 (R_0_i = R_0_{i-1} R_{i-1}_i, o_i = o_{i-1} + R_0_{i-1} o_i^{i-1}) column
+by column on Python floats, without building the n 4x4 matrices (for 3-vectors and
+4x4 matrices numpy's per-call overhead, not the arithmetic, is the cost). They serve
+the hot callers: `world_frames` (a ghost arm drawn at the display rate), the Jacobian
+(`app.arm.jacobian`) and closed-loop inverse kinematics (`app.arm.ik.closed_loop`,
+once per iteration).
 
 Lengths in m, angles in rad; T_a_b is the (4, 4) pose of frame b in frame a.
 
@@ -37,7 +42,8 @@ import numpy as np
 
 from app.arm.robot import Link, Robot
 
-__all__ = ["dh_matrix", "link_transform", "fkine", "frames", "world_frames"]
+__all__ = ["dh_matrix", "link_transform", "fkine", "frames", "world_frames", "fkine_fast",
+           "frames_fast"]
 
 
 def dh_matrix(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
@@ -182,7 +188,10 @@ def fkine(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
     >>> bool(np.allclose(fkine(fig34, [q1, q2]), printed, atol=1e-15))
     True
     """
-    return np.array(_homogeneous(_walk(robot, q, keep=False)[0]))
+    T = np.eye(4)
+    for link, q_i in zip(robot.links, _joint_values(robot, q), strict=True):
+        T = T @ link_transform(link, q_i)          # (3.3): T_0_n = A_1 A_2 ... A_n, A_i (3.1)
+    return T
 
 
 def frames(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -198,13 +207,17 @@ def frames(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
     >>> F.shape, F[1, :3, 3].round(12).tolist(), F[2, :3, 3].round(12).tolist()
     ((3, 4, 4), [0.0, 1.0, 0.0], [0.0, 1.5, 0.0])
     """
-    return np.array([_homogeneous(f) for f in _walk(robot, q, keep=True)])
+    T = [np.eye(4)]                                # T_0_0
+    for link, q_i in zip(robot.links, _joint_values(robot, q), strict=True):
+        T.append(T[-1] @ link_transform(link, q_i))  # T_0_i = T_0_{i-1} A_i
+    return np.array(T)
 
 
 def world_frames(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
     """(n+1, 4, 4) T_w_i = T_w_0 T_0_i: the DH frames in the world (for drawing).
 
-    ``robot.T_w_0`` mounts the base frame in the world (gravity is -z_world).
+    ``robot.T_w_0`` mounts the base frame in the world (gravity is -z_world). Hot (a
+    ghost arm at the display rate): the fast form `frames_fast`.
 
     >>> from app.arm.robot import Robot
     >>> up = np.eye(4); up[2, 3] = 0.8
@@ -212,4 +225,26 @@ def world_frames(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
     >>> world_frames(r, [0.0])[:, :3, 3].tolist()
     [[0.0, 0.0, 0.8], [1.0, 0.0, 0.8]]
     """
-    return robot.T_w_0 @ frames(robot, q)
+    return robot.T_w_0 @ frames_fast(robot, q)
+
+
+def fkine_fast(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(4, 4) `fkine` by the float recursion of seed 001 §2.2.1 (module docstring).
+
+    >>> from app.arm.robot import Robot
+    >>> r = Robot.from_dh([[0, 0.3, 1.0, np.pi / 2], [0, 0, 0.5, 0]])
+    >>> bool(np.allclose(fkine_fast(r, [0.4, -0.9]), fkine(r, [0.4, -0.9]), atol=1e-15))
+    True
+    """
+    return np.array(_homogeneous(_walk(robot, q, keep=False)[0]))
+
+
+def frames_fast(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    """(n+1, 4, 4) `frames` by the float recursion of seed 001 §2.2.1 (module docstring).
+
+    >>> from app.arm.robot import Robot
+    >>> r = Robot.from_dh([[0, 0.3, 1.0, np.pi / 2], [0, 0, 0.5, 0]])
+    >>> bool(np.allclose(frames_fast(r, [0.4, -0.9]), frames(r, [0.4, -0.9]), atol=1e-15))
+    True
+    """
+    return np.array([_homogeneous(f) for f in _walk(robot, q, keep=True)])

@@ -16,9 +16,12 @@ K_{i-1} to the origin of K_i in K_i; z_{i-1} in K_i is (0, sin alpha_i, cos alph
 Gravity enters through the base acceleration dv_0 = -g_vec ("the base accelerates
 upward with 1 g"), g_vec = robot.gravity_0 (world gravity is -z_world).
 
-The hot paths use plain Python floats with hand-written cross products (3-vector
-numpy operations cost more than the arithmetic); `mass_matrix` runs all n unit
-accelerations of (C8) at once on (3, n) arrays.
+`rne` is (4.1) and (4.2) line for line in numpy 3-vectors and 3x3 matrices, as a
+student holds it beside the seed. Nothing hot calls it: the controllers and the plant
+use Pinocchio (`app.control.model`, tested equal to this module in
+tests/control/test_model.py and tests/robots/test_pinocchio_model.py). `mass_matrix`
+(App. C, called n times more often by the tests' reference plants) runs the recursion
+with the terms that vanish for qd = 0 dropped, on plain Python floats.
 
 Units: SI (m, kg, s, rad); tau in N m (revolute) or N (prismatic).
 """
@@ -30,6 +33,7 @@ from math import cos, sin
 
 import numpy as np
 
+from app.arm.dh import dh_matrix
 from app.arm.robot import Robot
 
 __all__ = [
@@ -78,9 +82,22 @@ def _consts(robot: Robot) -> _Consts:
     return c
 
 
-def _cross(a: tuple, b: tuple) -> tuple:
-    """a x b for 3-tuples (by hand: np.cross costs ~15 us per call)."""
+def _cross(a, b) -> tuple:
+    """a x b of two 3-vectors (tuples or arrays), as a tuple.
+
+    Written out: np.cross handles stacks of vectors along any axis, and that generality
+    costs it many times the six products of one cross product.
+    """
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(3,) the cross product a x b of two (3,) vectors.
+
+    >>> cross(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])).tolist()
+    [0.0, 0.0, 1.0]
+    """
+    return np.array(_cross(a.tolist(), b.tolist()))
 
 
 def rne(
@@ -139,86 +156,52 @@ def rne(
     >>> float(rne(pend, [0.0], [0.0], [0.0], g=0, f_ext=[0, -10, 0]).round(6)[0])
     10.0
     """
-    c = _consts(robot)
-    n = c.n
-    q = np.asarray(q, dtype=float).reshape(n).tolist()
-    qd = np.asarray(qd, dtype=float).reshape(n).tolist()
-    qdd = np.asarray(qdd, dtype=float).reshape(n).tolist()
+    n = robot.n
+    q, qd, qdd = (np.asarray(v, dtype=float).reshape(n) for v in (q, qd, qdd))
     g_mag = robot.g if g is None else float(g)
-    # (4.1) initial values: omega_0 = domega_0 = 0, dv_0 = -g_vec = +g * up.
-    wx = wy = wz = 0.0
-    dwx = dwy = dwz = 0.0
-    ax, ay, az = (g_mag * u for u in c.up)
-    has_tip = f_ext is not None or n_ext is not None
-    tip_f = tuple(-np.asarray(f_ext, dtype=float).reshape(3)) if f_ext is not None else (0.0,) * 3
-    tip_n = tuple(-np.asarray(n_ext, dtype=float).reshape(3)) if n_ext is not None else (0.0,) * 3
-    frames = []
-    for i, (rev, th0, d0, a, ca, sa, _m, sx, sy, sz, *_rest) in enumerate(c.rows):
-        qi, qdi, qddi = q[i], qd[i], qdd[i]
-        if rev:
-            ct, st, d = cos(th0 + qi), sin(th0 + qi), d0
-            # omega_{i-1} + z qd_i and domega_{i-1} + z qdd_i + omega_{i-1} x z qd_i (K_{i-1})
-            u0, u1, u2 = wx, wy, wz + qdi
-            e0, e1, e2 = dwx + wy * qdi, dwy - wx * qdi, dwz + qddi
-        else:
-            ct, st, d = cos(th0), sin(th0), d0 + qi
-            u0, u1, u2 = wx, wy, wz
-            e0, e1, e2 = dwx, dwy, dwz
-        # ^{i-1}_iA v = R_i^T v = Rx(alpha)^T Rz(theta)^T v
-        t0, t1 = ct * u0 + st * u1, ct * u1 - st * u0
-        w = (t0, ca * t1 + sa * u2, ca * u2 - sa * t1)
-        t0, t1 = ct * e0 + st * e1, ct * e1 - st * e0
-        dw = (t0, ca * t1 + sa * e2, ca * e2 - sa * t1)
-        t0, t1 = ct * ax + st * ay, ct * ay - st * ax
-        rv = (t0, ca * t1 + sa * az, ca * az - sa * t1)  # ^{i-1}_iA dv_{i-1}
-        p = (a, d * sa, d * ca)
-        s = (sx, sy, sz)
-        # dv_i = A dv_{i-1} + dw x p + w x (w x p) [+ (1-h)(d2p + 2 w x dp)]
-        dwp, wwp = _cross(dw, p), _cross(w, _cross(w, p))
-        ax, ay, az = rv[0] + dwp[0] + wwp[0], rv[1] + dwp[1] + wwp[1], rv[2] + dwp[2] + wwp[2]
-        if not rev:  # d/dt p_i = qd_i (0, sa, ca), d2/dt2 p_i = qdd_i (0, sa, ca)
-            wdp = _cross(w, (0.0, qdi * sa, qdi * ca))
-            ax += 2.0 * wdp[0]
-            ay += qddi * sa + 2.0 * wdp[1]
-            az += qddi * ca + 2.0 * wdp[2]
-        # dv_s,i = dv_i + dw x s + w x (w x s)
-        dws, wws = _cross(dw, s), _cross(w, _cross(w, s))
-        acc_s = (ax + dws[0] + wws[0], ay + dws[1] + wws[1], az + dws[2] + wws[2])
-        frames.append((ct, st, ca, sa, p, w, dw, acc_s))
-        wx, wy, wz = w
-        dwx, dwy, dwz = dw
-        if has_tip:  # carry the K_0 wrench into K_i, ending in K_n
-            tip_f = _rot_t(ct, st, ca, sa, tip_f)
-            tip_n = _rot_t(ct, st, ca, sa, tip_n)
+    z = np.array([0.0, 0.0, 1.0])   # the joint axis z of a frame, in that frame (§4.1.3)
 
-    # (4.2) backward pass, f_{n+1} = -f_ext, n_{n+1} = -n_ext in K_n, ^{n+1}_nA = 1.
-    f, nn = tip_f, tip_n
-    Rn = (1.0, 0.0, 1.0, 0.0)  # (ct, st, ca, sa) of ^{i+1}_iA; identity for i = n
-    tau = [0.0] * n
+    # (4.1), base to tool. Initial values: omega_0 = domega_0 = 0, dv_0 = -g_vec (the base
+    # accelerates upward with 1 g; "up" = z_world in K_0)
+    w, dw, dv = np.zeros(3), np.zeros(3), g_mag * robot.T_w_0[2, :3]
+    R_0 = np.eye(3)                 # R_0_i, to carry an external wrench into K_n
+    links = []
+    for link, q_i, qd_i, qdd_i in zip(robot.links, q, qd, qdd, strict=True):
+        h = 1.0 if link.kind == "R" else 0.0
+        A_i = dh_matrix(*link.dh(q_i))
+        A = A_i[:3, :3].T           # ^{i-1}_iA: K_{i-1} coordinates -> K_i (= (3.2)^T)
+        p = A @ A_i[:3, 3]          # p_i: origin of K_{i-1} -> origin of K_i, in K_i
+        z_i = A @ z                 # z_{i-1} in K_i: the axis of joint i
+        dp, ddp = z_i * qd_i, z_i * qdd_i     # d/dt p_i, d2/dt2 p_i of a prismatic joint
+        w_prev = w
+        w = A @ (w_prev + h * z * qd_i)
+        dw = A @ (dw + h * (z * qdd_i + cross(w_prev, z * qd_i)))
+        dv = (A @ dv + cross(dw, p) + cross(w, cross(w, p))
+              + (1.0 - h) * (ddp + 2.0 * cross(w, dp)))
+        dv_s = dv + cross(dw, link.s) + cross(w, cross(w, link.s))
+        links.append((A, p, z_i, w, dw, dv_s))
+        R_0 = R_0 @ A.T
+    # (v_i and v_s,i of (4.1) enter no force and are not computed.)
+
+    # (4.2), tool to base. Initial values f_{n+1} = -f_ext, n_{n+1} = -n_ext (K_0 -> K_n)
+    f_tip = np.zeros(3) if f_ext is None else -np.asarray(f_ext, dtype=float).reshape(3)
+    n_tip = np.zeros(3) if n_ext is None else -np.asarray(n_ext, dtype=float).reshape(3)
+    f, nn = R_0.T @ f_tip, R_0.T @ n_tip
+    A_next = np.eye(3)              # ^i_{i+1}A of link i+1 (K_i -> K_{i+1}); ^{n+1}_nA = 1
+    tau = np.empty(n)
     for i in range(n - 1, -1, -1):
-        rev, _t, _d, _a, _ca, _sa, m, sx, sy, sz, ixx, ixy, ixz, iyy, iyz, izz, fd = c.rows[i]
-        ct, st, ca, sa, p, w, dw, acc_s = frames[i]
-        F = (m * acc_s[0], m * acc_s[1], m * acc_s[2])
-        Iw = (ixx * w[0] + ixy * w[1] + ixz * w[2], ixy * w[0] + iyy * w[1] + iyz * w[2],
-              ixz * w[0] + iyz * w[1] + izz * w[2])
-        wIw = _cross(w, Iw)
-        N = (ixx * dw[0] + ixy * dw[1] + ixz * dw[2] + wIw[0],
-             ixy * dw[0] + iyy * dw[1] + iyz * dw[2] + wIw[1],
-             ixz * dw[0] + iyz * dw[1] + izz * dw[2] + wIw[2])
-        # n_i = ^{i+1}_iA [n_{i+1} + (^i_{i+1}A p_i) x f_{i+1}] + (p_i + s_i) x F_i + N_i
-        arm = _rot_t(*Rn, p)
-        pf = _cross(arm, f)
-        n_next = _rot(*Rn, (nn[0] + pf[0], nn[1] + pf[1], nn[2] + pf[2]))
-        psF = _cross((p[0] + sx, p[1] + sy, p[2] + sz), F)
-        nn = (n_next[0] + psF[0] + N[0], n_next[1] + psF[1] + N[1], n_next[2] + psF[2] + N[2])
-        # f_i = ^{i+1}_iA f_{i+1} + F_i
-        fr = _rot(*Rn, f)
-        f = (fr[0] + F[0], fr[1] + F[1], fr[2] + F[2])
-        # tau_i = [h n_i + (1 - h) f_i]^T z_{i-1}, z_{i-1} = (0, sa, ca) in K_i
-        v = nn if rev else f
-        tau[i] = sa * v[1] + ca * v[2] + (fd * qd[i] if friction else 0.0)
-        Rn = (ct, st, ca, sa)
-    return np.array(tau)
+        link, (A, p, z_i, w, dw, dv_s) = robot.links[i], links[i]
+        h = 1.0 if link.kind == "R" else 0.0
+        F = link.m * dv_s
+        N = link.I @ dw + cross(w, link.I @ w)
+        # ^{i+1}_iA = A_next^T, ^i_{i+1}A = A_next
+        nn = A_next.T @ (nn + cross(A_next @ p, f)) + cross(p + link.s, F) + N
+        f = A_next.T @ f + F
+        tau[i] = (h * nn + (1.0 - h) * f) @ z_i          # [h n_i + (1 - h) f_i]^T z_{i-1}
+        if friction:
+            tau[i] += link.fd * qd[i]                   # + F_D,i qd_i (docstring)
+        A_next = A
+    return tau
 
 
 def _rot_t(ct: float, st: float, ca: float, sa: float, v: tuple) -> tuple:

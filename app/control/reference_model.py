@@ -329,7 +329,8 @@ class ReferenceModelController(DiscreteController):
         q_d, qd_d, qdd_d = (np.asarray(v, dtype=float) for v in ref)
         if self.kind == "PT1" and self.pt1_qd == "difference":
             qd_d = (q_d - self._q_d_prev) / h    # the step's impulse over one sample
-        # (5.11) r0 = B2 qdd_d + B1 qd_d + B0 q_d - A0 q - A1 qd, with A0 = B0 (5.9), (5.10)
+        # (5.11) r0 = B2 qdd_d + B1 qd_d + B0 q_d - A0 q - A1 qd; A0 = B0 (5.9), (5.10), so
+        # B0 q_d - A0 q = B0 (q_d - q), the difference that keeps a small error's digits
         r0 = self.B0 * (q_d - q) - self.A1 * qd + self.B1 * qd_d + self.B2 * qdd_d
         U_s = self.model.inverse(q, qd, r0)      # (5.14) U_s = M*~(q) r0 + b*~(q, qd)
         # the reference model's own response (the ghost arm), exact for q_d held

@@ -6,7 +6,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from app.arm.dh import dh_matrix, fkine, frames, link_transform, world_frames
+from app.arm.dh import (
+    dh_matrix,
+    fkine,
+    fkine_fast,
+    frames,
+    frames_fast,
+    link_transform,
+    world_frames,
+)
 from app.arm.robot import Robot
 from app.robots import names
 from app.robots.pinocchio_model import build_model
@@ -95,6 +103,17 @@ def test_fkine_and_frames_are_the_product_of_link_transforms(random_robot):
         assert F.shape == (random_robot.n + 1, 4, 4)
         np.testing.assert_allclose(F, np.array(expected), atol=1e-14)
         np.testing.assert_allclose(fkine(random_robot, q), expected[-1], atol=1e-14)
+
+
+def test_fast_forms_are_the_product_of_link_transforms(random_robot):
+    """`fkine_fast`, `frames_fast` (the float recursion of seed 001 §2.2.1, for the hot
+    callers) equal the readable product (3.3) to rounding: another order of summation."""
+    for _ in range(10):
+        q = random_q(random_robot)
+        np.testing.assert_allclose(frames_fast(random_robot, q), frames(random_robot, q),
+                                   rtol=0, atol=1e-14)
+        np.testing.assert_allclose(fkine_fast(random_robot, q), fkine(random_robot, q),
+                                   rtol=0, atol=1e-14)
 
 
 @pytest.mark.parametrize("name", names())

@@ -9,7 +9,7 @@ from typing import Literal
 
 import numpy as np
 
-from app.arm.dh import fkine
+from app.arm.dh import fkine_fast
 from app.arm.jacobian import jacobian
 from app.arm.robot import Robot
 
@@ -163,7 +163,7 @@ def clik(
     lo, hi = robot.q_limits
 
     def errors(q: np.ndarray) -> tuple[np.ndarray, float, float]:
-        T = fkine(robot, q)
+        T = fkine_fast(robot, q)  # hot: once per iteration
         e_p = p_d - T[:3, 3]
         e_o = _orientation_error(R_d, T[:3, :3]) if R_d is not None else np.full(3, np.nan)
         e = np.concatenate([e_p, e_o]) if use_rot else e_p
