@@ -33,7 +33,7 @@ from math import cos, sin
 
 import numpy as np
 
-from app.arm.dh import dh_matrix
+from app.arm.dh import dh_matrix, frames
 from app.arm.robot import Robot
 
 __all__ = [
@@ -414,17 +414,9 @@ def com_positions(robot: Robot, q: np.ndarray) -> np.ndarray:
     >>> com_positions(Robot.from_dh([[0, 0, 1.0, 0]]), [np.pi / 2]).round(6).tolist()
     [[0.0, 0.5, 0.0]]
     """
-    q = np.asarray(q, dtype=float).reshape(robot.n)
-    R, r = np.eye(3), np.zeros(3)
-    out = np.empty((robot.n, 3))
-    for i, lk in enumerate(robot.links):
-        theta, d, a, alpha = lk.dh(q[i])
-        ct, st, ca, sa = cos(theta), sin(theta), cos(alpha), sin(alpha)
-        A = np.array([[ct, -st * ca, st * sa], [st, ct * ca, -ct * sa], [0.0, sa, ca]])
-        r = r + R @ np.array([a * ct, a * st, d])
-        R = R @ A
-        out[i] = r + R @ lk.s
-    return out
+    T = frames(robot, np.asarray(q, dtype=float).reshape(robot.n))   # T_0_i, (3.3)
+    return np.array([T_i[:3, 3] + T_i[:3, :3] @ lk.s for T_i, lk in zip(T[1:], robot.links,
+                                                                        strict=True)])
 
 
 def potential_energy(robot: Robot, q: np.ndarray, g: float | None = None) -> float:

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from app.arm.dh import link_transform
 from app.arm.robot import Link, Robot
 
 __all__ = [
@@ -79,12 +80,7 @@ _JOINT_RGBA = (0.25, 0.25, 0.3, 1.0)
 
 def constant_transform(link: Link) -> np.ndarray:
     """(4, 4) C_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) at q_i = 0 (seed 000 eq. 3.1)."""
-    theta, d, a, alpha = link.dh(0.0)
-    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
-    return np.array([[ct, -st * ca, st * sa, a * ct],
-                     [st, ct * ca, -ct * sa, a * st],
-                     [0.0, sa, ca, d],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return link_transform(link, 0.0)
 
 
 def _quat(R: np.ndarray) -> np.ndarray:
