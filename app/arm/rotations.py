@@ -26,6 +26,7 @@ transforms (4, 4), vectors (3,).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from typing import Literal, NamedTuple
@@ -48,6 +49,7 @@ __all__ = [
     "rpy_from_matrix",
     "angle_axis",
     "angle_axis_from_matrix",
+    "quaternion_from_matrix",
     "abc_frames",
     "zyz_frames",
     "rpy_frames",
@@ -563,3 +565,39 @@ def angle_axis_from_matrix(R: np.ndarray, *, tol: float = 1e-12) -> AngleAxis:
     if float(k @ w) < 0.0:
         k = -k
     return AngleAxis(k, theta, False)
+
+
+def quaternion_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (3, 3) -> (4,).
+
+    The unit quaternion of the rotation by theta about k (`angle_axis`, seed 001
+    §2.1.4) is (cos(theta/2), sin(theta/2) k). From R by Shepperd's method: the four
+    squares 4w^2 = 1 + r00 + r11 + r22, 4x^2 = 1 + r00 - r11 - r22, 4y^2 = 1 - r00 + r11
+    - r22, 4z^2 = 1 - r00 - r11 + r22 and the six products 4wx = r21 - r12, 4wy = r02 -
+    r20, 4wz = r10 - r01, 4xy = r10 + r01, 4xz = r02 + r20, 4yz = r12 + r21. The largest
+    square (the first on a tie; it is >= 1) is the pivot q_k, and its row of 4 q_k (w, x,
+    y, z) divided by 4 |q_k| = 2 sqrt(4 q_k^2) is the quaternion, so no division is by a
+    small number (exact at half turns too); the sign makes w >= 0 (and the pivot > 0
+    when w = 0). `app.web.posepack.wxyz` is the compiled form for stacks of poses (hot:
+    every 3D frame), equal to this bit for bit.
+
+    Rot(z, 90 deg), and a half turn about (1, 1, 0)/sqrt(2):
+
+    >>> quaternion_from_matrix(rot_z(np.pi / 2)).round(6).tolist()
+    [0.707107, 0.0, 0.0, 0.707107]
+    >>> quaternion_from_matrix(angle_axis([1.0, 1.0, 0.0], np.pi)).round(6).tolist()
+    [0.0, 0.707107, 0.707107, 0.0]
+    """
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(
+        R, dtype=float).reshape(3, 3).tolist()
+    squares = (1.0 + r00 + r11 + r22, 1.0 + r00 - r11 - r22,    # 4w^2, 4x^2,
+               1.0 - r00 + r11 - r22, 1.0 - r00 - r11 + r22)    # 4y^2, 4z^2
+    rows = ((squares[0], r21 - r12, r02 - r20, r10 - r01),      # 4w (w, x, y, z)
+            (r21 - r12, squares[1], r10 + r01, r02 + r20),      # 4x (w, x, y, z)
+            (r02 - r20, r10 + r01, squares[2], r12 + r21),      # 4y (w, x, y, z)
+            (r10 - r01, r02 + r20, r12 + r21, squares[3]))      # 4z (w, x, y, z)
+    k = squares.index(max(squares))
+    s = 2.0 * math.sqrt(max(squares[k], 1e-300))               # 4 |q_k|
+    if rows[k][0] < 0.0:
+        s = -s                                                  # w >= 0
+    return np.array(rows[k]) / s

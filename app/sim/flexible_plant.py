@@ -39,6 +39,7 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
+from app.arm.rotations import quaternion_from_matrix
 from app.robots.flexible_link import FLEX, LENGTH, RADIUS, FlexibleJointParams
 from app.robots.flexible_link import make as make_link
 from app.sim.mj_base import MjPlantBase
@@ -178,9 +179,7 @@ def _build_spec(dt: float, integrator: str, u_max: float | None) -> mujoco.MjSpe
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.5, 1.5, 0.05],
                    rgba=[0.8, 0.8, 0.82, 1], **_NO_CONTACT)
     T = make_link().T_w_0
-    quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(9))
-    base = world.add_body(name="base", pos=T[:3, 3], quat=quat)
+    base = world.add_body(name="base", pos=T[:3, 3], quat=quaternion_from_matrix(T[:3, :3]))
     base.add_site(name="K0", size=[RADIUS, 0, 0])
     base.add_geom(name="axle", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                   fromto=[0, 0, 2 * _ROTOR_OFFSET, 0, 0, RADIUS], size=[0.6 * RADIUS, 0, 0],

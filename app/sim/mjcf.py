@@ -52,6 +52,7 @@ import numpy as np
 
 from app.arm.dh import link_transform
 from app.arm.robot import Link, Robot
+from app.arm.rotations import quaternion_from_matrix
 
 __all__ = [
     "INTEGRATORS",
@@ -81,12 +82,6 @@ _JOINT_RGBA = (0.25, 0.25, 0.3, 1.0)
 def constant_transform(link: Link) -> np.ndarray:
     """(4, 4) C_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) at q_i = 0 (seed 000 eq. 3.1)."""
     return link_transform(link, 0.0)
-
-
-def _quat(R: np.ndarray) -> np.ndarray:
-    q = np.empty(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(R, dtype=float).reshape(9))
-    return q
 
 
 @dataclass(frozen=True)
@@ -120,7 +115,8 @@ def link_inertia(link: Link) -> ExactInertia:
     if principal.min() < 0:
         raise ValueError(f"link {link.name or '?'}: inertia tensor is not positive "
                          f"semi-definite (principal moments {principal.tolist()})")
-    return ExactInertia(link.m, C[:3, :3] @ link.s + C[:3, 3], _quat(axes), principal)
+    return ExactInertia(link.m, C[:3, :3] @ link.s + C[:3, 3], quaternion_from_matrix(axes),
+                        principal)
 
 
 def reach(robot: Robot) -> float:
@@ -173,7 +169,7 @@ def build_spec(
         world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, pos=[0, 0, height],
                        size=[2 * size, 2 * size, 0.05], rgba=[0.8, 0.8, 0.82, 1], **_NO_CONTACT)
     T = robot.T_w_0
-    base = world.add_body(name="base", pos=T[:3, 3], quat=_quat(T[:3, :3]))
+    base = world.add_body(name="base", pos=T[:3, 3], quat=quaternion_from_matrix(T[:3, :3]))
     base.add_site(name="K0", size=[0.5 * radius, 0, 0])
     base.add_geom(name="base", type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[0, 0, -radius],
                   size=[2.2 * radius, radius, 0], rgba=_JOINT_RGBA, **_NO_CONTACT)
@@ -190,7 +186,7 @@ def build_spec(
                                 fromto=np.r_[lo[:3], hi[:3]], size=[0.6 * radius, 0, 0],
                                 rgba=_JOINT_RGBA, **_NO_CONTACT)
         body = parent.add_body(name=f"link{i}", pos=placement[:3, 3],
-                               quat=_quat(placement[:3, :3]))
+                               quat=quaternion_from_matrix(placement[:3, :3]))
         inertial = link_inertia(link)
         body.explicitinertial = True
         body.mass = max(inertial.mass, _STAND_IN)
@@ -208,12 +204,12 @@ def build_spec(
             body.add_geom(name=f"capsule{i}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                           fromto=np.r_[0.0, 0.0, 0.0, C[:3, 3]], size=[radius, 0, 0],
                           rgba=_LINK_RGBA, **_NO_CONTACT)
-        body.add_site(name=f"K{i}", pos=C[:3, 3], quat=_quat(C[:3, :3]),
+        body.add_site(name=f"K{i}", pos=C[:3, 3], quat=quaternion_from_matrix(C[:3, :3]),
                       size=[0.5 * radius, 0, 0])
         parent, placement = body, C
 
-    parent.add_site(name="tcp", pos=placement[:3, 3], quat=_quat(placement[:3, :3]),
-                    size=[0.5 * radius, 0, 0])
+    parent.add_site(name="tcp", pos=placement[:3, 3],
+                    quat=quaternion_from_matrix(placement[:3, :3]), size=[0.5 * radius, 0, 0])
     p = placement @ np.r_[np.asarray(payload_offset, dtype=float).reshape(3), 1.0]
     payload = parent.add_body(name="payload", pos=p[:3])
     payload.explicitinertial = True

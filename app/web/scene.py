@@ -26,23 +26,10 @@ from app.lab.spec import SceneNode
 from app.web import posepack
 from app.web.fastpath import update_scene_node
 
-__all__ = ["Frame", "Group", "SceneLayout", "SceneView", "wxyz_from_R"]
+__all__ = ["Frame", "Group", "SceneLayout", "SceneView"]
 
 ROOT = "/lab"
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
-
-
-def wxyz_from_R(R: np.ndarray) -> np.ndarray:
-    """Unit quaternions (w, x, y, z), w >= 0, of rotation matrices R (N, 3, 3) -> (N, 4).
-
-    Shepperd's method (`app.web.posepack.wxyz`): the largest of 4w^2, 4x^2, 4y^2,
-    4z^2 is the pivot, so no division is by a small number (exact at 180 degrees).
-
-    >>> R = np.array([[[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]])  # Rot(z, 90 deg)
-    >>> np.round(wxyz_from_R(R), 6).tolist()
-    [[0.707107, 0.0, 0.0, 0.707107]]
-    """
-    return posepack.wxyz(np.asarray(R, dtype=float).reshape(-1, 3, 3))
 
 
 def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -266,7 +253,7 @@ class SceneLayout:
         scales = np.asarray(g.scales, dtype=float)
         ell = np.asarray([r == "ellipsoid" for r in g.role])
         scales[ell] = s[ell]
-        for (_, a, b, _), arr in zip(props, (p, wxyz_from_R(R), scales), strict=True):
+        for (_, a, b, _), arr in zip(props, (p, posepack.wxyz(R), scales), strict=True):
             data[a:b] = arr.ravel()
 
     def _entries(self) -> list[tuple[str, list[tuple[str, int, int, tuple[int, ...]]]]]:

@@ -18,6 +18,7 @@ from app.arm.rotations import (
     euler_zyz,
     homogeneous,
     inverse_homogeneous,
+    quaternion_from_matrix,
     rot_x,
     rot_y,
     rot_z,
@@ -425,3 +426,17 @@ def test_invalid_branch_is_refused():
     for f in (abc_from_matrix, zyz_from_matrix, rpy_from_matrix):
         with pytest.raises(ValueError, match="branch"):
             f(np.eye(3), branch=2)
+
+
+def test_quaternion_is_half_angle_and_axis_as_scipy_has_it():
+    """(cos(theta/2), sin(theta/2) k) with w >= 0, against scipy, also at half turns."""
+    rng = np.random.default_rng(12)
+    for _ in range(200):
+        k = rng.normal(size=3)
+        k /= np.linalg.norm(k)
+        theta = rng.choice([rng.uniform(0.0, np.pi), np.pi])
+        q = quaternion_from_matrix(angle_axis(k, theta))
+        np.testing.assert_allclose(q, [np.cos(theta / 2), *(np.sin(theta / 2) * k)],
+                                   atol=1e-12)
+        ref = Rotation.from_rotvec(theta * k).as_quat()[[3, 0, 1, 2]]
+        assert min(np.abs(q - ref).max(), np.abs(q + ref).max()) < 1e-12

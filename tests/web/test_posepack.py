@@ -1,4 +1,5 @@
-"""The compiled pose packing against numpy and scipy (quaternions: tests/web/test_scene.py)."""
+"""The compiled pose packing against numpy and scipy (quaternions: tests/web/test_scene.py),
+and its quaternions against the readable form (app.arm.rotations.quaternion_from_matrix)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from app.arm.rotations import quaternion_from_matrix
 from app.web import posepack
 
 
@@ -14,6 +16,20 @@ def _poses(n: int, seed: int) -> np.ndarray:
     T[:, :3, :3] = Rotation.random(n, random_state=seed).as_matrix()
     T[:, :3, 3] = np.random.default_rng(seed).normal(size=(n, 3))
     return T
+
+
+def test_compiled_quaternions_are_the_readable_form_bit_for_bit():
+    """posepack.wxyz (hot: every 3D frame) is rotations.quaternion_from_matrix compiled:
+    random rotations, half turns (w = 0), and ties between pivots (quarter turns)."""
+    rng = np.random.default_rng(7)
+    axes = rng.normal(size=(200, 3))
+    half = Rotation.from_rotvec(np.pi * axes / np.linalg.norm(axes, axis=1)[:, None])
+    quarter = Rotation.from_euler("xyz", rng.integers(-2, 3, size=(200, 3)) * np.pi / 2)
+    for R in (Rotation.random(2000, random_state=3).as_matrix(), half.as_matrix(),
+              quarter.as_matrix(), np.eye(3)[None]):
+        R = np.ascontiguousarray(R)
+        np.testing.assert_array_equal(posepack.wxyz(R),
+                                      np.array([quaternion_from_matrix(M) for M in R]))
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

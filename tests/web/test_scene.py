@@ -8,7 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from app.lab.spec import SceneNode
 from app.session import Session, lab_ids
-from app.web.scene import SceneLayout, _axes_and_scale, wxyz_from_R
+from app.web.posepack import wxyz
+from app.web.scene import SceneLayout, _axes_and_scale
 
 
 def test_quaternions_match_scipy_on_random_and_half_turn_rotations():
@@ -18,7 +19,7 @@ def test_quaternions_match_scipy_on_random_and_half_turn_rotations():
                                       np.linalg.norm(rng.normal(size=(50, 3)), axis=1,
                                                      keepdims=True)).as_matrix()
     for mats in (R, half_turns, np.eye(3)[None]):
-        q = wxyz_from_R(mats)
+        q = wxyz(mats)
         ref = Rotation.from_matrix(mats).as_quat()[:, [3, 0, 1, 2]]  # scipy: x, y, z, w
         same = np.minimum(np.abs(q - ref).max(axis=1), np.abs(q + ref).max(axis=1))
         assert same.max() < 1e-9
@@ -30,7 +31,7 @@ def test_quaternions_of_exact_half_turns_keep_the_axis_signs():
     # (x, y, z) must come from the symmetric part (q = (0, n) up to sign)
     for n in ([1, -1, 0], [0, 1, -1], [-1, 0, 1], [1, 2, -3], [0, 0, 1], [-2, 1, 1]):
         n = np.asarray(n, dtype=float) / np.linalg.norm(n)
-        q = wxyz_from_R((2.0 * np.outer(n, n) - np.eye(3))[None])[0]
+        q = wxyz((2.0 * np.outer(n, n) - np.eye(3))[None])[0]
         assert min(np.abs(q - (0, *n)).max(), np.abs(q + (0, *n)).max()) < 1e-12, (n, q)
 
 
@@ -73,7 +74,7 @@ def test_left_handed_ellipsoid_axes_become_a_rotation_drawing_the_same_ellipsoid
     assert np.isclose(np.linalg.det(R[0]), 1.0)
     shape = R[0] @ np.diag(s_out[0] ** 2) @ R[0].T  # the quadric x^T (R S^2 R^T)^-1 x = 1
     np.testing.assert_allclose(shape, U @ np.diag(s ** 2) @ U.T, atol=1e-12)
-    q = wxyz_from_R(R)
+    q = wxyz(R)
     np.testing.assert_allclose(Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), R, atol=1e-12)
 
 
