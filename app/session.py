@@ -1,7 +1,7 @@
 """Session: THE api of armlab. The web pages, HTTP and the tests all drive labs through it.
 
 One `Session` is one student's private lab: its own parameters, plant,
-controller state, history and events (see brief SESSION_API.md).
+controller state, history and events (DESIGN.md "The session API").
 
 >>> s = Session.open("euler-angles")
 >>> s.set(B=30.0)["B"]

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from app.arm import rotations as rot
+from app.arm.rotations import homogeneous as pose_from
 from app.lab.runtime import KinematicRuntime
-from app.lab.scene import pose_from
 from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 
 TEXT = """\

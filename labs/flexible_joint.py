@@ -26,10 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from app.arm.rotations import homogeneous as pose_from
 from app.control import flexible as fx
 from app.control.base import Controller, Measurement, Setpoint
 from app.lab.runtime import SimRuntime
-from app.lab.scene import pose_from
 from app.lab.spec import LabSpec, Param, Plot, SceneNode, Series, Signal
 from app.robots.flexible_link import FLEX, LENGTH, FlexibleJointParams
 from app.sim.flexible_plant import FlexiblePlant

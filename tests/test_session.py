@@ -1,4 +1,4 @@
-"""The Session contract (brief SESSION_API.md): validation, isolation, pause, reset, scene."""
+"""The Session contract (DESIGN.md, the session API): validation, isolation, pause, reset, scene."""
 
 from __future__ import annotations
 

@@ -34,7 +34,7 @@ from app.arm.robot import Robot
 from app.lab.spec import SceneNode
 from app.sim.posekernels import attach
 
-__all__ = ["ArmScene", "ellipsoid_pose", "pose_from"]
+__all__ = ["ArmScene", "ellipsoid_pose"]
 
 LINK_COLOR = (70, 130, 200)
 JOINT_COLOR = (230, 160, 40)
@@ -43,14 +43,6 @@ JOINT_COLOR = (230, 160, 40)
 def arm_scale(robot: Robot) -> float:
     """A length scale of the arm [m]: sum of |d_i| + |a_i|, at least 0.2 m."""
     return max(sum(abs(lk.d) + abs(lk.a) for lk in robot.links), 0.2)
-
-
-def pose_from(R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(4, 4) homogeneous pose from a (3, 3) rotation and a (3,) position."""
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = p
-    return T
 
 
 def ellipsoid_pose(center: np.ndarray, axes: np.ndarray, lengths: np.ndarray) -> np.ndarray:

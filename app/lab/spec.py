@@ -21,7 +21,7 @@ app.lab.spec.ParamError: T: expected a finite number in [0.01, 1] s, got nan
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -246,8 +246,3 @@ class LabSpec:
             "actions": [a.as_dict() for a in self.actions],
             "presets": {k: dict(v) for k, v in self.presets.items()},
         }
-
-
-def series_of(signals: Sequence[Signal]) -> dict[str, Signal]:
-    """Signals by name."""
-    return {s.name: s for s in signals}

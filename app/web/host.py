@@ -4,14 +4,13 @@
 calls, the tabs' widgets, the real-time loop) behind one lock, fans frames,
 plots and events out to the session's `LabView`s (computed in the loop
 thread, handed to viser's event loop thread to send), and answers the
-panel's requests (`PanelHost`). `jsonable` makes what a session returns safe for
+panel's requests (`PanelHost`). `jsonable` (app.lab.runtime) makes what a session returns safe for
 JSON (NaN and inf become null: the state of a diverged simulation must
 still be readable).
 """
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 import traceback
@@ -20,11 +19,12 @@ from typing import Any
 
 import numpy as np
 
+from app.lab.runtime import jsonable
 from app.web.numbers import numbers_html
 from app.web.plots import history_arrays, plot_arrays, plot_signals
 from app.web.scene import SceneLayout
 
-__all__ = ["HostedSession", "jsonable"]
+__all__ = ["HostedSession"]
 
 STEP_SECONDS = 0.1  # the panel's "Step" button
 MAX_CATCH_UP_S = 0.25  # most simulated time one tick makes up for skipped ticks
@@ -43,28 +43,6 @@ def _note_once(exc: BaseException) -> None:
     if key not in _NOTED:
         _NOTED.add(key)
         traceback.print_exception(type(exc), exc, exc.__traceback__, limit=6)
-
-
-def jsonable(obj: Any) -> Any:
-    """``obj`` with numpy arrays/scalars as lists/floats and non-finite floats as None.
-
-    >>> jsonable({"q": np.array([0.5, np.nan]), "ok": np.bool_(True), "n": np.int64(3)})
-    {'q': [0.5, None], 'ok': True, 'n': 3}
-    """
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
 
 
 class HostedSession:

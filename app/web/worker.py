@@ -38,9 +38,10 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+from app.lab.runtime import jsonable
 from app.web.fastpath import DirectStream, Outbox, thread_safe_message_events
 from app.web.handoff import Adopter, viser_protocol_factory
-from app.web.host import HostedSession, jsonable
+from app.web.host import HostedSession
 from app.web.rpc import recv_frame, send_frame
 from app.web.settings import Settings
 

@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
+from app.lab.runtime import jsonable
 from app.lab.spec import Param, Plot, Series, Signal
 from app.web import serve
 from app.web.errors import validation_message
-from app.web.host import jsonable
 from app.web.numbers import numbers_html
 from app.web.plots import plot_arrays, plot_signals, uplot_config
 from app.web.routes.sessions import history_csv
