@@ -18,18 +18,24 @@ copies what it keeps (the recorder copies into its rows).
 Divergence: a non-finite controller output is caught at every record (one
 dot product; MuJoCo ignores a NaN input and counts a warning, so the plant
 check covers the samples in between), the plant's own check (``plant.check()``:
-NaN state, runaway acceleration, simulator warnings; about 3 us) every
-``check_period`` (20 ms) and at the end of every `run`. Either stops the loop; `diverged` then holds
-the reason until `reset`.
+NaN state, runaway acceleration, simulator warnings; costlier than a sample's
+arithmetic, so not every sample) every ``check_period`` (20 ms) and at the end of
+every `run`. Either stops the loop; `diverged` then holds the reason until `reset`.
 
-The per-sample path allocates only the `Measurement`: no dicts, no
-signal copies (the recorder copies into its preallocated rows). With ideal
+Hot: the per-sample body runs at 1 kHz per session. It allocates only the
+`Measurement`: no dicts, no signal copies (the recorder copies into its
+preallocated rows). `run` goes through the samples in chunks that end at a plant
+check, so the check cadence is written once and the per-sample body carries no
+check counter. Two bodies, because the fast one leaves out the very objects the
+general one is made of: `_update_samples` (any controller, any plant, noisy
+measurement: a Measurement and ``update`` per sample) and `_bound_samples` (ideal
 measurement, a plant offering ``live_io()`` (the MuJoCo plants: views of q, qd and
-the held input) and a controller offering ``bind`` (app.control.base.Controller.bind)
-the loop goes further: the bound controller reads q, qd where the plant keeps them
-and writes its input in place, so a sample makes neither the Measurement nor an
-input array. The samples are the same either way (tests/sim/test_loop.py); a
-reference-model sample on articulated-6r costs about 8.3 instead of 10.5 us headless.
+the held input) and a controller offering ``bind`` (app.control.base.Controller.bind):
+the compiled law reads q, qd where the plant keeps them and writes its input in
+place, so a sample makes neither the Measurement nor an input array; the real-time
+loop of the model-based labs runs this one). The samples are the same either way,
+bit for bit: tests/sim/test_loop.py runs both bodies over whole closed-loop runs
+(readable ``update`` against compiled ``bind``) and compares every record.
 """
 
 from __future__ import annotations
@@ -174,96 +180,104 @@ class Loop:
         samples = int(total + 1e-9)
         self._carry = max(total - samples, 0.0)
         plain = self.q_quantum == 0.0 and self.q_noise == 0.0 and self.qd_noise == 0.0
-        live = getattr(self.plant, "live_io", None) if plain else None
-        if live is not None:
-            now, q, qd, u_live, hold = live()
-            sample = self.controller.bind(q, qd, u_live)
-            if sample is not None:
-                return self._run_bound(samples, sample, now, q, qd, u_live, hold)
-        return self._run_update(samples, plain)
-
-    def _run_update(self, samples: int, plain: bool) -> str | None:
-        """`run` for any controller and plant: a Measurement and `update` per sample."""
-        plant = self.plant
-        # bound methods, looked up once per run (the loop body runs at 1 kHz); a MuJoCo
-        # plant hands out accessors without a lookup per call (`MjPlantBase.hot`)
-        hot = getattr(plant, "hot", None)
-        now, get_q, get_qd, step = hot() if hot is not None else (
-            lambda: plant.t, lambda: plant.q, lambda: plant.qd, plant.step)
-        update, setpoint = self.controller.update, self.scenario.setpoint
-        k, on_record = self.steps_per_sample, self.on_record
-        record_every, check_every = self.record_every, self.check_every
-        to_record, to_check = self._to_record, self._to_check
-        reason = None
-        u = self.u
+        run_samples = self._bound_samples() if plain else None
+        if run_samples is None:
+            run_samples = self._update_samples(plain)
+        # the samples go in chunks that end where the plant is checked, so the per-sample
+        # bodies carry no check counter and the check is written once, here
+        to_record, to_check, reason = self._to_record, self._to_check, None
         with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported, not warned
-            for _ in range(samples):
-                t = now()
-                meas = Measurement(t, get_q(), get_qd()) if plain else self.measure()
-                ref = setpoint(t)
-                u = update(meas, ref)
-                if to_record == 0:
-                    to_record = record_every
-                    if not u.dot(u) < 1e300:  # NaN, inf or absurd: one dot product
-                        reason = _diverged(t, u)
-                        break
-                    if on_record is not None:
-                        on_record(t, meas, ref, u)
-                to_record -= 1
-                step(u, k)
-                to_check -= 1
+            while samples > 0:
+                chunk = min(samples, to_check)
+                to_record, reason = run_samples(chunk, to_record)
+                if reason is not None:
+                    break
+                samples -= chunk
+                to_check -= chunk
                 if to_check == 0:
-                    to_check = check_every
+                    to_check = self.check_every
                     reason = self._check()
                     if reason is not None:
                         break
-        return self._end_run(u, to_record, to_check, reason)
-
-    def _run_bound(self, samples: int, sample: Callable[[float, Setpoint], None],
-                   now: Callable[[], float], q: np.ndarray, qd: np.ndarray, u: np.ndarray,
-                   hold: Callable[[int], None]) -> str | None:
-        """`run` with a controller bound to the plant's state and input (`Controller.bind`).
-
-        The same samples as `_run_update` (tests/sim/test_loop.py: identical records and
-        state), without a Measurement, an input array and its copy into the plant per
-        sample; a record gets the live q, qd and u as they are at the sample.
-        """
-        setpoint = self.scenario.setpoint
-        k, on_record = self.steps_per_sample, self.on_record
-        record_every, check_every = self.record_every, self.check_every
-        to_record, to_check = self._to_record, self._to_check
-        reason = None
-        with np.errstate(over="ignore", invalid="ignore"):
-            for _ in range(samples):
-                t = now()
-                ref = setpoint(t)
-                sample(t, ref)
-                if to_record == 0:
-                    to_record = record_every
-                    if not u.dot(u) < 1e300:  # the plant is left holding no input, not NaN
-                        reason, diverged_u = _diverged(t, u), u.copy()
-                        u[:] = 0.0
-                        return self._end_run(diverged_u, to_record, to_check, reason)
-                    if on_record is not None:  # the live arrays: the hook copies what it keeps
-                        on_record(t, Measurement(t, q, qd), ref, u)
-                to_record -= 1
-                hold(k)
-                to_check -= 1
-                if to_check == 0:
-                    to_check = check_every
-                    reason = self._check()
-                    if reason is not None:
-                        break
-        return self._end_run(u.copy(), to_record, to_check, reason)
-
-    def _end_run(self, u: np.ndarray, to_record: int, to_check: int,
-                 reason: str | None) -> str | None:
-        self.u = u  # the input held now (the last sample's)
         self._to_record, self._to_check = to_record, to_check
         if reason is None:
             reason = self._check()
         self.diverged = reason
         return reason
+
+    def _update_samples(self, plain: bool) -> Callable[[int, int], tuple[int, str | None]]:
+        """``run_samples(count, to_record) -> (to_record, reason)`` for any controller and
+        plant: per sample a Measurement, ``update`` and the plant stepped with its output.
+
+        ``to_record`` counts the samples to the next record; ``reason`` is why a record
+        found the output diverged (the sample is then not stepped), else None.
+        """
+        plant = self.plant
+        # bound methods, looked up once per run (the bodies run at 1 kHz); a MuJoCo
+        # plant hands out accessors without a lookup per call (`MjPlantBase.hot`)
+        hot = getattr(plant, "hot", None)
+        now, get_q, get_qd, step = hot() if hot is not None else (
+            lambda: plant.t, lambda: plant.q, lambda: plant.qd, plant.step)
+        update, setpoint, measure = self.controller.update, self.scenario.setpoint, self.measure
+        k, on_record, record_every = self.steps_per_sample, self.on_record, self.record_every
+
+        def run_samples(count: int, to_record: int) -> tuple[int, str | None]:
+            u = self.u
+            for _ in range(count):
+                t = now()
+                meas = Measurement(t, get_q(), get_qd()) if plain else measure()
+                ref = setpoint(t)
+                u = update(meas, ref)
+                if to_record == 0:
+                    to_record = record_every
+                    if not u.dot(u) < 1e300:  # NaN, inf or absurd: one dot product
+                        self.u = u
+                        return to_record, _diverged(t, u)
+                    if on_record is not None:
+                        on_record(t, meas, ref, u)
+                to_record -= 1
+                step(u, k)
+            self.u = u  # the input held now (the last sample's)
+            return to_record, None
+        return run_samples
+
+    def _bound_samples(self) -> Callable[[int, int], tuple[int, str | None]] | None:
+        """`_update_samples` with the controller bound to the plant's state and input
+        (`Controller.bind`), or None if the plant or the controller offers no such path.
+
+        The same samples (tests/sim/test_loop.py: identical records and state), without a
+        Measurement, an input array and its copy into the plant per sample; a record gets
+        the live q, qd and u as they are at the sample. A diverged output is not left in
+        the plant: it holds no input (zeros), the loop reports the output.
+        """
+        live = getattr(self.plant, "live_io", None)
+        if live is None:
+            return None
+        now, q, qd, u, hold = live()
+        sample = self.controller.bind(q, qd, u)
+        if sample is None:
+            return None
+        setpoint = self.scenario.setpoint
+        k, on_record, record_every = self.steps_per_sample, self.on_record, self.record_every
+
+        def run_samples(count: int, to_record: int) -> tuple[int, str | None]:
+            for _ in range(count):
+                t = now()
+                ref = setpoint(t)
+                sample(t, ref)
+                if to_record == 0:
+                    to_record = record_every
+                    if not u.dot(u) < 1e300:
+                        self.u = u.copy()
+                        u[:] = 0.0
+                        return to_record, _diverged(t, self.u)
+                    if on_record is not None:  # the live arrays: the hook copies what it keeps
+                        on_record(t, Measurement(t, q, qd), ref, u)
+                to_record -= 1
+                hold(k)
+            self.u = u.copy()
+            return to_record, None
+        return run_samples
 
     def _check(self) -> str | None:
         reason = self.plant.check()
