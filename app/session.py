@@ -128,8 +128,8 @@ class Session:
     def advance_realtime(self, seconds: float) -> None:
         """The web's real-time tick: advance ``seconds`` (the wall time since the last tick).
 
-        As `run`, without building the state dict (~30 us of JSON-able copies) that a
-        tick would throw away: the page reads state at its own, lower rate."""
+        As `run`, without building the state dict (JSON-able copies of every signal)
+        that a tick would throw away: the page reads state at its own, lower rate."""
         self._runtime.run(_seconds(seconds))
 
     def reset(self) -> None:

@@ -44,11 +44,12 @@ def _stop_profiler_clock() -> bool:
 
     The Python bindings install a clock as ``mjcb_time`` (``set_mjcb_time(None)`` keeps
     it), and MuJoCo's profiler reads it at the start and end of every pipeline stage,
-    about twenty ``clock_gettime`` calls a step: 0.6 us of a 3.6 us step on
-    articulated-6r. armlab reads no profiler timer (``MjData.timer``), so the pointer in
-    libmujoco is set to NULL, which MuJoCo reads as "no profiler": the physics is bit
-    for bit the same (tests/sim/test_plant.py). Process-global, idempotent; returns
-    False (and leaves the clock) where the library or its symbol cannot be found.
+    about twenty ``clock_gettime`` calls a step, a sizeable share of a step of a small
+    arm (hot: every physics step). armlab reads no profiler timer (``MjData.timer``),
+    so the pointer in libmujoco is set to NULL, which MuJoCo reads as "no profiler":
+    the physics is bit for bit the same (tests/sim/test_plant.py). Process-global,
+    idempotent; returns False (and leaves the clock) where the library or its symbol
+    cannot be found.
     """
     callback = _mjcb_time()
     if callback is None:
@@ -144,8 +145,8 @@ class MjPlantBase:
                            Callable[[], np.ndarray], Callable[[np.ndarray, int], None]]:
         """The loop's per-sample accessors, bound to the current model and data:
         ``t()``, ``q()``, ``qd()`` (copies) and ``step(u, nsteps)``, as `t`, `q`, `qd`
-        and `step` but without a property or attribute lookup per call (at 1 kHz
-        those were ~0.5 us of a 12 us sample). Valid until `_bind` (a rebuild):
+        and `step` but without a property or attribute lookup per call (hot: once per
+        sample at 1 kHz). Valid until `_bind` (a rebuild):
         fetch them again for every run.
         """
         model, data, ctrl, mj_step = self.model, self.data, self._ctrl, mujoco.mj_step
@@ -189,6 +190,6 @@ class MjPlantBase:
         Causes: new MuJoCo warnings since the last check (NaN/Inf/huge input, position,
         velocity or acceleration, singular mass matrix), non-finite q/qd/qacc, or
         |qacc| above the plant's qacc_limit (see `app.sim.plant_guard`). Never raises;
-        ~2 us.
+        cheap (the loop calls it every check period).
         """
         return self._guard.check(self.data, self._qpos, self._qvel, self._qacc)

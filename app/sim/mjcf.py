@@ -235,10 +235,11 @@ def _add_drive(spec: mujoco.MjSpec, drive, dt: float) -> None:
     J_A[k] s^2 and F_v[k] s^2: the same terms of M and b as tendon armature and
     damping (S_G J_A S_G^T, S_G F_v S_G^T are diagonal there), carried by the joint's
     armature and damping, which MuJoCo adds to the mass matrix diagonal and
-    integrates implicitly at a fraction of the tendon's cost (about 2 us of a 6 us
-    step on articulated-6r). Coupled motors (a column with several entries, e.g. a
-    wrist differential) keep them on the tendon. Every motor keeps its tendon: its
-    length is Omega_k, it carries the dry friction F_c[k] and the actuator.
+    integrates implicitly at a fraction of the tendon's cost (hot: a tendon's
+    constraint rows are a large share of a step). Coupled motors (a column with
+    several entries, e.g. a wrist differential) keep them on the tendon. Every motor
+    keeps its tendon: its length is Omega_k, it carries the dry friction F_c[k] and
+    the actuator.
     """
     S_G = np.asarray(drive.S_G)
     for k in range(drive.n):
@@ -273,8 +274,8 @@ def set_const(model: mujoco.MjModel, data: mujoco.MjData) -> None:
 
     mj_setConst evaluates the model at qpos0 in ``data``; the integration state
     (time, qpos, qvel, act, ctrl, warm start, ...) is saved and restored around it
-    and mj_forward recomputes qacc and the poses. A fresh MjData costs ~0.4 ms,
-    this ~10 us.
+    and mj_forward recomputes qacc and the poses: far cheaper than a fresh MjData
+    (a payload slider calls it).
     """
     what = mujoco.mjtState.mjSTATE_INTEGRATION
     state = np.empty(mujoco.mj_stateSize(model, what))

@@ -116,8 +116,9 @@ class Plant(MjPlantBase):
 
         Keeps t, the payload (mass and offset) and, where the dimensions match, q, qd
         and the held input (the input only if ``input_kind`` is unchanged); otherwise
-        they start at zero. Replaces ``model`` and ``data``. About 2.3 ms for
-        articulated-6r (``armlab bench plant``).
+        they start at zero. Replaces ``model`` and ``data``. A whole model compile, so
+        not for every slider step of a mass (`set_payload` is; ``armlab bench plant``
+        prints both).
         """
         t, kind = self.data.time, self.input_kind
         q, qd, ctrl = self.q, self.qd, self._ctrl.copy()
@@ -156,7 +157,7 @@ class Plant(MjPlantBase):
         are written into the model and the derived constants refreshed with
         mj_setConst (`app.sim.mjcf.set_const`: t, q, qd and input are kept, qacc is
         recomputed). The result is the rigid-body model of
-        ``robot.with_payload(mass, offset)``. Cost ~15 us.
+        ``robot.with_payload(mass, offset)``, without recompiling the model.
         """
         mass = float(mass)
         if not (np.isfinite(mass) and mass >= 0.0):
@@ -182,7 +183,7 @@ class Plant(MjPlantBase):
         """(n+1, 4, 4) world poses of K_0..K_n at joint values q (n,), the state untouched.
 
         Forward kinematics of this arm's geometry (mj_kinematics on a second MjData),
-        e.g. for a ghost arm at q_ref: a few microseconds.
+        e.g. for a ghost arm at q_ref (hot: every frame).
         """
         kin = getattr(self, "_kin", None)
         if kin is None or kin[0] is not self.model:

@@ -3,9 +3,8 @@
 A blow-up shows as NaN/Inf or huge numbers in qpos/qvel/qacc, as an acceleration
 beyond any physical value, or as MuJoCo warnings (MuJoCo checks qpos, qvel, qacc
 and ctrl for NaN/Inf/|x| > 1e10 every step, and counts each kind in
-``data.warning[kind].number``). The fast path costs about 2 us: one read of the
-warning counters and three dot products (a NaN or Inf anywhere propagates into
-the dot product).
+``data.warning[kind].number``). The fast path is one read of the warning counters
+and three dot products (a NaN or Inf anywhere propagates into the dot product).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ A pose frame of an arm needs the world DH frames K_0..K_n (MuJoCo's sites) as
 4 x 4 matrices and, for every scene node, one product with the node's constant
 attachment C in the frame it is rigid in (`app.lab.scene.ArmScene`). In numpy that
 is an allocation, three strided copies, a gather and a batched matmul per arm
-(~7 us, twice for a lab with a ghost arm); here it is two compiled calls.
+(twice for a lab with a ghost arm, every frame: hot); here it is two compiled calls.
 
 ``site_frames(xpos, xmat, ids) -> (k, 4, 4)``
     Homogeneous poses [R p; 0 1] of MuJoCo sites ``ids`` (k,) from ``data.site_xpos``

@@ -1,7 +1,7 @@
 """The viser 1.1.1 internals armlab streams through (pinned by tests/web/test_viser_pins.py).
 
 A handle's property setter sends one message per property and type-checks
-the value through ``typing`` on every call (~0.1 ms for a uPlot's data).
+the value through ``typing`` on every call (for a uPlot's data, more than the data).
 At 30 frames per second for dozens of sessions that is the budget, so the
 streaming path queues the very messages the setters would queue, directly:
 
@@ -14,8 +14,8 @@ The server-side props of those handles are not kept in step: armlab never
 reads them back, and client-scoped elements are not replayed by viser.
 
 Both messages also serialise themselves (`wire_dict`): viser's generic
-``as_serializable_dict`` walks the type hints of every field (~11 us a
-message, most of a frame's cost on the event loop); these carry only
+``as_serializable_dict`` walks the type hints of every field (for every
+message: most of a frame's cost on the event loop); these carry only
 strings, numbers and contiguous arrays, so the wire dict is built directly:
 the same dict, field for field (pinned against viser's own output).
 
@@ -98,8 +98,8 @@ def update_gui(handle: Any, updates: dict[str, Any]) -> None:
 # ---------------------------------------------------------------- the direct stream
 # Through viser's buffer every pose message pays its bookkeeping (redundancy keys,
 # locks, a window loop that awaits a timer per window, a task per window, then a
-# serialise-compress-send): ~0.3 ms of the event loop per tab and frame, as much as
-# the physics of the session. A frame's pose updates are all of one kind
+# serialise-compress-send): per tab and frame about as much of the event loop as the
+# physics of the session costs. A frame's pose updates are all of one kind
 # (SceneNodeUpdateMessage, arrays of one float32 vector), so `DirectStream` writes
 # them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
 # msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers, as viser's own

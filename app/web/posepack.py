@@ -4,8 +4,9 @@ Every tab-frame turns the scene's world poses T (N, 4, 4) into the flat float32
 vector viser's batched nodes read: per instance its position (a capsule cap sits
 ``cap`` along the node's z) and its unit quaternion (w, x, y, z), per label a
 position lifted 2 cm, gathered into the layout's entry order
-(`app.web.scene.SceneLayout`). In numpy that was a dozen calls with fancy indexing,
-~26 us for a reference-model scene of 44 instances; here it is one compiled call.
+(`app.web.scene.SceneLayout`). Hot: every tab-frame of every session. In numpy that
+is a dozen calls with fancy indexing, each paying numpy's per-call overhead; here it
+is one compiled call.
 
 ``wxyz(R) -> (N, 4)``
     Unit quaternions, w >= 0, of rotation matrices R (N, 3, 3) by Shepperd's method:

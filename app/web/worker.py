@@ -98,9 +98,9 @@ def _rss_bytes() -> int:
 
 def warm_up() -> None:
     """Compile (or load from numba's on-disk cache) the compiled kernels of the physics and
-    the pose frames now, not while the first tab waits for its page (~2 s the first time
-    after an install, ~0.1 s from the cache): a kernel compiles holding the GIL, so a
-    first compile in a running worker would stall every session on it. Between them the
+    the pose frames now, not while the first tab waits for its page (seconds the first
+    time after an install, far less from the cache): a kernel compiles holding the GIL,
+    so a first compile in a running worker would stall every session on it. Between them the
     three labs run every kernel: reference-model's sample and frames, mrac's sample and
     quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
     from app.session import Session
