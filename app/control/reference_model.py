@@ -65,7 +65,9 @@ see ``_derive``, in one compiled call (`app.control.kernels.diagonal_sample`, wh
 that the per-joint blocks are diagonal); the same call gives the signs of the motor
 speeds Omega = T_G^-1 qd that the inverse model's Coulomb term needs. Its sums run in
 the order `update` writes them, so the two agree bit for bit
-(tests/control/test_bound_forms.py; tests/sim/test_loop.py for a whole closed-loop run).
+(tests/control/test_bound_forms.py; tests/sim/test_loop.py for a whole closed-loop run),
+but for the sign of an exact zero and for sign(Omega) of a motor speed within rounding
+of zero (summed by numpy's dot in `update`, in index order when compiled).
 """
 
 from __future__ import annotations
