@@ -150,8 +150,8 @@ def homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:
            [0., 0., 0., 1.]])
     """
     T = np.eye(4)
-    T[:3, :3] = np.asarray(R, dtype=float).reshape(3, 3)
-    T[:3, 3] = np.asarray(p, dtype=float).reshape(3)
+    T[:3, :3] = R
+    T[:3, 3] = p
     return T
 
 
