@@ -1,7 +1,7 @@
 """Session: THE api of armlab. The web pages, HTTP and the tests all drive labs through it.
 
 One `Session` is one student's private lab: its own parameters, plant,
-controller state, history and events.
+controller state, history and events (DESIGN.md "The session API").
 
 >>> s = Session.open("euler-angles")
 >>> s.set(B=30.0)["B"]
@@ -233,8 +233,8 @@ class Session:
     def advance_realtime(self, seconds: float) -> None:
         """The web's real-time tick: advance ``seconds`` (the wall time since the last tick).
 
-        As `run`, without building the state dict (~30 us of JSON-able copies) that a
-        tick would throw away: the page reads state at its own, lower rate."""
+        As `run`, without building the state dict (JSON-able copies of every signal)
+        that a tick would throw away: the page reads state at its own, lower rate."""
         self._runtime.run(check_seconds(seconds))
 
     def reset(self) -> None:
