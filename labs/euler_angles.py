@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 
 from app.arm import rotations as rot
+from app.arm.rotations import homogeneous
 from app.lab.runtime import KinematicRuntime
-from app.lab.scene import pose_from
 from app.lab.spec import LabSpec, MatrixPanel, Param, Plot, Preset, SceneNode, Series, Signal
 
 TEXT = r"""### Orientation by three angles
@@ -119,7 +119,7 @@ class EulerRuntime(KinematicRuntime):
     def scene_poses(self) -> dict[str, np.ndarray]:
         v = self._values
         rots = {"K_R": np.eye(3), "K1": v["R_R_1"], "K2": v["R_R_2"], "K_W": v["R"]}
-        out = {name: pose_from(R, (0.0, _PLACES[name], _HEIGHT)) for name, R in rots.items()}
+        out = {name: homogeneous(R, (0.0, _PLACES[name], _HEIGHT)) for name, R in rots.items()}
         out["body"] = out["K_W"].copy()
         return out
 

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from app.arm.rotations import homogeneous
 from app.control import flexible as fx
-from app.lab.scene import pose_from
 from app.lab.sim_runtime import SimRuntime
 from app.lab.spec import SceneNode
 from app.robots.flexible_link import FLEX, LENGTH, FlexibleJointParams
@@ -122,9 +122,9 @@ class FlexibleJointScene:
         """World pose (4, 4) of every node from the plant's frames and rotor pose."""
         K0, K1 = plant.frames()
         x_link, z_axis = (K1[:3, 3] - K0[:3, 3]) / LENGTH, K0[:3, 2]  # z: the joint axis
-        link = pose_from(np.column_stack((np.cross(z_axis, x_link), z_axis, x_link)), K0[:3, 3])
+        link = homogeneous(np.column_stack((np.cross(z_axis, x_link), z_axis, x_link)), K0[:3, 3])
         rotor = plant.rotor_pose()
         return {"link": link, "rotor": rotor, "K0": K0, "K1": K1,
-                "rotor_mark": pose_from(rotor[:3, :3], rotor[:3, 3] + 0.08 * rotor[:3, 0]),
-                "link_mark": pose_from(link[:3, :3],
+                "rotor_mark": homogeneous(rotor[:3, :3], rotor[:3, 3] + 0.08 * rotor[:3, 0]),
+                "link_mark": homogeneous(link[:3, :3],
                                        rotor[:3, 3] + 0.025 * z_axis + 0.08 * x_link)}

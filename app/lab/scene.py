@@ -40,7 +40,7 @@ from app.lab.spec import SceneNode
 from app.robots.visuals import visuals
 from app.sim.posekernels import attach
 
-__all__ = ["ArmScene", "arrow_pose", "ellipsoid_pose", "pose_from", "semi_axes_pose"]
+__all__ = ["ArmScene", "arrow_pose", "ellipsoid_pose", "semi_axes_pose"]
 
 LINK_COLOR = (70, 130, 200)
 JOINT_COLOR = (230, 160, 40)
@@ -49,14 +49,6 @@ JOINT_COLOR = (230, 160, 40)
 def arm_scale(robot: Robot) -> float:
     """A length scale of the arm [m]: sum of |d_i| + |a_i|, at least 0.2 m."""
     return max(sum(abs(lk.d) + abs(lk.a) for lk in robot.links), 0.2)
-
-
-def pose_from(R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(4, 4) homogeneous pose from a (3, 3) rotation and a (3,) position."""
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = p
-    return T
 
 
 def ellipsoid_pose(center: np.ndarray, axes: np.ndarray, lengths: np.ndarray) -> np.ndarray:

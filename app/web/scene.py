@@ -34,8 +34,7 @@ from app.robots.visuals import mesh_path
 from app.web import posepack
 
 __all__ = ["ARROW_DASHES", "Frame", "GHOST_MIN_OPACITY", "Group", "HIGHLIGHT_OPACITY",
-           "LABEL_MERGE_M", "SINGLE_KINDS", "SceneLayout", "arrow_parts", "unit_mesh",
-           "wxyz_from_R"]
+           "LABEL_MERGE_M", "SINGLE_KINDS", "SceneLayout", "arrow_parts", "unit_mesh"]
 
 ROOT = "/lab"
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
@@ -46,19 +45,6 @@ HIGHLIGHT_OPACITY = 0.75  # a ghost with style "highlight" (the one in use)
 ARROW_DASHES = 4  # a dashed arrow's shaft is this many dashes
 PLANE_THICKNESS_M = 0.004
 SINGLE_KINDS = ("polyline", "points", "frustum", "gizmo")  # one viser node each
-
-
-def wxyz_from_R(R: np.ndarray) -> np.ndarray:
-    """Unit quaternions (w, x, y, z), w >= 0, of rotation matrices R (N, 3, 3) -> (N, 4).
-
-    Shepperd's method (`app.web.posepack.wxyz`): the largest of 4w^2, 4x^2, 4y^2,
-    4z^2 is the pivot, so no division is by a small number (exact at 180 degrees).
-
-    >>> R = np.array([[[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]])  # Rot(z, 90 deg)
-    >>> np.round(wxyz_from_R(R), 6).tolist()
-    [[0.707107, 0.0, 0.0, 0.707107]]
-    """
-    return posepack.wxyz(np.asarray(R, dtype=float).reshape(-1, 3, 3))
 
 
 def _axes_and_scale(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -389,7 +375,7 @@ class SceneLayout:
                     piece = shaft[k] / (2 * ARROW_DASHES - 1)
                     p[k] += z[k] * (2 * int(role[4:]) * piece)
                     scales[k, 2] = max(piece, 1e-6)
-        for (_, a, b, _), arr in zip(props, (p, wxyz_from_R(R), scales), strict=True):
+        for (_, a, b, _), arr in zip(props, (p, posepack.wxyz(R), scales), strict=True):
             data[a:b] = arr.ravel()
 
     def _entries(self) -> tuple[list[tuple[str, list[tuple[str, int, int, tuple[int, ...]]]]],
