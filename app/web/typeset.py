@@ -33,7 +33,7 @@ __all__ = ["STYLE", "lecture_html", "math_failures", "mathml"]
 
 #: CSS of the typeset text (class names prefixed ``al-``: the page's own styles stay).
 STYLE = """<style>
-.al-text{font-size:13.5px;line-height:1.45;overflow-wrap:anywhere;padding:0 2px}
+.al-text{font-size:13.5px;line-height:1.45;overflow-wrap:anywhere;padding:0 10px}
 .al-text h1,.al-text h2,.al-text h3{font-size:15px;margin:.6em 0 .3em;line-height:1.25}
 .al-text p{margin:.35em 0}
 .al-text ul,.al-text ol{margin:.3em 0;padding-left:1.3em}
@@ -55,6 +55,13 @@ _DISPLAY = re.compile(r"(?<!\\)\$\$(.+?)(?<!\\)\$\$", re.S)
 _INLINE = re.compile(r"(?<![\\$])\$(?=\S)([^$\n]+?)(?<=[^\s\\])\$(?!\d)")
 _TAG = re.compile(r"\\tag\*?\{([^{}]*)\}")
 _HOLE = "ALMATH{}X"
+#: operator names (\sin, \det, ...): latex2mathml writes them as plain <mi>, which the
+#: browser sets flush against their neighbours ("Mglsinq"); LaTeX's thin spaces around
+#: them, none before an opening parenthesis
+_OPERATOR = re.compile(r"<mi>(sin|cos|tan|cot|sec|csc|arcsin|arccos|arctan|sinh|cosh|tanh|"
+                       r"exp|log|ln|lg|det|dim|ker|max|min|sup|inf|lim|arg|deg|sgn|"
+                       r"Pr|gcd)</mi>(<mo stretchy=\"false\">&#x00028;)?")
+_THIN = '<mspace width="0.167em" />'
 _UNKNOWN = re.compile(r"<m[ion]>\\")
 
 
@@ -69,6 +76,8 @@ def mathml(latex: str, display: bool = False) -> tuple[str, bool]:
     try:
         out = latex2mathml.converter.convert(latex.strip(),
                                              display="block" if display else "inline")
+        out = _OPERATOR.sub(lambda m: f"{_THIN}<mi>{m.group(1)}</mi>"
+                            + (m.group(2) or _THIN), out)
         return out, _UNKNOWN.search(out) is None  # an unknown command stays as "\\name"
     except Exception:  # latex2mathml raises its own errors and plain ones
         return f'<code class="al-bad">{_html.escape(latex.strip())}</code>', False
@@ -91,7 +100,9 @@ def _cut(text: str) -> tuple[str, list[str]]:
 
     parts = _CODE.split(text)
     for k in range(0, len(parts), 2):  # the even parts are outside code
-        s = _DISPLAY.sub(lambda m: "\n\n" + hole(_display(m.group(1))) + "\n\n", parts[k])
+        # a display formula stays where it is in the markdown (a list item keeps it: the
+        # browser closes the paragraph around its block, not the list)
+        s = _DISPLAY.sub(lambda m: hole(_display(m.group(1))), parts[k])
         parts[k] = _INLINE.sub(lambda m: hole(mathml(m.group(1))[0]), s)
     return "".join(parts), holes
 

@@ -48,6 +48,21 @@ def test_a_wide_equation_scrolls_in_its_own_box_beside_its_number():
     assert re.search(r"\.al-eqn\{[^}]*flex:0 0 auto", style)  # the number never shrinks
 
 
+def test_operator_names_get_latex_s_thin_spaces_but_not_before_a_parenthesis():
+    from app.web.typeset import mathml
+
+    out, ok = mathml(r"Mgl\sin q_1 + \cos(x)")
+    thin = '<mspace width="0.167em" />'
+    assert ok and f"<mi>l</mi>{thin}<mi>sin</mi>{thin}<msub>" in out
+    assert f"{thin}<mi>cos</mi><mo stretchy=\"false\">&#x00028;</mo>" in out
+
+
+def test_a_display_formula_inside_a_list_item_keeps_the_list():
+    html = lecture_html("1. Choose $a$:\n\n   $$x = 1 \\tag{5.4}$$\n\n   or a PT1.\n2. Solve")
+    body = html.split("</style>")[1]
+    assert body.count("<li>") == 2 and body.index("(5.4)") < body.index("</li>")
+
+
 def test_raw_html_in_a_lab_text_is_escaped_not_run():
     assert "<script>" not in lecture_html("<script>alert(1)</script> $x$")
 
