@@ -512,6 +512,10 @@ class SceneNode:
     gizmo:     a draggable transform bound to parameters (``binds``): dragging it is a
                validated `Session.set` of x, y, z [m] (and A, B, C [deg], seed 000
                eq. (2.12), when six names are bound); its pose follows the parameters.
+               The bound values are coordinates in the node's frame: the runtime poses
+               the node at that frame (the identity: the world), the web draws the
+               gizmo at node pose @ bound pose (lengths in m, cm or mm, angles in deg
+               or rad, as the bound parameters' units say).
     opacity:   1 solid, < 1 translucent (ghost arm).
     style:     "" or "dashed" (arrows, polylines), "highlight" (the ghost in use).
     """
