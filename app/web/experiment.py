@@ -49,12 +49,14 @@ class ExperimentPanel:
         self.panels: list[Any] = []
         self.numbers: Any = None
         self._shown: dict[int, Any] = {}  # what a handle last got (html, scales), by id
+        self._sent: dict[int, Any] = {}  # the data object a chart last got, by id
         self._build(spec)
 
     def _build(self, spec: LabSpec) -> None:
         gui = self.gui
         self.spec = spec
         self._shown.clear()
+        self._sent.clear()
         with self.tab:
             for p in spec.plots:
                 if isinstance(p, Plot):
@@ -99,8 +101,9 @@ class ExperimentPanel:
         out: list[tuple[Any, dict[str, Any]]] = []
         if bundle.plots is not None:
             for h, data, scales in zip(self.plots, bundle.plots, bundle.scales, strict=False):
-                if not data:
+                if not data or self._sent.get(id(h)) is data:  # nothing new (a cached locus)
                     continue
+                self._sent[id(h)] = data
                 props: dict[str, Any] = {"data": data}
                 if scales is not None and self._changed(h, repr(scales)):
                     props["scales"] = scales

@@ -83,6 +83,7 @@ class HostedSession:
         self._plot_window = plot_window_s
         self._plot_points = plot_points
         self.content = Content(self.spec, plot_window_s, plot_points)
+        self._params_seen: dict[str, Any] | None = None  # at the last spec check
         self._data_at = -1.0  # monotonic time of the last scene_data read
         # Real-time factor over a sliding window: simulated / wall seconds.
         self.rt_sim = 0.0
@@ -305,14 +306,17 @@ class HostedSession:
             if self.closed:
                 return
             self.layout(check=True)  # a rebuild marks the session dirty: next frame swaps nodes
-            spec = self.s.spec
-            respec = spec is not self.spec
-            if respec:
-                self.spec = spec
-                self.content = Content(spec, self._plot_window, self._plot_points)
+            params = self.s.params
+            spec, respec = self.spec, False
+            if params != self._params_seen:  # the shaped spec follows the parameters only
+                self._params_seen = params
+                spec = self.s.spec
+                respec = spec is not self.spec
+                if respec:
+                    self.spec = spec
+                    self.content = Content(spec, self._plot_window, self._plot_points)
             content = self.content
             state = self.s.state()
-            params = self.s.params
             paused = bool(self.s.paused)
             preset = (self.s.preset_name, bool(self.s.preset_modified))
             t = float(state.get("t", 0.0))

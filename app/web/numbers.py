@@ -69,8 +69,10 @@ def fmt(x: Any, floor: float = ZERO_REL, digits: int = 4) -> str:
 
 def _cell_grid(arr: np.ndarray) -> str:
     rows = arr.reshape(1, -1) if arr.ndim == 1 else arr.reshape(arr.shape[0], -1)
-    floor = zero_floor([v for v in arr.ravel() if isinstance(v, (int, float, np.number))
-                        and not isinstance(v, (bool, np.bool_))])
+    # the largest finite magnitude, in plain Python: a state's values are lists of floats
+    top = max((abs(v) for v in arr.ravel().tolist() if type(v) is float and abs(v) < math.inf),
+              default=0.0)
+    floor = ZERO_REL * top if top > 0.0 else ZERO_REL
     body = "".join("<tr>" + "".join(f"<td>{fmt(v, floor)}</td>" for v in r) + "</tr>"
                    for r in rows)
     return f'<table class="m">{body}</table>'

@@ -6,7 +6,9 @@ history into a `Bundle`: the data of every time and XY plot, the tables of the
 matrix panels, the pictures of the image panels that are due (on change, at
 most their ``max_hz``), the live numbers, the status line, the parameter values
 and the preset in force. A lab without XY plots, images or matrices pays
-nothing for them.
+nothing for them; a table, or an XY plot of state picks only (a root locus), is
+computed again only when its signals changed (the same object goes out again
+otherwise, and a tab sends nothing for it: `app.web.experiment`).
 """
 
 from __future__ import annotations
@@ -62,6 +64,19 @@ class Content:
                       if isinstance(p, ImagePanel)}
         shown = {p.signal for p in spec.panels}  # a panel's signal is not repeated below
         self.number_signals = tuple(s for s in spec.signals if s.name not in shown)
+        # per XY plot of state picks only, and per matrix panel: (inputs, output) last made
+        self._xy_state = {i: [n for n in xy_signals(p, "state")] for i, p in enumerate(spec.plots)
+                          if isinstance(p, XYPlot) and not xy_signals(p, "history")}
+        self._made: dict[tuple[str, int], tuple[list, Any]] = {}
+
+    def _cached(self, key: tuple[str, int], inputs: list, make) -> Any:
+        """``make()``, or what it made last time for equal ``inputs`` (the same object)."""
+        last = self._made.get(key)
+        if last is not None and last[0] == inputs:
+            return last[1]
+        out = make()
+        self._made[key] = (inputs, out)
+        return out
 
     def requests(self) -> list[tuple[list[str], float]]:
         """(signal names, seconds back) of every history read this refresh needs; the
@@ -82,7 +97,7 @@ class Content:
             zip(self.xy_windows, histories[1:], strict=False))
         plots: list[tuple] = []
         scales: list[dict[str, Any] | None] = []
-        for p in spec.plots:
+        for i, p in enumerate(spec.plots):
             if isinstance(p, Plot):
                 if arrays is None:
                     plots.append(())
@@ -92,13 +107,19 @@ class Content:
                 scales.append(None)
             else:
                 h = xy_history.get(xy_window(p, self.window_s), {})
-                data, sc = xy_data(p, state, h)
+                if i in self._xy_state:  # the state's lists compare fast; the picks don't
+                    data, sc = self._cached(("xy", i), [state.get(n) for n in self._xy_state[i]],
+                                            lambda p=p, h=h: xy_data(p, state, h))
+                else:
+                    data, sc = xy_data(p, state, h)
                 plots.append(data)
                 scales.append(sc)
         panels: list[str | np.ndarray | None] = []
         for i, p in enumerate(spec.panels):
             if isinstance(p, MatrixPanel):
-                panels.append(matrix_html(p, state.get(p.signal)))
+                value = state.get(p.signal)
+                panels.append(self._cached(("matrix", i), [value],
+                                           lambda p=p, v=value: matrix_html(p, v)))
             else:
                 panels.append(self.feeds[i].due(state))
         return Bundle(plots if spec.plots else None, scales, panels,
