@@ -255,24 +255,9 @@ def test_no_plot_series_stays_blank(page, server, lab):
                  for c in charts(page) if min(c["finite"][1:]) == 0]
 
 
-def _shaped() -> bool:
-    """True once a session's spec is shaped by its robot (planar-2r has no q3 slider)."""
-    from app.session import Session
-
-    s = Session.open("dh-kinematics", robot="planar-2r")
-    try:
-        return "q3" not in [p.name for p in s.spec.params]
-    finally:
-        s.close()
-
-
 ROBOT_LABS = [lab for lab in lab_ids() if "robot" in [p.name for p in lab_spec(lab).params]]
 
 
-# until sessions' specs are shaped by their robot (the lab framework's branch), a robot
-# smaller than the spec's shows per-joint series it has no data for: expected to fail then
-@pytest.mark.xfail(not _shaped(), strict=False,
-                   reason="needs sessions whose spec is shaped by the robot (runtime's branch)")
 @pytest.mark.parametrize("lab", ROBOT_LABS)
 def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
     page.goto(f"{server.url}/labs/{lab}/")
@@ -298,15 +283,6 @@ def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
     assert blank == {}, blank
 
 
-def _has_root_locus() -> bool:
-    from app.lab.spec import XYPlot
-
-    return any(isinstance(p, XYPlot) for p in lab_spec("flexible-joint").plots)
-
-
-@pytest.mark.xfail(not _has_root_locus(), strict=False,
-                   reason="the flexible-joint lab declares its root locus as an XYPlot in the "
-                          "lab framework's port (runtime's branch)")
 def test_the_flexible_joint_root_locus_is_drawn_with_its_current_poles(page, server):
     lab = "flexible-joint"
     page.goto(f"{server.url}/labs/{lab}/")
@@ -321,16 +297,6 @@ def test_the_flexible_joint_root_locus_is_drawn_with_its_current_poles(page, ser
     assert len(chart["labels"]) >= 3 and sum(chart["finite"][1:]) > 100  # branches, markers
 
 
-def _csv_has_units() -> bool:
-    import inspect
-
-    from app.web.routes.sessions import history_csv
-
-    return "units" in inspect.signature(history_csv).parameters
-
-
-@pytest.mark.xfail(not _csv_has_units(), strict=False,
-                   reason="the whole-run CSV with units is the lab framework's (runtime's branch)")
 def test_the_csv_link_downloads_the_whole_run_since_reset_with_units(page, server):
     lab = "euler-angles"
     page.goto(f"{server.url}/labs/{lab}/")
