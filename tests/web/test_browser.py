@@ -4,10 +4,12 @@ One live server and one browser for the module. For every lab: the page
 opens from its URL, the 3D canvas renders, a slider moved in the page sets
 the session's parameter (read back over REST) and changes the rendered
 scene, and the plots draw points; the 3D view, the controls and the plots are
-on screen together at 1440 x 900 and no plot series is blank. The frame labels
-follow their frames, a preset sets its whole situation and the preset box shows
-it, a change after a divergence runs again. A reload re-attaches to the same
-session; two tabs get two sessions.
+on screen together at 1440 x 900 and no plot series is blank (on any catalogue
+robot of a lab with a robot choice). The frame labels follow their frames, a
+preset sets its whole situation and the preset box shows it, a change after a
+divergence runs again, the flexible-joint root locus is drawn with its current
+poles, the CSV link downloads the whole run since the reset with units. A reload
+re-attaches to the same session; two tabs get two sessions.
 Screenshots of every lab at 1440 x 900 land in ``artifacts/screenshots/<lab>.png``.
 """
 
