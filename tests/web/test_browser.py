@@ -203,6 +203,8 @@ def test_lab_page_renders_follows_its_slider_and_plots(page, server, lab):
             f"{lab}: no plot drew any point"
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     close_notices(page)
+    # headless Chromium's "software WebGL" notice comes back: not what a student sees
+    page.add_style_tag(content=".mantine-Notification-root{display:none}")
     time.sleep(0.5)
     page.screenshot(path=str(SCREENSHOTS / f"{lab}.png"))
     api.close()
