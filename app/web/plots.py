@@ -17,16 +17,12 @@ import numpy as np
 
 from app.lab.spec import Plot
 
-__all__ = ["PALETTE", "history_arrays", "plot_arrays", "plot_signals", "time_plots",
+__all__ = ["PALETTE", "PLOT_HEIGHT_PX", "history_arrays", "plot_arrays", "plot_signals",
            "uplot_config"]
 
+PLOT_HEIGHT_PX = 190  # a time plot in the experiment panel: several fit beside the scene
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
            "#5c7cfa")
-
-
-def time_plots(plots: Sequence[Any]) -> list[Plot]:
-    """The time plots of a spec's plots (the charts drawn here; XY plots are not)."""
-    return [p for p in plots if isinstance(p, Plot)]
 
 
 def plot_signals(plots: Sequence[Plot]) -> list[str]:
@@ -54,8 +50,8 @@ def uplot_config(plot: Plot) -> dict[str, Any]:
         "title": f"{plot.title} [{plot.unit}]" if plot.unit else plot.title,
         "scales": {"x": {"time": False}},
         "axes": ({"label": "t [s]"}, {"label": plot.unit or ""}),
-        "legend": {"show": True},
-        "aspect": 1.6,
+        "legend": {"show": True, "live": False},
+        "height": PLOT_HEIGHT_PX,
     }
 
 

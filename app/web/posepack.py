@@ -19,10 +19,16 @@ is one compiled call.
     w = 0).
 ``pack(T, inst, cap, labels, lift, gather) -> (K,) float32``
     flat = (positions T[inst, :3, 3] + cap T[inst, :3, 2] (M, 3), wxyz(T[inst, :3, :3])
-    (M, 4), label positions T[labels, :3, 3] + lift (L, 3)), raveled, then flat[gather].
+    (M, 4), label positions T[labels, :3, 3] + (0, 0, lift) (L, 3)), raveled, then
+    flat[gather].
 ``moved(data, last, starts, tol) -> (k,) int``
     The entries (entry e spans data[starts[e]:starts[e + 1]], the last one to the end)
     in which some |data - last| > tol: what a tab has to be sent.
+``pack_leaders(T, inst, cap, labels, lift, gather, tol) -> ((K,) float32, (L,) int)``
+    `pack` and `leaders` of the label positions, in one call (a frame with labels).
+``leaders(P, tol) -> (L,) int``
+    Per point of P (3 L,) (L points, flat), the first point within ``tol`` of it in
+    every coordinate that leads itself (labels drawn at one place are shown as one).
 ``merge(sent, data, starts, picks) -> (K,) float32``
     A copy of ``sent`` with the entries ``picks`` taken from ``data``: what the tab has
     after they are sent.
@@ -39,7 +45,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["merge", "moved", "pack", "wxyz"]
+__all__ = ["leaders", "merge", "moved", "pack", "pack_leaders", "wxyz"]
 
 
 @njit(cache=True, inline="always")
@@ -102,7 +108,7 @@ def pack(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray, l
     for j in range(n_labels):
         k = labels[j]
         for a in range(3):
-            flat[7 * m + 3 * j + a] = T[k, a, 3] + lift
+            flat[7 * m + 3 * j + a] = T[k, a, 3] + (lift if a == 2 else 0.0)
     out = np.empty(gather.shape[0], dtype=np.float32)
     for g in range(gather.shape[0]):
         out[g] = flat[gather[g]]
@@ -147,3 +153,34 @@ def merge(sent: np.ndarray, data: np.ndarray, starts: np.ndarray,
         for i in range(a, b):
             out[i] = data[i]
     return out
+
+
+@njit(cache=True, inline="always")
+def leaders(P: np.ndarray, tol: float) -> np.ndarray:
+    """(L,) per point of the flat (3 L,) P the index of the first leading point at it."""
+    n = P.shape[0] // 3
+    out = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        out[i] = i
+        for j in range(i):
+            if out[j] != j:
+                continue
+            dx = abs(P[3 * i] - P[3 * j])
+            dy = abs(P[3 * i + 1] - P[3 * j + 1])
+            dz = abs(P[3 * i + 2] - P[3 * j + 2])
+            if dx <= tol and dy <= tol and dz <= tol:
+                out[i] = j
+                break
+    return out
+
+
+@njit(cache=True)
+def pack_leaders(T: np.ndarray, inst: np.ndarray, cap: np.ndarray, labels: np.ndarray,
+                 lift: float, gather: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """`pack` and the `leaders` of the label positions (T[labels, :3, 3]) in one call."""
+    n_labels = labels.shape[0]
+    P = np.empty(3 * n_labels)
+    for j in range(n_labels):
+        for a in range(3):
+            P[3 * j + a] = T[labels[j], a, 3]
+    return pack(T, inst, cap, labels, lift, gather), leaders(P, tol)

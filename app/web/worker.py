@@ -122,22 +122,37 @@ def warm_up() -> None:
     time after an install, far less from the cache): a kernel compiles holding the GIL,
     so a first compile in a running worker would stall every session on it. Between them the
     three labs run every kernel: reference-model's sample and frames, mrac's sample and
-    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
+    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node); the pose
+    packing with and without labels."""
+    import labs
     from app.session import Session
     from app.web import posepack
+    from app.web.kernelcache import uncompiled_kernels
     from app.web.scene import SceneLayout
 
+    labs.specs()  # every lab module (and the kernels it uses) imported
+    missing = uncompiled_kernels()
+    start = time.perf_counter()
+    if missing:
+        print(f"armlab worker {os.getpid()}: compiling the numba kernels once (first start "
+              f"after an install, {len(missing)} kernels: up to about 20 s) ...", flush=True)
     for lab in ("reference-model", "mrac", "dh-kinematics"):
         s = Session.open(lab)
         try:
             s.run(0.01)
             version, nodes = s.scene_nodes()
             layout = SceneLayout(version, nodes)
-            a = layout.pack(s.scene_pose_array())
+            poses = s.scene_pose_array()
+            a = layout.pack(poses)  # labels: pack_leaders; a scene without labels: pack
+            posepack.pack(poses, layout._inst, layout._inst_cap, layout._label_nodes, 0.0,
+                          layout._gather)
             picks = posepack.moved(a.data, a.data, layout.starts, 0.0)
             posepack.merge(a.data, a.data, layout.starts, picks)
         finally:
             s.close()
+    if missing:
+        print(f"armlab worker {os.getpid()}: numba kernels compiled in "
+              f"{time.perf_counter() - start:.1f} s (cached: later starts load them)", flush=True)
 
 
 class Worker:

@@ -3,13 +3,19 @@
 One live server and one browser for the module. For every lab: the page
 opens from its URL, the 3D canvas renders, a slider moved in the page sets
 the session's parameter (read back over REST) and changes the rendered
-scene, and the plots draw points. A reload re-attaches to the same session;
-two tabs get two sessions.
-Screenshots of every lab land in ``artifacts/screenshots/``.
+scene, and the plots draw points; the 3D view, the controls and the plots are
+on screen together at 1440 x 900 and no plot series is blank (on any catalogue
+robot of a lab with a robot choice). The frame labels follow their frames, a
+preset sets its whole situation and the preset box shows it, a change after a
+divergence runs again, the flexible-joint root locus is drawn with its current
+poles, the CSV link downloads the whole run since the reset with units. A reload
+re-attaches to the same session; two tabs get two sessions.
+Screenshots of every lab at 1440 x 900 land in ``artifacts/screenshots/<lab>.png``.
 """
 
 from __future__ import annotations
 
+import json
 import time
 
 import httpx
@@ -53,14 +59,31 @@ def browser():
         b.close()
 
 
+VIEWPORT = {"width": 1440, "height": 900}
+
+CHARTS = """() => Object.values(window.__viserTestpoints?.uplots ?? {}).map(({chart: u}) => ({
+    title: u.root.querySelector('.u-title')?.textContent ?? '', mode: u.mode,
+    labels: u.series.map(s => s.label),
+    finite: u.series.map((s, i) => i == 0 ? 0 : Array.from(
+        (u.mode == 2 ? u.data[i][1] : u.data[i]) ?? []).filter(
+            v => v != null && Number.isFinite(v)).length),
+    box: (r => [r.x, r.y, r.width, r.height])(u.root.getBoundingClientRect())}))"""
+
+
+def charts(pg) -> list[dict]:
+    return json.loads(pg.evaluate(f"() => JSON.stringify(({CHARTS})())"))
+
+
 @pytest.fixture
 def page(browser, server):
-    context = browser.new_context(viewport={"width": 1400, "height": 900})
+    context = browser.new_context(viewport=VIEWPORT)
     pg = context.new_page()
     outside: list[str] = []
     pg.on("request", lambda r: None if r.url.startswith((server.url, server.ws, "blob:",
                                                          "data:")) else outside.append(r.url))
     yield pg
+    if "/s/" in pg.url:  # done with it: the session stops costing the server CPU
+        pg.evaluate("sid => fetch(`/api/sessions/${sid}`, {method: 'DELETE'})", session_of(pg))
     context.close()
     assert outside == [], f"the page loaded from outside the server: {outside}"
 
@@ -77,11 +100,18 @@ def wait_for_panel(pg, lab: str) -> None:
 
 
 def close_notices(pg) -> None:
-    for button in pg.locator(".mantine-Notification-closeButton").all():
-        try:
-            button.click(timeout=1000)
-        except Exception:  # already gone
-            pass
+    """Close the page's notifications (viser's note on software WebGL comes a moment
+    after the page: try a few times)."""
+    for _ in range(4):
+        buttons = pg.locator(".mantine-Notification-closeButton").all()
+        for button in buttons:
+            try:
+                button.click(timeout=1000)
+            except Exception:  # already gone
+                pass
+        time.sleep(0.4)
+        if not buttons and not pg.locator(".mantine-Notification-closeButton").count():
+            return
 
 
 def scene_shot(pg) -> np.ndarray:
@@ -161,16 +191,214 @@ def test_lab_page_renders_follows_its_slider_and_plots(page, server, lab):
     set_slider(page, lab, name, value)
     assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"][name] == value), \
         f"{lab}: moving {name} in the page did not reach the session"
-    time.sleep(0.7)
-    after = scene_shot(page)
-    changed = float(np.mean(np.abs(after - before).sum(axis=2) > 30))
-    assert changed > 0.001, f"{lab}: the 3D view did not change after moving {name}"
+
+    def changed() -> float:  # a new set point shows at the motion's next step (P = 2 s)
+        return float(np.mean(np.abs(scene_shot(page) - before).sum(axis=2) > 30))
+
+    assert wait_until(lambda: changed() > 0.001, timeout=6.0, every=0.5), \
+        f"{lab}: the 3D view did not change after moving {name}"
 
     if lab_spec(lab).plots:
         assert wait_until(lambda: max(plot_points(page), default=0) > 20), \
             f"{lab}: no plot drew any point"
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    close_notices(page)
+    # headless Chromium's "software WebGL" notice comes back: not what a student sees
+    page.add_style_tag(content=".mantine-Notification-root{display:none}")
+    time.sleep(0.5)
     page.screenshot(path=str(SCREENSHOTS / f"{lab}.png"))
+    api.close()
+
+
+def _inside(box, area) -> bool:
+    x, y, w, h = box
+    return x >= area[0] - 1 and y >= area[1] - 1 and x + w <= area[2] + 1 and y + h <= area[3] + 1
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_the_scene_the_controls_and_the_plots_are_on_screen_together(page, server, lab):
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    screen = (0, 0, VIEWPORT["width"], VIEWPORT["height"])
+    first = lab_spec(lab).params[0]
+    control = page.locator("label", has_text=param_label(first)).first.bounding_box()
+    assert wait_until(lambda: len(charts(page)) >= min(2, len(lab_spec(lab).plots)))
+
+    def placed():  # the panels dock as their messages arrive: the canvas then resizes
+        canvas = page.evaluate("""() => { let best = null;
+            for (const c of document.querySelectorAll('canvas')) {
+                const r = c.getBoundingClientRect();
+                if (!best || r.width * r.height > best[2] * best[3])
+                    best = [r.x, r.y, r.width, r.height]; }
+            return best; }""")
+        chart = charts(page)[0]["box"]
+        # the controls docked left, the plots docked right, the 3D view between them
+        ok = control["x"] + control["width"] <= canvas[0] + 1 and \
+            canvas[0] + canvas[2] <= chart[0] + 1 and canvas[2] >= 550 and canvas[3] >= 750
+        return (canvas, chart) if ok else None
+
+    got = wait_until(placed)
+    assert got, (control, placed.__name__)
+    canvas, chart = got
+    assert _inside((control["x"], control["y"], control["width"], control["height"]), screen)
+    assert _inside(chart, screen), chart  # a whole plot, no scrolling needed
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_no_plot_series_stays_blank(page, server, lab):
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    want = len(lab_spec(lab).plots)
+
+    def filled():
+        got = charts(page)
+        return got if len(got) >= want and all(min(c["finite"][1:]) > 0 for c in got) else None
+
+    got = wait_until(filled, timeout=20.0)
+    assert got, [(c["title"], dict(zip(c["labels"][1:], c["finite"][1:], strict=True)))
+                 for c in charts(page) if min(c["finite"][1:]) == 0]
+
+
+ROBOT_LABS = [lab for lab in lab_ids() if "robot" in [p.name for p in lab_spec(lab).params]]
+
+
+@pytest.mark.parametrize("lab", ROBOT_LABS)
+def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    blank = {}
+    for robot in lab_spec(lab).param("robot").options:
+        choose(page, "Robot", robot)
+        assert wait_until(lambda r=robot: api.get(f"/api/sessions/{sid}").json()["params"][
+            "robot"] == r, timeout=20.0)
+        time.sleep(1.0)  # the panel and the plots follow the robot's shaped spec
+
+        def filled():
+            got = charts(page)
+            return got if got and all(min(c["finite"][1:]) > 0 for c in got) else None
+
+        if not wait_until(filled, timeout=15.0):
+            blank[robot] = [(c["title"], [label for label, n in zip(
+                c["labels"][1:], c["finite"][1:], strict=True) if n == 0])
+                for c in charts(page) if min(c["finite"][1:]) == 0]
+    api.close()
+    assert blank == {}, blank
+
+
+def test_the_flexible_joint_root_locus_is_drawn_with_its_current_poles(page, server):
+    lab = "flexible-joint"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+
+    def locus():
+        return next((c for c in charts(page) if c["mode"] == 2 and "locus" in c["title"].lower()
+                     and min(c["finite"][1:]) > 0), None)
+
+    chart = wait_until(locus, timeout=20.0)
+    assert chart is not None, [(c["title"], c["finite"]) for c in charts(page)]
+    assert len(chart["labels"]) >= 3 and sum(chart["finite"][1:]) > 100  # branches, markers
+
+
+def test_the_csv_link_downloads_the_whole_run_since_reset_with_units(page, server):
+    lab = "euler-angles"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    for _ in range(2):  # 80 s of simulated time, more than any recent-samples window
+        status = page.evaluate("""sid => fetch(`/api/sessions/${sid}/run`, {method: 'POST',
+            headers: {'content-type': 'application/json'},
+            body: JSON.stringify({seconds: 40})}).then(r => r.status)""", sid)
+        assert status == 200
+    t_now = json.loads(page.evaluate("sid => fetch(`/api/sessions/${sid}`).then(r => r.text())",
+                                     sid))["state"]["t"]
+    with page.expect_download() as download:
+        page.get_by_text("Download the whole run").first.click()
+    text = open(download.value.path(), encoding="utf-8").read()
+    header, *rows = [line.split(",") for line in text.strip().splitlines()]
+    assert header[0] == "t [s]", header[:3]
+    assert any("[deg]" in h for h in header), header  # the recovered angles, in degrees
+    times = [float(r[0]) for r in rows]
+    assert times[0] == pytest.approx(0.0, abs=0.05) and times[-1] >= min(t_now, 80.0) - 1.0
+
+
+def test_frame_labels_follow_their_frames(page, server):
+    lab = "dh-kinematics"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+
+    def labels_on_frames() -> bool:
+        frames = np.asarray(api.get(f"/api/sessions/{sid}").json()["state"]["frames"])
+        origins = frames[:, :3, 3] + [0.0, 0.0, 0.02]  # a label sits 2 cm above its origin
+        got = json.loads(page.evaluate("""() => JSON.stringify(Object.entries(
+            window.__viserMutable.nodePoseData).filter(([k]) => k.includes('/label_'))
+            .map(([k, v]) => Array.from(v.position).map(Number)))"""))
+        return len(got) >= len(origins) and all(
+            np.min(np.abs(origins - p).max(axis=1)) < 1e-4 for p in got)
+
+    assert wait_until(labels_on_frames)
+    before = page.evaluate("() => JSON.stringify(window.__viserMutable.nodePoseData)")
+    set_slider(page, lab, "q1", 75.0)
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["q1"] == 75.0)
+    assert wait_until(labels_on_frames)  # moved with the arm, still on the frames
+    assert page.evaluate("() => JSON.stringify(window.__viserMutable.nodePoseData)") != before
+    api.close()
+
+
+def choose(pg, label: str, option: str) -> None:
+    """Pick ``option`` in the dropdown labelled ``label``, as a student does."""
+    row = pg.locator("label", has_text=label).first.locator(
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+    row.locator("input:not([type=hidden])").last.click()
+    pg.get_by_role("option", name=option, exact=True).click()
+
+
+def test_a_preset_sets_its_whole_situation_and_the_preset_box_shows_it(page, server):
+    lab = "flexible-joint"
+    spec = lab_spec(lab)
+    preset = spec.preset("link-PD below k (stable)")
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    set_slider(page, lab, "k", 50.0)  # a situation of the student's own first
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["k"] == 50.0)
+    choose(page, "Preset", preset.name)
+    # every other value back at its default (a choice brings the values it implies)
+    want = spec.validate(dict(preset.values), spec.defaults())
+
+    def whole() -> bool:
+        params = api.get(f"/api/sessions/{sid}").json()["params"]
+        return all(params[k] == v for k, v in want.items() if k in params) and params["k"] \
+            == spec.param("k").default
+
+    assert wait_until(whole), api.get(f"/api/sessions/{sid}").json()["params"]
+    row = page.locator("label", has_text="Preset").first.locator(
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+    assert wait_until(lambda: row.locator("input:not([type=hidden])").last.input_value()
+                      == preset.name)
+    assert wait_until(lambda: f"Preset {preset.name}" in page.inner_text("body"))
+    api.close()
+
+
+def test_a_change_after_a_divergence_runs_the_lab_again(page, server):
+    lab = "reference-model"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    choose(page, "Preset", "too fast for the sampling (diverges)")
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["paused"], timeout=40.0)
+    assert wait_until(lambda: "stopped (diverged)" in page.inner_text("body"))
+    set_slider(page, lab, "T", 0.1)
+    assert wait_until(lambda: not api.get(f"/api/sessions/{sid}").json()["paused"])
+    assert wait_until(lambda: "running" in page.inner_text("body")
+                      and "stopped (diverged)" not in page.inner_text("body"))
+    t0 = api.get(f"/api/sessions/{sid}").json()["state"]["t"]
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["state"]["t"] > t0 + 0.3)
     api.close()
 
 
@@ -196,7 +424,7 @@ def test_a_reload_reattaches_to_the_same_session_with_nothing_lost(page, server)
 
 
 def test_two_tabs_from_the_landing_page_get_independent_sessions(browser, server):
-    context = browser.new_context(viewport={"width": 1400, "height": 900})
+    context = browser.new_context(viewport=VIEWPORT)
     try:
         tabs = []
         for _ in range(2):
