@@ -99,6 +99,7 @@ class FlexibleJointRuntime(FlexibleSimRuntime):
     """FlexiblePlant (MuJoCo) + MotorPD / LinkPD / FeedbackLinearization + steps."""
 
     signal_names = ("q1", "q2", "q_d", "tau_s", "u", "poles", "energy")
+    kinds = _KIND
 
     def gains(self, params: Mapping[str, Any]) -> dict[str, Any]:
         if params["controller"] == "FL":
@@ -115,16 +116,14 @@ class FlexibleJointRuntime(FlexibleSimRuntime):
                      period=params["period"])
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
-        (q1, q2), q_d = meas.q, float(ref.q_d[0])
-        poles = self.poles_at(_KIND[self.params["controller"]], self.gains(self.params), q_d)
-        return q1, q2, q_d, self.model.k * (q2 - q1), float(u[0]), poles, self.plant.energy()
+        q1, q2, q_d = float(meas.q[0]), float(meas.q[1]), float(ref.q_d[0])
+        return (q1, q2, q_d, self.model.k * (q2 - q1), float(u[0]), self.poles_at(q_d),
+                self.energy(meas.q, meas.qd))
 
     def values(self) -> dict[str, Any]:
-        out, kind, gains = super().values(), _KIND[self.params["controller"]], LOCUS_KP
-        out["locus"] = (np.broadcast_to(out["poles"], (LOCUS_POINTS, 4, 2)).copy()
-                        if kind == "fl" else self.locus(kind, self.params["Kd"], gains, out["q_d"]))
-        out["locus_Kp"] = gains
-        out["link_pd_limit"] = fx.link_pd_stability_limit(self.model, Kd=self.params["Kd"])
+        out = super().values()
+        out.update(locus=self.locus(LOCUS_KP, out["q_d"]), locus_Kp=LOCUS_KP,
+                   link_pd_limit=fx.link_pd_stability_limit(self.model, Kd=self.params["Kd"]))
         return out
 
 

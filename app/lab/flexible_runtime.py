@@ -53,7 +53,14 @@ def _locus(kind: str, Kd: float, gains: tuple[float, ...], p: FlexibleJointParam
 
 
 class FlexibleSimRuntime(SimRuntime):
-    """Plant side of a flexible-joint lab (see the module docstring)."""
+    """Plant side of a flexible-joint lab (see the module docstring).
+
+    kinds: the "controller" parameter's options -> their loop kind for the poles.
+    """
+
+    kinds: Mapping[str, str] = {}
+    _poles: tuple | None = None
+    _locus: tuple | None = None
 
     def build_model(self, params: Mapping[str, Any]) -> FlexibleJointParams:
         return flexible_params(params)
@@ -76,22 +83,43 @@ class FlexibleSimRuntime(SimRuntime):
                     f"t = {self.plant.t:.2f} s (oscillation grew without bound)")
         return None
 
-    def poles_at(self, kind: str, gains: Mapping[str, Any], q_d: float) -> np.ndarray:
-        """(4, 2) Re, Im of the poles of loop ``kind`` ("motor_pd", "link_pd", "fl";
-        `app.control.flexible.char_poly`) linearised at q1 = q_d, kept per set point and
-        parameter values."""
-        kept = getattr(self, "_poles", None)
+    def loop_kind(self) -> str:
+        """The loop of the chosen controller for `app.control.flexible.char_poly`
+        ("motor_pd", "link_pd", "fl"): ``kinds[params["controller"]]``."""
+        return self.kinds[self.params["controller"]]
+
+    def poles_at(self, q_d: float) -> np.ndarray:
+        """(4, 2) Re, Im of the closed-loop poles linearised at q1 = q_d, kept per set point
+        and parameter values (the set point changes only at a step)."""
+        kept = self._poles
         if kept is None or kept[0] != q_d or kept[1] is not self.params:
-            pl = fx.closed_loop_poles(kind, gains, self.model, q1_eq=q_d)
+            pl = fx.closed_loop_poles(self.loop_kind(), self.gains(self.params), self.model,
+                                      q1_eq=q_d)
             kept = self._poles = (q_d, self.params, np.column_stack((pl.real, pl.imag)))
         return kept[2]
 
-    def locus(self, kind: str, Kd: float, gains: np.ndarray, q1_eq: float = 0.0) -> np.ndarray:
-        """(N, 4, 2) Re, Im of a PD's poles at each K_P of ``gains`` (N,), one branch per
-        column (`app.control.flexible.root_locus`), K_D = Kd, linearised at q1 = q1_eq (the
-        set point, as `poles_at`); a copy."""
-        return _locus(kind, float(Kd), tuple(map(float, gains)), self.model,
-                      float(q1_eq)).copy()
+    def locus(self, gains: np.ndarray, q1_eq: float) -> np.ndarray:
+        """(N, 4, 2) Re, Im of the PD's poles at each K_P of ``gains`` (N,), K_D =
+        ``params["Kd"]``, linearised at q1 = q1_eq (as `poles_at`), one branch per column
+        (`app.control.flexible.root_locus`); feedback linearization: its poles at every
+        gain. Read-only, kept while nothing it depends on changes."""
+        kind, Kd = self.loop_kind(), float(self.params["Kd"])
+        key = (kind, Kd, float(q1_eq), len(gains))
+        kept = self._locus
+        if kept is None or kept[0] != key or kept[1] is not self.model or kept[2] is not gains \
+                or (kind == "fl" and kept[4] is not self.params):
+            out = (np.broadcast_to(self.poles_at(q1_eq), (len(gains), 4, 2)).copy()
+                   if kind == "fl" else _locus(kind, Kd, tuple(map(float, gains)), self.model,
+                                               float(q1_eq)).copy())
+            out.flags.writeable = False
+            kept = self._locus = (key, self.model, gains, out, self.params)
+        return kept[3]
+
+    def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
+        """Plant energy [J]: ½ I q̇1² + ½ J q̇2² + Mgl (1 − cos q1) + ½ k (q1 − q2)²."""
+        p, q1, q2, w1, w2 = self.model, float(q[0]), float(q[1]), float(qd[0]), float(qd[1])
+        return (0.5 * p.I * w1 * w1 + 0.5 * p.J * w2 * w2 + p.Mgl * (1.0 - math.cos(q1))
+                + 0.5 * p.k * (q1 - q2) ** 2)
 
     def scene_nodes(self) -> list[SceneNode]:
         return FlexibleJointScene().nodes()
@@ -121,10 +149,10 @@ class FlexibleJointScene:
     def poses(self, plant: FlexiblePlant) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every node from the plant's frames and rotor pose."""
         K0, K1 = plant.frames()
-        x_link, z_axis = (K1[:3, 3] - K0[:3, 3]) / LENGTH, K0[:3, 2]  # z: the joint axis
-        link = pose_from(np.column_stack((np.cross(z_axis, x_link), z_axis, x_link)), K0[:3, 3])
+        x, z = (K1[:3, 3] - K0[:3, 3]) / LENGTH, K0[:3, 2]  # x along the link, z: joint axis
+        y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
+        link = pose_from(np.column_stack((y, z, x)), K0[:3, 3])
         rotor = plant.rotor_pose()
         return {"link": link, "rotor": rotor, "K0": K0, "K1": K1,
                 "rotor_mark": pose_from(rotor[:3, :3], rotor[:3, 3] + 0.08 * rotor[:3, 0]),
-                "link_mark": pose_from(link[:3, :3],
-                                       rotor[:3, 3] + 0.025 * z_axis + 0.08 * x_link)}
+                "link_mark": pose_from(link[:3, :3], rotor[:3, 3] + 0.025 * z + 0.08 * x)}

@@ -161,3 +161,9 @@ def test_switching_to_link_pd_brings_a_stable_gain_and_back_again():
     assert (s.params["Kp"], s.params["Kd"]) == (30.0, 1.0)
     s.set(controller="link-PD", Kp=15.0)  # a value named in the change wins
     assert s.params["Kp"] == 15.0
+
+
+def test_the_energy_signal_is_the_plants_energy():
+    s = Session.open("flexible-joint", controller="link-PD", Kp=15.0)
+    s.run(1.3)
+    assert s.state()["energy"] == pytest.approx(s._runtime.plant.energy(), rel=1e-12)
