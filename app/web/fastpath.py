@@ -1,7 +1,7 @@
 """The viser 1.1.1 internals armlab streams through (pinned by tests/web/test_viser_pins.py).
 
 A handle's property setter sends one message per property and type-checks
-the value through ``typing`` on every call (~0.1 ms for a uPlot's data).
+the value through ``typing`` on every call (for a uPlot's data, more than the data).
 At 30 frames per second for dozens of sessions that is the budget, so the
 streaming path queues the very messages the setters would queue, directly:
 
@@ -14,8 +14,8 @@ The server-side props of those handles are not kept in step: armlab never
 reads them back, and client-scoped elements are not replayed by viser.
 
 Both messages also serialise themselves (`wire_dict`): viser's generic
-``as_serializable_dict`` walks the type hints of every field (~11 us a
-message, most of a frame's cost on the event loop); these carry only
+``as_serializable_dict`` walks the type hints of every field (for every
+message: most of a frame's cost on the event loop); these carry only
 strings, numbers and contiguous arrays, so the wire dict is built directly:
 the same dict, field for field (pinned against viser's own output).
 
@@ -26,12 +26,15 @@ So does a tab's plot-rate refresh (`gui_message`: the plots' data, the live
 numbers and the status line as GuiUpdateMessages in one websocket message).
 
 `thread_safe_message_events` makes viser's per-tab message event safe to set from the
-threads that build pages and queue updates (`LoopEvent`).
+threads that build pages and queue updates (`LoopEvent`); `tolerant_message_consumer`
+makes a tab's unreadable frame a dropped frame (one debug line), not the end of its
+connection with a traceback in the server log.
 """
 
 from __future__ import annotations
 
 import asyncio
+import logging
 import time
 from functools import partial
 from typing import Any
@@ -44,9 +47,10 @@ from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
 __all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "gui_message",
-           "plan_message",
-           "thread_safe_message_events", "update_gui", "update_scene_node", "wire_dict",
-           "write_binary", "zstd_stored"]
+           "plan_message", "thread_safe_message_events", "tolerant_message_consumer",
+           "update_gui", "update_scene_node", "wire_dict", "write_binary", "zstd_stored"]
+
+_log = logging.getLogger("armlab.worker")
 
 _OPEN = State.OPEN
 
@@ -98,8 +102,8 @@ def update_gui(handle: Any, updates: dict[str, Any]) -> None:
 # ---------------------------------------------------------------- the direct stream
 # Through viser's buffer every pose message pays its bookkeeping (redundancy keys,
 # locks, a window loop that awaits a timer per window, a task per window, then a
-# serialise-compress-send): ~0.3 ms of the event loop per tab and frame, as much as
-# the physics of the session. A frame's pose updates are all of one kind
+# serialise-compress-send): per tab and frame about as much of the event loop as the
+# physics of the session costs. A frame's pose updates are all of one kind
 # (SceneNodeUpdateMessage, arrays of one float32 vector), so `DirectStream` writes
 # them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
 # msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers, as viser's own
@@ -190,6 +194,33 @@ def thread_safe_message_events() -> None:
 
     AsyncMessageBuffer.__init__ = init_with_loop_event
     AsyncMessageBuffer._armlab_loop_event = True
+
+
+async def _tolerant_consumer(websocket: Any, handle_message: Any, message_class: Any) -> None:
+    """viser's ``_message_consumer`` loop, except that a frame it cannot read (text, not
+    msgpack, not a message) is dropped with one debug line: viser's own asserts and
+    raises, which ends the tab's connection with a traceback in the log."""
+    dropped = 0
+    while True:
+        raw = await websocket.recv()
+        try:
+            if not isinstance(raw, bytes):
+                raise TypeError("a text frame (viser speaks binary msgpack)")
+            message = message_class.deserialize(raw)
+        except Exception as exc:
+            dropped += 1
+            _log.debug("dropped a websocket frame from a tab (%d on this connection): %s: %s",
+                       dropped, type(exc).__name__, str(exc)[:80])
+            continue
+        handle_message(message)
+
+
+def tolerant_message_consumer() -> None:
+    """Install `_tolerant_consumer` as viser's per-connection reader (idempotent; viser's
+    connection handler looks the function up when a tab connects)."""
+    from viser.infra import _infra
+
+    _infra._message_consumer = _tolerant_consumer
 
 
 def write_binary(conn: Any, data: bytes) -> bool:

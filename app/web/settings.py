@@ -9,9 +9,12 @@ tests) gets `get_settings()`. Nothing is read at import time.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from dataclasses import dataclass
 from functools import lru_cache
+
+from app.web.cpus import available_cpus
 
 __all__ = ["Settings", "get_settings"]
 
@@ -21,12 +24,12 @@ class Settings:
     """What the front and its workers need to know.
 
     host, port:      where the one public port listens.
-    workers:         simulation worker processes (default: one per core; with the tabs'
-                     streams handed to the workers one per core holds more sessions in
-                     real time than two per core and uses less CPU: ``armlab bench web``
-                     measured it).
-    max_sessions:    sessions the whole server holds; beyond it new ones get a
-                     clear "full" page (HTML) or 503 (API).
+    workers:         simulation worker processes (default: one per CPU this process may
+                     use, `cores`; with the tabs' streams handed to the workers one per
+                     core holds more sessions in real time than two per core and uses
+                     less CPU: ``armlab bench web`` measured it).
+    max_sessions:    sessions the whole server holds (default: 32 per CPU, `cpus`); beyond
+                     it new ones get a clear "full" page (HTML) or 503 (API).
     idle_minutes:    a session with no connected tab and no API use for this
                      long is closed (a reload within it re-attaches).
     realtime_hz:     ticks per second of each worker's real-time loop.
@@ -42,6 +45,23 @@ class Settings:
                      off (or where it cannot be handed, e.g. TLS): the front relays it.
     rpc_timeout_s:   how long the front waits for a worker's answer.
     worker_start_s:  how long a worker may take to start.
+
+    Limits per client (`app.web.gate`; a refusal is 429 with Retry-After, or 413):
+
+    max_body_bytes:  largest request body; a longer one is refused (413) before parsing.
+    open_burst, open_per_minute: new sessions one client address may open at once, and
+                     per minute after that (a token bucket: a class of 60 behind one NAT
+                     address opening two labs each in the first minute passes).
+    browser_sessions: page sessions one browser (its cookie) holds; past it, opening a
+                     page releases that browser's oldest session without a tab, or is
+                     refused if every one has a tab.
+    api_sessions_per_address: headless (API) sessions one client address holds.
+    pending_s:       a page session no tab ever attached to (a crawler, a link preview,
+                     a prefetch) does not play and is released after this long.
+    max_pending:     page sessions waiting for their first tab at once (0: a quarter of
+                     the session limit, at least 4); opening one more releases the oldest.
+    runs_per_worker: headless ``run`` calls a worker computes at once; run_queue more
+                     wait (in the front) for their turn, past that 429.
     """
 
     host: str = "127.0.0.1"
@@ -58,26 +78,45 @@ class Settings:
     handoff: bool = True
     rpc_timeout_s: float = 30.0
     worker_start_s: float = 60.0
+    max_body_bytes: int = 64 * 1024
+    open_burst: int = 120
+    open_per_minute: float = 120.0
+    browser_sessions: int = 6
+    api_sessions_per_address: int = 16
+    pending_s: float = 60.0
+    max_pending: int = 0
+    runs_per_worker: int = 2
+    run_queue: int = 6
+
+    @staticmethod
+    def cpus() -> float:
+        """The CPUs this process may use: its cores, capped by the CPU quota of its cgroup
+        (a container's ``--cpus``), so a container sizes itself by its quota, not by the
+        host's cores (`app.web.cpus`)."""
+        return available_cpus()
 
     @staticmethod
     def cores() -> int:
-        """The cores this process may use."""
-        try:
-            return max(1, len(os.sched_getaffinity(0)))
-        except AttributeError:  # not Linux
-            return max(1, os.cpu_count() or 1)
+        """Whole CPUs this process may use: `cpus` rounded up (a quota of 0.5 is 1)."""
+        return max(1, math.ceil(Settings.cpus()))
 
     @property
     def n_workers(self) -> int:
-        """Worker processes to run: ``workers`` or, if 0, one per core this process may use."""
+        """Worker processes to run: ``workers`` or, if 0, one per CPU (`cores`)."""
         return self.workers if self.workers > 0 else self.cores()
 
     @property
     def session_limit(self) -> int:
-        """``max_sessions`` or, if 0, 32 per core (``armlab bench web`` holds 60 playing
-        sessions on a 2-core box while its host leaves it its CPUs, plus room for held or
-        idle ones)."""
-        return self.max_sessions if self.max_sessions > 0 else 32 * self.cores()
+        """``max_sessions`` or, if 0, 32 per CPU (`cpus`; ``armlab bench web`` holds 60
+        playing sessions on a 2-core box while its host leaves it its CPUs, plus room for
+        held or idle ones; a quota of 0.5 CPUs holds 16)."""
+        return self.max_sessions if self.max_sessions > 0 else max(1, round(32 * self.cpus()))
+
+    @property
+    def pending_limit(self) -> int:
+        """``max_pending`` or, if 0, a quarter of `session_limit` (at least 4): what tab-less
+        page loads can hold of the server at most."""
+        return self.max_pending if self.max_pending > 0 else max(4, self.session_limit // 4)
 
     def replace(self, **changes: object) -> Settings:
         return dataclasses.replace(self, **changes)

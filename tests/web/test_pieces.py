@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
+from app.lab.runtime import jsonable
 from app.lab.spec import Param, Plot, Series, Signal
 from app.web import serve
 from app.web.errors import validation_message
-from app.web.host import jsonable
 from app.web.numbers import numbers_html
 from app.web.plots import plot_arrays, plot_signals, uplot_config
 from app.web.routes.sessions import history_csv
@@ -30,7 +30,7 @@ def test_settings_defaults_use_every_core_and_env_overrides(monkeypatch):
     finally:
         get_settings.cache_clear()
     d = Settings()
-    assert d.n_workers == Settings.cores() >= 1 and d.session_limit == 32 * Settings.cores()
+    assert d.n_workers == Settings.cores() >= 1 and d.session_limit == round(32 * Settings.cpus())
     assert Settings(workers=3, max_sessions=7).n_workers == 3
     assert Settings(workers=3, max_sessions=7).session_limit == 7
 
@@ -109,6 +109,7 @@ def test_a_hosted_session_steps_by_its_own_wall_clock_capped_and_never_twice():
     from app.web.host import HostedSession
 
     h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    h.playing = True  # as its first tab does (`HostedSession.attach`)
     try:
         t = lambda: h.s.state()["t"]  # noqa: E731
         h.step_to(100.0, 0.1)             # the first step starts its clock: no time yet
@@ -133,6 +134,7 @@ def test_a_stall_is_repaid_with_headroom_and_only_up_to_the_debt_cap():
     from app.web.host import MAX_DEBT_S, HostedSession
 
     h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    h.playing = True  # as its first tab does (`HostedSession.attach`)
     try:
         t = lambda: h.s.state()["t"]  # noqa: E731
         h.step_to(0.0, 0.1)
@@ -172,6 +174,7 @@ def test_a_reset_neither_repays_an_old_stall_nor_shows_the_old_run_s_events_agai
     from app.web.host import HostedSession
 
     h = HostedSession(Session.open("reference-model"), live=True, wake=lambda: None)
+    h.playing = True  # as its first tab does (`HostedSession.attach`)
     try:
         h.s.set(robot="planar-2r")              # a rebuild: one info event
         assert [e["kind"] for e in h._new_events()] == ["info"]
