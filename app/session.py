@@ -224,10 +224,14 @@ class Session:
     def run(self, seconds: float) -> dict[str, Any]:
         """Advance simulated time by ``seconds`` as fast as possible; returns `state`.
 
-        On a paused (diverged) session nothing happens and the state is returned.
+        Background work a change started (a planner) is finished first
+        (`app.lab.runtime.LabRuntime.settle`): a headless run is a function of its
+        inputs. On a paused (diverged) session nothing happens and the state is returned.
         """
         s = check_seconds(seconds)
-        self._runtime.run(s)
+        rt = self._runtime
+        rt.settle()
+        rt.run(s)
         return self.state()
 
     def advance_realtime(self, seconds: float) -> None:

@@ -180,6 +180,14 @@ class LabRuntime(ABC):
         (M, 3) [m] of a polyline / point cloud, the text of a label. Default: none."""
         return {}
 
+    def settle(self, timeout: float = 60.0) -> None:
+        """Wait (at most ``timeout`` s) for background work a change started (a planner,
+        `app.lab.background`) and take its result in. A headless run
+        (`app.session.Session.run`) settles first, so a script sees what its change leads
+        to; the real-time tick (`app.session.Session.advance_realtime`) never waits.
+        Default: no background work."""
+        return None
+
     # -- common behaviour -----------------------------------------------------------
     def shape(self) -> Shape:
         """`shape_of` the current params (kept until they change)."""

@@ -11,6 +11,9 @@ because a lab page runs for as long as the student watches.
 - `QuinticMoves`: rest-to-rest quintic moves through a list of points with a
   dwell at each (seed 001 §4.3.2, boundary velocity and acceleration zero), so
   qd_d and qdd_d are smooth and feed-forward is meaningful.
+- `ViaPath`: once through a planner's via points at given times, at rest at each
+  (seed 001 §4.3.1-4.3.2, the cubic of `app.arm.trajectories.via_points` with zero
+  via velocities), then holding the last; the one scenario that does not repeat.
 
 ``trigger(t)`` jumps to the next target now (a lab's "step" button).
 
@@ -29,15 +32,16 @@ call (its arrays are reused, the loop allocates nothing per sample).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from bisect import bisect_right
 from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
 
-from app.arm.trajectories import quintic_coefficients
+from app.arm.trajectories import cubic_coefficients, quintic_coefficients
 from app.control.base import Setpoint
 
-__all__ = ["Hold", "QuinticMoves", "Scenario", "Steps", "back_and_forth"]
+__all__ = ["Hold", "QuinticMoves", "Scenario", "Steps", "ViaPath", "back_and_forth"]
 
 
 def _points(points: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
@@ -181,6 +185,64 @@ class QuinticMoves(Scenario):
         if m > 1:
             self._j = (self._j + 1) % m
             self._t0 = t
+
+
+class ViaPath(Scenario):
+    """A path's via points once, at rest at each (seed 001 §4.3.1: a path becomes a
+    trajectory through its snap-shots q_s, q_1, ..., q_f and their times).
+
+    qs (m, n), m >= 2: the via points as continuous joint values (a torus path through
+    +-180 deg unwrapped, `app.arm.planning.unwrap_path`); ts (m,) strictly increasing
+    times [s]. q_d holds qs[0] until ts[0], runs segment i on [ts[i], ts[i+1]] as the
+    cubic from (qs[i], 0) to (qs[i+1], 0) (seed 001 §4.3.2; `via_points` with ``vs=0``),
+    which stays on the straight line between the two vias that the planner checked,
+    and holds qs[-1] from ts[-1] on.
+
+    >>> sc = ViaPath([[0.0], [1.0], [3.0]], [0.0, 1.0, 2.0])
+    >>> [round(float(sc.setpoint(t).q_d[0]), 9) for t in (-1.0, 0.5, 1.0, 1.5, 9.0)]
+    [0.0, 0.5, 1.0, 2.0, 3.0]
+    >>> float(sc.setpoint(0.5).qd_d[0]), sc.duration
+    (1.5, 2.0)
+    """
+
+    def __init__(self, qs: Sequence[Sequence[float]] | np.ndarray,
+                 ts: Sequence[float] | np.ndarray) -> None:
+        pts = _points(qs)
+        times = np.asarray(ts, dtype=float).reshape(-1)
+        if len(pts) < 2 or times.shape != (len(pts),) or not np.all(np.isfinite(times)) \
+                or np.any(np.diff(times) <= 0.0):
+            raise ValueError(f"via path: need m >= 2 points and m strictly increasing times, "
+                             f"got {pts.shape} and {times.shape}")
+        self.n = pts.shape[1]
+        self._ts = times.tolist()
+        zero = np.zeros(self.n)
+        # per segment (a0, a1, a2, a3) in the segment's own time tau = t - ts[i]
+        self._coef = [tuple(cubic_coefficients(pts[i], zero, pts[i + 1], zero, 0.0,
+                                               self._ts[i + 1] - self._ts[i]))
+                      for i in range(len(pts) - 1)]
+        self._first, self._last = Setpoint.hold(pts[0]), Setpoint.hold(pts[-1])
+        self._out = np.zeros((3, self.n))
+        self._moving = Setpoint(*self._out)
+
+    @property
+    def duration(self) -> float:
+        """ts[-1] - ts[0] [s]: how long the motion takes."""
+        return self._ts[-1] - self._ts[0]
+
+    def setpoint(self, t: float) -> Setpoint:
+        ts = self._ts
+        if t <= ts[0]:
+            return self._first
+        if t >= ts[-1]:
+            return self._last
+        i = bisect_right(ts, t) - 1
+        tau = t - ts[i]
+        a0, a1, a2, a3 = self._coef[i]
+        out = self._out
+        out[0] = a0 + tau * (a1 + tau * (a2 + tau * a3))
+        out[1] = a1 + tau * (2.0 * a2 + 3.0 * tau * a3)
+        out[2] = 2.0 * a2 + 6.0 * tau * a3
+        return self._moving
 
 
 def back_and_forth(kind: str, a: np.ndarray, b: np.ndarray, period: float,

@@ -366,8 +366,8 @@ class HostedSession:
             self.reset()
         elif command == "Step":
             self.playing = False
-            with self.lock:
-                self.s.run(STEP_SECONDS)
+            with self.lock:  # never waits for a lab's background work under the lock
+                self.s.advance_realtime(STEP_SECONDS)
                 self.note_divergence()
         self.mark_changed()
 
