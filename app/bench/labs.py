@@ -33,6 +33,7 @@ ROWS: list[tuple[str, dict]] = [
     ("mrac", {"robot": "articulated-6r"}),
     ("mrac", {"robot": "planar-2r"}),
     ("flexible-joint", {}),
+    ("path-planning", {}),
 ]
 
 

@@ -1,7 +1,8 @@
 """What one plan of the path-planning page shows: C-space rasters, roadmap, path, profiles.
 
 `make_plan(problem)` answers a `app.arm.planning.PlanningProblem` (seed 001 ch. 4) the
-way the page draws it; it is pure and runs off the loop (`app.lab.background`):
+way the page draws it; it is pure (it keeps the last rasters, `_cached`) and runs in the
+background process (`app.lab.background`):
 
 - the occupancy raster of QO on [-180, 180)^2 deg (`occupancy_grid`, `RASTER` cells a
   side) and a heat map of U(q) on the same cells, both as images (`as_image`: row 0 is
@@ -29,10 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.arm.planning import (
+    Disc,
     PlanningProblem,
     PotentialField,
     densify,
     descend,
+    disc_distance_gradients,
     distance,
     edges_free,
     grid_configurations,
@@ -59,13 +62,16 @@ PATH_STEP = np.radians(1.0)         # densified path: no joint moves more per po
 EDGE_STEP = np.radians(3.0)         # roadmap edges drawn as dots this far apart [rad]
 MAX_EDGE_DOTS = 3000                # about this many dots for the edges (coarser beyond)
 MAX_DESCENT = 4000                  # descent iterations (each well under a ms)
+CACHED = 16                         # rasters kept (`_cached`)
+_RASTERS: dict[tuple, np.ndarray] = {}
 DESCENT_VIAS = 8                    # via points along a descent (t_f each between them)
 
 
 def field_at(field: PotentialField, q: np.ndarray) -> tuple[np.ndarray, np.ndarray,
                                                              np.ndarray]:
     """U, rho and |grad U| at configurations q (..., 2) [rad] from ONE distance evaluation
-    (`PlanningScene.distance_gradients`): U = U_att + sum_i U_rep,i (seed 001 §4.2.1, terms of
+    (`disc_distance_gradients` when every obstacle is a disc, else
+    `PlanningScene.distance_gradients`): U = U_att + sum_i U_rep,i (seed 001 §4.2.1, terms of
     Spong et al. 2006 §5.2, `PotentialField`), rho = min_i rho_i [m] (+inf without
     obstacles), |grad U| [1/rad]. Equals `PotentialField.U`, `.gradient` and
     `PlanningScene.clearance` (without joint limits).
@@ -82,7 +88,13 @@ def field_at(field: PotentialField, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     (0.1, True)
     """
     q = np.asarray(q, dtype=float)
-    rho_i, grad_rho = field.scene.distance_gradients(q)
+    scene = field.scene
+    if scene.obstacles and all(isinstance(o, Disc) for o in scene.obstacles):
+        rho_i, grad_rho = disc_distance_gradients(
+            scene.arm, q, np.array([o.centre for o in scene.obstacles]),
+            np.array([o.radius for o in scene.obstacles]))
+    else:
+        rho_i, grad_rho = scene.distance_gradients(q)
     U = attractive(q, field.q_f, field.zeta, field.d_star, field.metric)
     g = attractive_gradient(q, field.q_f, field.zeta, field.d_star, field.metric)
     if rho_i.shape[-1]:
@@ -175,22 +187,24 @@ class Plan:
     profile: np.ndarray
 
 
-def make_plan(problem: PlanningProblem, cache: dict | None = None) -> Plan:
-    """The page's plan for ``problem`` (see the module docstring). ``cache`` (a dict the
-    caller keeps, used by one thread at a time) keeps the last rasters: moving the goal
-    does not recompute QO."""
-    cache = {} if cache is None else cache
+def _cached(key: tuple, compute) -> np.ndarray:
+    """A raster by its key (obstacles, goal, field settings): the last `CACHED` of them are
+    kept, so moving the start or changing N does not recompute QO or U."""
+    if key not in _RASTERS:
+        while len(_RASTERS) >= CACHED:
+            _RASTERS.pop(next(iter(_RASTERS)))
+        _RASTERS[key] = compute()
+    return _RASTERS[key]
+
+
+def make_plan(problem: PlanningProblem) -> Plan:
+    """The page's plan for ``problem`` (see the module docstring)."""
     scene, metric = problem.scene, problem.field_params["metric"]
-    key = scene.obstacles
-    if cache.get("grid_key") != key:
-        cache["grid"] = occupancy_grid(scene, RASTER)
-        cache["grid_key"] = key
-    occupied = cache["grid"]
+    occupied = _cached(("grid", scene.obstacles), lambda: occupancy_grid(scene, RASTER))
     f = problem.field()
-    heat_key = (key, tuple(f.q_f), tuple(sorted(problem.field_params.items())))
-    if cache.get("heat_key") != heat_key:
-        cache["heat"] = as_image(_heat(f.U(grid_configurations(RASTER)), occupied))
-        cache["heat_key"] = heat_key
+    heat = _cached(("heat", scene.obstacles, tuple(f.q_f),
+                    tuple(sorted(problem.field_params.items()))),
+                   lambda: as_image(_heat(f.U(grid_configurations(RASTER)), occupied)))
     nodes, edges = np.zeros((0, 2)), np.zeros((0, 2, 2))
     if problem.method == "PRM":
         prm = plan_prm(scene, problem.q_s, problem.q_f, **problem.prm_params)
@@ -210,7 +224,7 @@ def make_plan(problem: PlanningProblem, cache: dict | None = None) -> Plan:
     s = np.degrees(np.concatenate([[0.0], np.cumsum(distance(dense[:-1], dense[1:], metric))]))
     length = path_length(path, metric) if success else float("nan")
     return Plan(problem.method, status, message, bool(success), length, path, vias, nodes,
-                edges, as_image(occupied.astype(np.uint8)), cache["heat"], _edge_dots(edges),
+                edges, as_image(occupied.astype(np.uint8)), heat, _edge_dots(edges),
                 dense, np.stack([s, U, rho, gn], axis=1))
 
 

@@ -5,7 +5,7 @@ Seed 001 ch. 4 on planar-2r, in one `ArmSimRuntime`:
 - the planner: every change of the problem (obstacles, query, method and its settings)
   builds the `PlanningProblem` at once (a start or goal in collision is refused with the
   maths' message naming it, and nothing changes), puts the arm back at rest at q_s
-  (t = 0) and asks the background thread for a `Plan` (`app.lab.background`,
+  (t = 0) and asks the background process for a `Plan` (`app.lab.background`,
   `app.lab.planning.make_plan`). Until it is in, the signal ``planning`` is 1 and the
   panels keep the last plan; the session's lock is never held while it computes, and a
   headless run (`settle`) waits for it;
@@ -19,15 +19,14 @@ narrow passage leads over the folded arm, q2 = 180 deg; the plant enforces no li
 either).
 
 Recorded every `RECORD_PERIOD`: q, q̇, q_d, e = q_d - q, and at the plant's q: U, rho,
-|grad U| (`field_at`; not recomputed while q stays within 1e-9 rad), success,
-path_length, planning, T_exec. The panels' values (``qo_grid``, ``U_map``, ``path``,
-``roadmap``, ...) are state values of the plan in force (`PRODUCTS`).
+|grad U| (`field_at`, once per `advance` for all its records, and not again while q stays
+within `HELD`), success, path_length, planning, T_exec. The panels' values (``qo_grid``,
+``U_map``, ``path``, ``roadmap``, ...) are state values of the plan in force (`PRODUCTS`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from functools import partial
 from typing import Any
 
 import numpy as np
@@ -96,11 +95,13 @@ class PathPlanningRuntime(ArmSimRuntime):
     def __init__(self, params: Mapping[str, Any]) -> None:
         self.problem = self.problem_of(params, ())
         self.field = self.problem.field()
-        self.job, self.cache = BackgroundJob(), {}
+        self.job = BackgroundJob()
         self.plan: Plan | None = None
-        self._plan_version, self._held = 0, (None, (0.0, 0.0, 0.0))
+        self._plan_version, self._rows = 0, []
+        self._held: tuple[np.ndarray | None, np.ndarray] = (None, np.zeros(3))
         self._products: tuple[Any, dict, dict] = (None, {}, {})
         self._static: tuple[Any, np.ndarray, dict] | None = None
+        self._nodes: tuple[int, list[SceneNode]] = (-1, [])
         super().__init__(params, record_period=RECORD_PERIOD)
         self._request()
 
@@ -145,7 +146,7 @@ class PathPlanningRuntime(ArmSimRuntime):
         return dict(self.params)
 
     def _request(self) -> None:
-        self.job.submit(partial(make_plan, self.problem, self.cache))
+        self.job.submit(make_plan, self.problem)
 
     def _sync(self) -> None:
         """Take a finished plan in (on the session's thread)."""
@@ -203,25 +204,51 @@ class PathPlanningRuntime(ArmSimRuntime):
                                    f"each, {ts[-1]:g} s in all, by computed torque")
 
     # -- signals ---------------------------------------------------------------------
-    def _field_now(self, q: np.ndarray) -> tuple[float, float, float]:
+    def _field(self, Q: np.ndarray) -> np.ndarray:
+        """(m, 3) U, rho, |grad U| at the arm's configurations Q (m, 2), in one vectorised
+        `field_at`; not recomputed while the arm stays within `HELD` of the last one."""
         q_held, values = self._held
-        if q_held is None or np.max(np.abs(q - q_held)) > HELD:
-            values = tuple(float(x) for x in field_at(self.field, q))
-            self._held = (q.copy(), values)
-        return values
+        if q_held is not None and np.max(np.abs(Q - q_held), initial=0.0) <= HELD:
+            return np.repeat(values[None], len(Q), axis=0)
+        out = np.stack(field_at(self.field, Q), axis=-1)
+        self._held = (Q[-1].copy(), out[-1])
+        return out
 
     def sample(self, meas, ref, u: np.ndarray) -> tuple:
-        U, rho, g = self._field_now(meas.q)
+        """The signals now; U, rho, |grad U| as at the last record (`_flush`)."""
+        return self._row(meas.q, meas.qd, ref.q_d, self._held[1])
+
+    def _row(self, q, qd, q_d, field: np.ndarray) -> tuple:
         plan, busy = self.plan, self.job.busy
         ready = plan is not None and not busy
         n_via = len(plan.vias) if ready else 0
-        return (meas.q, meas.qd, ref.q_d, ref.q_d - meas.q, U, rho, g,
+        return (q, qd, q_d, q_d - q, float(field[0]), float(field[1]), float(field[2]),
                 float(ready and plan.success), plan.length if ready else float("nan"),
                 float(busy), float(self.params["tf"]) * max(n_via - 1, 0))
 
+    def _record(self, t: float, meas, ref, u: np.ndarray) -> None:
+        """The loop's record hook: the sample waits for `_flush` (one field evaluation for
+        all the records of an `advance`)."""
+        self._rows.append((t, meas.q.copy(), meas.qd.copy(), ref.q_d.copy()))
+
+    def _flush(self) -> None:
+        rows, self._rows = self._rows, []
+        if rows:
+            field = self._field(np.array([r[1] for r in rows]))
+            for (t, q, qd, q_d), f in zip(rows, field, strict=True):
+                self.recorder.append(t, self._row(q, qd, q_d, f))
+
     def advance(self, seconds: float) -> None:
         self._sync()
-        super().advance(seconds)
+        try:
+            super().advance(seconds)
+        finally:
+            self._flush()
+
+    def restart(self) -> None:
+        super().restart()
+        self._rows, self._held = [], (None, self._held[1])  # the field may be a new one
+        self._field(self.q0[None])
 
     def _product_values(self) -> tuple[dict, dict]:
         """The plan's panel values (arrays, and their JSON-able form), one per plan."""
@@ -284,6 +311,13 @@ class PathPlanningRuntime(ArmSimRuntime):
         return out
 
     def scene_nodes(self) -> list[SceneNode]:
+        """The plant's arm, 8 ghosts (q_s, q_f, six along the path), labels, obstacles,
+        the TCP path and the reach circles; built once per scene version."""
+        if self._nodes[0] != self.scene_version:
+            self._nodes = (self.scene_version, self._build_nodes())
+        return list(self._nodes[1])
+
+    def _build_nodes(self) -> list[SceneNode]:
         r_lim, r_max, r_free = self._product_values()[0]["annulus"]
         return [*self.arm.nodes(), *self.ghosts.nodes(),
                 SceneNode("label_qs", "label", label="q_s"),

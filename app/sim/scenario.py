@@ -216,13 +216,13 @@ class ViaPath(Scenario):
         self.n = pts.shape[1]
         self._ts = times.tolist()
         zero = np.zeros(self.n)
-        # per segment (a0, a1, a2, a3) in the segment's own time tau = t - ts[i]
-        self._coef = [tuple(cubic_coefficients(pts[i], zero, pts[i + 1], zero, 0.0,
-                                               self._ts[i + 1] - self._ts[i]))
+        # per segment, per joint (a0, a1, a2, a3) in the segment's own time tau = t - ts[i],
+        # as plain floats: at 1 kHz a few float operations beat numpy calls on 2-vectors
+        self._coef = [cubic_coefficients(pts[i], zero, pts[i + 1], zero, 0.0,
+                                         self._ts[i + 1] - self._ts[i]).T.tolist()
                       for i in range(len(pts) - 1)]
         self._first, self._last = Setpoint.hold(pts[0]), Setpoint.hold(pts[-1])
-        self._out = np.zeros((3, self.n))
-        self._moving = Setpoint(*self._out)
+        self._moving = Setpoint(np.zeros(self.n), np.zeros(self.n), np.zeros(self.n))
 
     @property
     def duration(self) -> float:
@@ -237,11 +237,11 @@ class ViaPath(Scenario):
             return self._last
         i = bisect_right(ts, t) - 1
         tau = t - ts[i]
-        a0, a1, a2, a3 = self._coef[i]
-        out = self._out
-        out[0] = a0 + tau * (a1 + tau * (a2 + tau * a3))
-        out[1] = a1 + tau * (2.0 * a2 + 3.0 * tau * a3)
-        out[2] = 2.0 * a2 + 6.0 * tau * a3
+        q, qd, qdd = self._moving
+        for j, (a0, a1, a2, a3) in enumerate(self._coef[i]):
+            q[j] = a0 + tau * (a1 + tau * (a2 + tau * a3))
+            qd[j] = a1 + tau * (2.0 * a2 + 3.0 * tau * a3)
+            qdd[j] = 2.0 * a2 + 6.0 * tau * a3
         return self._moving
 
 

@@ -7,6 +7,8 @@ One module per concept, numpy and scipy only:
 - `arm2r`: the arm's links as segments from forward kinematics, A(q) (`Arm2R`);
 - `scene`: arm + obstacles, clearance rho(q), its gradient, QO membership,
   refusing a start or goal in collision (`PlanningScene`, `CollisionError`);
+- `discs`: the same distances and gradients for disc obstacles in a few array
+  operations (`disc_distance_gradients`: a live page evaluates them at 50 Hz);
 - `cspace`: the theta_1 x theta_2 occupancy raster of QO on [-pi, pi)^2;
 - `metric`: torus and flat distances, path length, unwrapping for execution;
 - `potential`: U_att + sum U_rep (terms from Spong et al.) and gradient
@@ -32,6 +34,7 @@ The lab's default query around the default obstacle:
 
 from app.arm.planning.arm2r import Arm2R
 from app.arm.planning.cspace import cell_centres, cell_index, grid_configurations, occupancy_grid
+from app.arm.planning.discs import disc_distance_gradients
 from app.arm.planning.geometry import (
     Box,
     Disc,
@@ -64,7 +67,7 @@ from app.arm.planning.triangle import c_obstacle, minkowski_sum, point_in_convex
 from app.arm.planning.workspace import reach_annulus
 
 __all__ = [
-    "Arm2R", "Disc", "Box", "PlanningScene", "CollisionError",
+    "Arm2R", "Disc", "Box", "PlanningScene", "CollisionError", "disc_distance_gradients",
     "segment_distance", "segment_disc_distance", "segment_box_distance", "point_in_obstacle",
     "occupancy_grid", "cell_centres", "cell_index", "grid_configurations",
     "METRICS", "wrap", "difference", "distance", "path_length", "unwrap_path", "densify",
