@@ -111,15 +111,12 @@ class PathPlanning(PathPlanningRuntime):
 PLOTS = (
     cspace_path_plot(),
     profile_plot(1, "U", ""), profile_plot(2, "ρ", "m"), profile_plot(3, "‖∇U‖", "1/rad"),
-    Plot("q", "Joints q and q_d", "deg", tuple(Series(s, i, f"{s}{i + 1}", s == "q_d")
-                                                for s in ("q", "q_d") for i in (0, 1)), DEG),
     Plot("e", "Tracking error e = q_d − q", "deg", tuple(Series("e", i, f"e{i + 1}")
-                                                          for i in (0, 1)), DEG),
-    Plot("rho", "Clearance ρ(q(t))", "m", (Series("rho", None, "ρ"),)))
+                                                          for i in (0, 1)), DEG))
 PANELS = (ImagePanel("cspace", "C-space θ₁ → θ₂ ↑: QO shaded", "qo_grid", EXTENT, "occupancy",
                      cspace_overlays(), 4.0),
-          ImagePanel("heat", "U(q), log scale (QO brightest)", "U_map", EXTENT, "heat",
-                     cspace_overlays()[2:], 4.0))
+          ImagePanel("heat", "U(q), log scale, QO brightest", "U_map", EXTENT, "heat",
+                     cspace_overlays(), 4.0))
 TEXTS = {
     "disc on link 1 (a band in C-space)": "The disc at (0.3, 0) m, r = 0.05 m, is a band "
     "|θ₁| < asin(1/6) = 9.59° for every θ₂ (link 2 joins in at |θ₂| ≥ 135.6°): the path "

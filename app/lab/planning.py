@@ -117,10 +117,14 @@ def as_image(cells: np.ndarray) -> np.ndarray:
 
 
 def _heat(U: np.ndarray, occupied: np.ndarray) -> np.ndarray:
-    """(n, n) uint8 levels of log(1 + U) over the free cells (0..254), 255 on QO."""
+    """(n, n) uint8 levels of log(1 + U) over the free cells, 0 at the lowest and 254 at the
+    99th percentile and above (the repulsive terms grow without bound at QO: a plain scale
+    would leave the rest of Q_free one colour), 255 on QO."""
     v = np.log1p(np.where(occupied | ~np.isfinite(U), 0.0, U))
-    top = float(v.max()) if v.size else 0.0
-    out = np.rint(254.0 * v / top) if top > 0.0 else np.zeros_like(v)
+    free = v[~occupied]
+    lo, hi = (float(free.min()), float(np.percentile(free, 99))) if free.size else (0.0, 0.0)
+    out = np.rint(254.0 * np.clip((v - lo) / (hi - lo), 0.0, 1.0)) if hi > lo \
+        else np.zeros_like(v)
     return np.where(occupied, 255, out).astype(np.uint8)
 
 
@@ -251,9 +255,15 @@ def profile_plot(col: int, title: str, unit: str) -> XYPlot:
 
 
 def cspace_path_plot() -> XYPlot:
-    """theta_2 against theta_1 [deg]: the planned path (dots), q_s, q_f, the arm's q, and
-    the executed motion (the recorded q, not wrapped: it goes on past +-180 deg)."""
+    """theta_2 against theta_1 [deg] as continuous angles: the planned path (``path_line``,
+    a torus path going on past +-180 deg), the executed motion (the recorded q, which does
+    the same), markers at the path's start and end and at the arm's q."""
     deg = float(np.degrees(1.0))
-    return XYPlot("cpath", "Path in C-space", "θ₁", "deg", "θ₂", "deg", (
-        *cspace_overlays()[2:], XYSeries(Pick("q", (0,), scale=deg), Pick("q", (1,), scale=deg),
-                                         "executed")), equal=True)
+    line = [_state("path_line", None, 0), _state("path_line", None, 1)]
+    ends = [XYSeries(_state("path_line", i, 0), _state("path_line", i, 1), label, "marker")
+            for i, label in ((0, "q_s"), (-1, "path end"))]
+    return XYPlot("cpath", "Path in C-space (θ continuous)", "θ₁", "deg", "θ₂", "deg", (
+        XYSeries(*line, "planned"),
+        XYSeries(Pick("q", (0,), scale=deg), Pick("q", (1,), scale=deg), "executed"), *ends,
+        XYSeries(Pick("q", (0,), scale=deg), Pick("q", (1,), scale=deg), "q", "marker")),
+        equal=True)

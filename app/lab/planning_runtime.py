@@ -37,6 +37,7 @@ from app.arm.planning import (
     PlanningProblem,
     problem_from_params,
     reach_annulus,
+    unwrap_path,
     wrap,
 )
 from app.control.computed_torque import ComputedTorque
@@ -58,7 +59,7 @@ POLE = -20.0                             # [1/s] double error pole of computed t
 RECORD_PERIOD = 0.02                     # [s] 50 Hz
 #: the plan's state values for the panels (not recorded)
 PRODUCTS = ("qo_grid", "U_map", "path", "vias", "roadmap", "roadmap_edges", "samples",
-            "edge_dots", "path_pts", "profile", "annulus")
+            "edge_dots", "path_pts", "path_line", "profile", "annulus")
 #: their declarations (variable lengths declared 0), and the markers
 PRODUCT_SIGNALS = tuple(Signal(n, u, s, d, record=False) for n, u, s, d in (
     ("marks", "deg", (3, 2), "q_s, q_f and the arm's q, wrapped"),
@@ -69,7 +70,8 @@ PRODUCT_SIGNALS = tuple(Signal(n, u, s, d, record=False) for n, u, s, d in (
     ("roadmap", "rad", (0, 2), "PRM samples"),
     ("roadmap_edges", "rad", (0, 2, 2), "PRM edges (start, start + Δ)"),
     ("samples", "deg", (0, 2), "PRM samples"), ("edge_dots", "deg", (0, 2), "edges as dots"),
-    ("path_pts", "deg", (0, 2), "the path every 1°"),
+    ("path_pts", "deg", (0, 2), "the path every 1°, wrapped"),
+    ("path_line", "deg", (0, 2), "the path every 1°, continuous (past ±180°)"),
     ("profile", "", (0, 4), "s [deg], U, ρ [m], ‖∇U‖ [1/rad] along the path"),
     ("annulus", "m", (3,), "reach: r_min (|θ₂| ≤ 160°), r_max, r_min (torus)")))
 OBSTACLE_COLOR, PATH_COLOR, REACH_COLOR = (210, 70, 60), (20, 120, 200), (150, 150, 150)
@@ -267,6 +269,8 @@ class PathPlanningRuntime(ArmSimRuntime):
             "samples": np.degrees(p.nodes) if p else empty,
             "edge_dots": np.degrees(p.dots) if p else empty,
             "path_pts": np.degrees(p.dense) if p else empty,
+            "path_line": np.degrees(unwrap_path(p.dense, self.problem.field_params["metric"]))
+            if p and len(p.dense) else empty,
             "profile": p.profile if p else np.zeros((0, 4)),
             "annulus": np.array([*reach_annulus(ARM.a1, ARM.a2, lo[1], hi[1]),
                                  reach_annulus(ARM.a1, ARM.a2)[0]]),
