@@ -40,6 +40,7 @@ from app.arm.planning import (
     unwrap_path,
     wrap,
 )
+from app.arm.robot import Robot
 from app.control.computed_torque import ComputedTorque
 from app.control.model import RobotModel
 from app.lab.background import BackgroundJob
@@ -108,7 +109,8 @@ class PathPlanningRuntime(ArmSimRuntime):
         self._request()
 
     # -- builders --------------------------------------------------------------------
-    def robot_of(self, params: Mapping[str, Any]):
+    def robot_of(self, params: Mapping[str, Any]) -> Robot:
+        """planar-2r, always (its C-space is the drawable torus)."""
         return ROBOT
 
     def hidden(self, params: Mapping[str, Any]) -> set[str]:

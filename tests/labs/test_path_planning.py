@@ -189,13 +189,20 @@ def test_claim4_narrow_passage_success_is_certain_at_1000_samples_and_not_at_50(
     s.close()
 
 
-def test_resample_draws_a_new_roadmap_from_the_next_seed():
+def test_resample_draws_a_new_roadmap_and_plan_puts_the_arm_back_at_the_start():
     s = opened()
     before = np.asarray(s.state()["roadmap"])
     s.act("resample")
     st = s.run(0.02)
     assert s.params["seed"] == 2 and st["success"] == 1.0
     assert not np.array_equal(np.asarray(st["roadmap"]), before)
+    s.act("execute")
+    s.run(3.0)
+    s.act("plan")
+    st = s.run(0.02)
+    np.testing.assert_allclose(st["q"], np.radians([s.params["qs1"], s.params["qs2"]]),
+                               atol=1e-9)
+    assert st["t"] == pytest.approx(0.02) and st["success"] == 1.0
     s.close()
 
 
