@@ -34,7 +34,7 @@ def test_unknown_lab_is_a_session_error_naming_the_labs():
     assert issubclass(SessionError, ValueError) and issubclass(ParamError, ValueError)
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_spec_and_state_are_json_and_signals_are_recorded(lab):
     s = Session.open(lab)
     spec = json.loads(json.dumps(s.spec.as_dict()))
@@ -69,7 +69,7 @@ def snapshot(s: Session) -> tuple:
     return (s.params, st["t"], json.dumps(st), len(s.history()["t"]))
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_bad_input_never_changes_the_session(lab):
     s = Session.open(lab)
     s.run(0.02)
@@ -160,7 +160,7 @@ def test_closed_session_raises_session_error():
             call()
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_every_scene_node_has_a_finite_world_pose(lab):
     s = Session.open(lab)
     s.run(0.05)
@@ -175,7 +175,7 @@ def test_every_scene_node_has_a_finite_world_pose(lab):
     json.dumps([n.as_dict() for n in nodes])
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_the_pose_array_is_the_poses_in_node_order(lab):
     s = Session.open(lab)
     s.run(0.05)

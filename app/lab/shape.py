@@ -3,7 +3,9 @@
 A spec is written once for the largest robot the lab offers (``spec.n_max``
 joints). For the robot in use (`app.lab.spec.Shape`):
 
-- parameters of joints it does not have (``joint > n``) and ``hidden`` ones go;
+- parameters of joints it does not have (``joint > n``) and ``hidden`` ones go, and so
+  do ``hidden`` signals (det J of a robot whose task Jacobian is not square) with
+  their plot series and panels;
   a per-joint position slider takes the joint's unit (deg for a revolute joint,
   cm for a prismatic one) and its range (the joint limits); a "rate" slider its
   unit; an "index" parameter (which joint) runs up to n;
@@ -53,13 +55,14 @@ DEG = math.degrees(1.0)
 def shape_spec(spec: LabSpec, shape: Shape) -> LabSpec:
     """``spec`` sized for ``shape`` (see the module docstring); ``spec`` is a full spec."""
     params = tuple(p for p in (_param(p, shape) for p in spec.params) if p is not None)
-    signals = tuple(_signal(s, shape, spec.n_max) for s in spec.signals)
+    signals = tuple(_signal(s, shape, spec.n_max) for s in spec.signals
+                    if s.name not in shape.hidden)
     by_name = {s.name: s for s in signals}
     declared = {s.name: s for s in spec.signals}
     plots: list[Plot | XYPlot] = []
     for plot in spec.plots:
         plots += _plot(plot, by_name, declared, shape)
-    panels = tuple(_panel(p, by_name) for p in spec.panels)
+    panels = tuple(_panel(p, by_name) for p in spec.panels if p.signal not in shape.hidden)
     return replace(spec, params=params, signals=signals, plots=tuple(plots), panels=panels,
                    shape=shape, parent=spec)
 
@@ -106,12 +109,15 @@ def _plot(plot: Plot | XYPlot, signals: dict[str, Signal], declared: dict[str, S
           shape: Shape) -> list[Plot | XYPlot]:
     if isinstance(plot, XYPlot):
         def keeps(pick: Pick) -> bool:
+            if pick.signal in shape.hidden:
+                return False
             s = signals.get(pick.signal)
             return not pick.index or s is None or not s.per_joint or s.joint_axis != 0 \
                 or _kept(pick.index[0], s)
         series = tuple(x for x in plot.series if keeps(x.x) and keeps(x.y))
         return [replace(plot, series=series)] if series else []
-    series = tuple(x for x in plot.series if _kept(x.index, signals.get(x.signal)))
+    series = tuple(x for x in plot.series if x.signal not in shape.hidden
+                   and _kept(x.index, signals.get(x.signal)))
     if not series:
         return []
     follows = plot.scale == 1.0 and all(

@@ -19,7 +19,9 @@ the next step on (a new target, a new gain).
 
 A subclass implements ``initial(params) -> x0``, ``rate(x, t) -> x'`` and
 ``outputs(x, t) -> {name: value}`` (recorded; "q" and "qd" are state values
-like any other) and the scene.
+like any other) and the scene. While ``moving()`` says False (x' = 0 and the
+outputs do not depend on t: an animation at rate 0, a jog that stopped), `advance`
+only records the outputs at the record instants, without integrating.
 
 >>> class Decay(TimedKinematicRuntime):
 ...     def initial(self, params): return np.array([1.0])
@@ -86,6 +88,11 @@ class TimedKinematicRuntime(LabRuntime):
         """A lab's own divergence test (default: none beyond finiteness and ``x_limit``)."""
         return None
 
+    def moving(self) -> bool:
+        """False while the state stands still (x' = 0 and the outputs do not depend on t):
+        `advance` then records the outputs at the record instants without integrating."""
+        return True
+
     # -- the integrator ------------------------------------------------------------------
     def step(self, x: np.ndarray, t: float) -> np.ndarray:
         """x(t + dt) from x(t): one explicit Euler or classic Runge-Kutta step."""
@@ -123,13 +130,20 @@ class TimedKinematicRuntime(LabRuntime):
         total = seconds / self.dt + self._carry
         steps = int(total + 1e-9)
         self._carry = max(total - steps, 0.0)
+        if not self.moving():
+            k_end, per = self._k + steps, self.steps_per_record
+            for k in range(-(-(self._k + 1) // per) * per, k_end + 1, per):
+                self._k = k
+                self._record()
+            self._k = k_end
+            return
         x = self.x
         with np.errstate(over="ignore", invalid="ignore"):
             for _ in range(steps):
                 x = self.step(x, self.t)
                 self._k += 1
                 reason = None
-                if not (np.all(np.isfinite(x)) and np.max(np.abs(x), initial=0.0) <= self.x_limit):
+                if not np.abs(x).max(initial=0.0) <= self.x_limit:  # NaN compares False
                     reason = (f"the state left |x| <= {self.x_limit:g} (or is not finite) at "
                               f"t = {self.t:.3f} s")
                 if reason is None and self._k % self.steps_per_record == 0:

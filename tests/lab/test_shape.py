@@ -95,6 +95,17 @@ def test_hidden_parameters_leave_the_page_and_a_shaped_spec_is_kept_per_shape():
     assert SIX.shaped(Shape()) is not s
 
 
+def test_hidden_signals_leave_the_page_with_their_series_and_panels():
+    """A signal without meaning now (det J of a non-square Jacobian) is named in the hidden
+    set: it goes from the signals, from every time and XY plot, and its panel goes."""
+    s = SIX.shaped(Shape(hidden=frozenset({"tau", "J"})))
+    names = [x.name for x in s.signals]
+    assert "tau" not in names and "J" not in names and "q" in names
+    assert "tau" not in [p.id for p in s.plots] and not s.panels
+    s = SIX.shaped(Shape(hidden=frozenset({"q"})))
+    assert [p.id for p in s.plots] == ["tau"]  # the q plots and the q-q XY plot went
+
+
 def test_an_implied_value_is_checked_when_the_spec_is_built():
     with pytest.raises(ValueError, match="implies a bad value"):
         LabSpec("bad", "", "", "", "", (

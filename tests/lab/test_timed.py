@@ -147,5 +147,35 @@ def test_dynamic_nodes_take_their_geometry_from_scene_data():
     assert s.scene_data()["trail"].any()
 
 
+class Still(Decay):
+    """Decay that stands still while K is 0.1 (its lowest gain): rate calls are counted."""
+
+    calls = 0
+
+    def rate(self, x, t):
+        Still.calls += 1
+        return 0.0 * x if self.params["K"] == 0.1 else super().rate(x, t)
+
+    def moving(self):
+        return self.params["K"] != 0.1
+
+
+def test_a_still_state_is_recorded_without_integrating_and_moves_again_on_change():
+    s = Session(SPEC, Still({**SPEC.defaults(), "K": 0.1}))
+    Still.calls = 0
+    for _ in range(30):
+        s.run(1.0 / 60.0)
+    h = s.history_arrays(["q"])
+    assert Still.calls == 0 and s.state()["t"] == pytest.approx(0.5, abs=1e-3)
+    np.testing.assert_allclose(np.diff(h["t"]), 0.004, atol=1e-12)  # every record instant
+    np.testing.assert_array_equal(h["q"], np.tile([1.0, -0.5], (len(h["t"]), 1)))
+    t_still = s.state()["t"]
+    s.set(K=2.0)
+    s.run(0.5)
+    assert Still.calls > 0
+    assert s.state()["q"][0] == pytest.approx(math.exp(-2.0 * (s.state()["t"] - t_still)),
+                                              rel=1e-9)
+
+
 def test_docstring_examples():
     assert doctest.testmod(app.lab.timed).failed == 0
