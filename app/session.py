@@ -211,12 +211,16 @@ class Session:
         except Exception:
             rt.close()
             raise
-        # the tabs follow by event number and scene version: both go on from the old run
+        # the tabs follow by event number and scene version: both go on from the old run;
+        # what the preset's situation itself reports (a singular pose) is kept
+        news = [e for e in rt.log.since(0) if e["kind"] != "info"]
         rt.log = old.log
+        rt.log.emit(0.0, "info", f"preset {name!r}: t = 0")
+        for e in news:
+            rt.log.emit(e["t"], e["kind"], e["message"])
         rt.scene_version = old.scene_version + 1 + rt.scene_version
         old.close()
         self._rt = rt
-        rt.log.emit(0.0, "info", f"preset {name!r}: t = 0")
         self.preset_name, self.preset_modified = name, False
         return self.params
 

@@ -62,30 +62,30 @@ PARAMS = (Param("steps", "n", "", 1, STEPS_MAX, 1, 2, "number of turns (seed 001
                 group="Motion"))
 
 
-def _sig(name: str, unit: str, shape: tuple, doc: str, **kw) -> Signal:
-    return Signal(name, unit, shape, doc, name, **kw)
+def _sig(name: str, unit: str, shape: tuple, doc: str, record: bool = True, **kw) -> Signal:
+    return Signal(name, unit, shape, doc, name, record=record, **kw)  # False: state only
 
 
-N1 = STEPS_MAX + 1
+N1, TU, PU = STEPS_MAX + 1, ("", "", "", "m"), ("m", "m", "m", "")
 SIGNALS = (
     _sig("q", "rad", (STEPS_MAX,), "step angles θ_k(t)", per_joint=True),
     _sig("qd", "rad/s", (STEPS_MAX,), "step angle rates", per_joint=True),
     _sig("R", "", (3, 3), "R_0_n, the composed rotation"),
-    _sig("T", "", (4, 4), "T_0_n (2.5)", col_units=("", "", "", "m")),
-    _sig("T_inv", "", (4, 4), "T_0_n⁻¹ (2.8)", col_units=("", "", "", "m")),
-    _sig("frames", "", (N1, 4, 4), "T_0_k, k = 0..n", per_joint=True, col_units=("",) * 3 + ("m",)),
-    _sig("T_last", "", (4, 4), "T_{n-1,n}, the last step (2.10b)", col_units=("", "", "", "m")),
+    _sig("T", "", (4, 4), "T_0_n (2.5)", col_units=TU),
+    _sig("T_inv", "", (4, 4), "T_0_n⁻¹ (2.8)", False, col_units=TU),
+    _sig("frames", "", (N1, 4, 4), "T_0_k, k = 0..n", False, per_joint=True, col_units=TU),
+    _sig("T_last", "", (4, 4), "T_{n-1,n}, the last step (2.10b)", False, col_units=TU),
     _sig("P0", "m", (3,), "P in K_0: u_P = T Pⁿ (2.7)"),
     _sig("a0", "m", (3,), "a in K_0: T aⁿ, w = 0 (2.6)"),
-    _sig("Pa", "m", (N1, 8), "P and a (homogeneous) in each K_k", per_joint=True,
-         col_units=("m", "m", "m", "", "m", "m", "m", "")),
-    _sig("axes", "", (STEPS_MAX, 3), "axis of each step in K_0 when it is made", per_joint=True),
+    _sig("Pa", "m", (N1, 8), "P and a (homogeneous) in each K_k", False, per_joint=True,
+         col_units=PU + PU),
+    _sig("axes", "", (STEPS_MAX, 3), "axis of each step in K_0 when made", False, per_joint=True),
     _sig("omega", "rad/s", (3,), "ω = vee(Ṙ Rᵀ), Ṙ by finite difference"),
     _sig("omega_sum", "rad/s", (3,), "Σ R_0_{k-1} ω_{k-1,k} (seed 001 §3.1.4)"),
-    _sig("S", "rad/s", (3, 3), "spin matrix Ṙ Rᵀ"),
-    _sig("R_rev", "", (3, 3), "the same turns in the reverse order"),
+    _sig("S", "rad/s", (3, 3), "spin matrix Ṙ Rᵀ", False),
+    _sig("R_rev", "", (3, 3), "the same turns in the reverse order", False),
     _sig("order_gap", "", (), "‖R − R_rev‖_F: 0 only if the turns commute"),
-    _sig("formula", "", (), "the product in the seed's order", record=False),
+    _sig("formula", "", (), "the product in the seed's order", False),
 )
 
 PLOTS = (Plot("omega", "ω from Ṙ Rᵀ (solid) and Σ relative (dashed)", "deg/s", (
@@ -96,15 +96,12 @@ PLOTS = (Plot("omega", "ω from Ṙ Rᵀ (solid) and Σ relative (dashed)", "deg
 FRAMES = ("x_n", "y_n", "z_n", "o_n")
 PANELS = (
     MatrixPanel("R", "R = R_0_n", "R", ("x_0", "y_0", "z_0"), FRAMES[:3]),
-    MatrixPanel("T", "T_0_n (2.5)", "T", cols=FRAMES, col_units=("", "", "", "m")),
-    MatrixPanel("T_inv", "T_0_n⁻¹ (2.8)", "T_inv", cols=("x_0", "y_0", "z_0", "o_0"),
-                col_units=("", "", "", "m")),
+    MatrixPanel("T", "T_0_n (2.5)", "T", cols=FRAMES, col_units=TU),
+    MatrixPanel("T_inv", "T_0_n⁻¹ (2.8)", "T_inv", cols=("x_0", "y_0", "z_0", "o_0"), col_units=TU),
     MatrixPanel("Pa", "P and a in every frame (w = 1: position, 0: free)", "Pa",
-                tuple(f"K{k}" for k in range(N1)), ("P_x", "P_y", "P_z", "P_w", "a_x", "a_y",
-                                                    "a_z", "a_w"),
-                ("m", "m", "m", "", "m", "m", "m", "")),
-    MatrixPanel("T_last", "T_{n−1,n}: the last step", "T_last", cols=FRAMES,
-                col_units=("", "", "", "m")))
+                tuple(f"K{k}" for k in range(N1)), tuple(f"{v}_{c}" for v in "Pa" for c in "xyzw"),
+                PU + PU),
+    MatrixPanel("T_last", "T_{n−1,n}: the last step", "T_last", cols=FRAMES, col_units=TU))
 
 _ORDER = {"axis1": "y", "angle1": 30.0, "axis2": "z", "angle2": 45.0}
 PRESETS = (

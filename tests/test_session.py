@@ -233,6 +233,15 @@ def test_a_preset_sets_its_whole_situation_at_t_0():
     assert s.params["d"] == 0.5
 
 
+def test_a_preset_at_a_singular_pose_reports_it_after_the_preset_event():
+    s = Session.open("dh-kinematics")
+    seq = s.events()[-1]["seq"] if s.events() else 0
+    s.preset("wrist singularity (q5 = 0)")
+    kinds = [(e["kind"], e["message"][:6]) for e in s.events(since=seq)]
+    assert kinds[0] == ("info", "preset") and ("singular", "articu") in kinds[1:]
+    assert s.state()["singular"] == 1.0
+
+
 def test_a_change_after_a_divergence_restarts_the_run():
     s = Session.open("reference-model",
                      **lab_spec("reference-model").preset("too fast for the sampling (diverges)")

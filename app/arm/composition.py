@@ -199,20 +199,21 @@ def compose(steps: Sequence[Step | tuple]) -> Composition:
     """
     steps = _steps(steps)
     R = np.eye(3)
-    frames, axes = [R], []
+    frames, axes, basic = [R], [], []
     for s in steps:
         F = _BASIC[s.axis](s.angle)
+        basic.append(F)
         if s.about == "current":
-            axes.append(R @ _UNIT[s.axis])
+            axes.append(R[:, "xyz".index(s.axis)])  # R e_axis
             R = R @ F
         else:
-            axes.append(_UNIT[s.axis].copy())
+            axes.append(_UNIT[s.axis])
             R = F @ R
         frames.append(R)
     order = _product_order(steps)
-    return Composition(R=R, factors=tuple(_BASIC[steps[k].axis](steps[k].angle) for k in order),
-                       order=tuple(order), frames=np.array(frames), axes=np.array(axes),
-                       formula=product_formula(steps))
+    formula = "R = " + " ".join(f"R{steps[k].axis}({_symbol(steps[k], k)})" for k in order)
+    return Composition(R=R, factors=tuple(basic[k] for k in order), order=tuple(order),
+                       frames=np.array(frames), axes=np.array(axes), formula=formula)
 
 
 def angular_velocity(steps: Sequence[Step | tuple],

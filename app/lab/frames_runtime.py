@@ -34,12 +34,11 @@ from app.arm.composition import (
     Step,
     angular_velocity,
     compose,
-    in_frames,
     product_formula,
     spin,
 )
-from app.arm.rotations import homogeneous, inverse_homogeneous, vee
-from app.lab.scene import arrow_pose, pose_from
+from app.arm.rotations import homogeneous, inverse_homogeneous, rot_x, rot_y, rot_z, vee
+from app.lab.scene import arrow_poses, pose_from
 from app.lab.spec import Param, Route, SceneNode, Shape
 from app.lab.timed import TimedKinematicRuntime
 
@@ -52,6 +51,7 @@ SYMBOLS = ("θ", "φ", "α", "β", "δ")
 FD_STEP = 5e-4  # [s] five-point difference of R(t) for Ṙ (error < 1e-10 rad/s up to 8 rad/s)
 CURRENT, FIXED = (235, 120, 20), (150, 150, 150)  # arrow colours of the step axes
 OMEGA_SCALE = 0.1  # drawn ω [m] per rad/s
+PERIOD = 0.025  # [s] the animation's step and record period (40 Hz)
 #: (axis, angle [deg], about) of the five steps: the seed's five-rotation example.
 STEP_DEFAULTS = tuple(zip("xzzyx", (30.0, 45.0, 60.0, -20.0, 10.0),
                           ("current", "current", "fixed", "current", "fixed"), strict=True))
@@ -80,14 +80,38 @@ _DEMO = {"steps": 2, **{name: v for k, step in enumerate(STEP_DEFAULTS, 1)
          "ax": 0.0, "ay": 0.2, "az": 0.0, "rate": 0.0}
 
 
+_BASIC = {"x": rot_x, "y": rot_y, "z": rot_z}
+
+
+def _in_frames(frames: np.ndarray, v0: np.ndarray) -> np.ndarray:
+    """(m, 4): one homogeneous vector v⁰ (4,) in each frame K_k (m, 4, 4), batched:
+    v^(k) = T_0_k⁻¹ v⁰ = [A_kᵀ (v − w o_k); w], seed 000 eq. (2.8) (as
+    `app.arm.composition.in_frames`, whose tests pin it)."""
+    A, o = frames[:, :3, :3], frames[:, :3, 3]
+    return np.column_stack([np.einsum("kji,kj->ki", A, v0[:3] - v0[3] * o),
+                            np.full(len(frames), v0[3])])
+
+
+def _product(steps: list[Step], order: tuple[int, ...], delta: float) -> np.ndarray:
+    """R with every angle moved by ``delta`` [rad]: the basic rotations multiplied in the
+    product order ``order`` of `compose` (for the time difference of R)."""
+    R = _BASIC[steps[order[0]].axis](steps[order[0]].angle + delta)
+    for k in order[1:]:
+        R = R @ _BASIC[steps[k].axis](steps[k].angle + delta)
+    return R
+
+
 class FramesRuntime(TimedKinematicRuntime):
-    """State: the common angle advance θ̇ t [rad]; outputs: R, T, frames, vectors, ω."""
+    """State: the common angle advance θ̇ t [rad]; outputs (recorded): R, T, the vectors in
+    K_0, ω both ways; the frames, T⁻¹, P and a in every frame, S, R_rev: state only."""
 
     method = "euler"  # the advance is linear in t: Euler is exact
+    dt = PERIOD  # one step per record: a display tick needs no extra evaluation
 
     def __init__(self, params: Mapping[str, Any]) -> None:
         self._scene_key: tuple = ()
-        super().__init__(params, record_period=0.02, capacity=1000, archive=2000)
+        self._rev_order: tuple = ((), ())
+        super().__init__(params, record_period=PERIOD, capacity=1000, archive=2000)
         self._rescene()
 
     # -- shape and time -------------------------------------------------------------------
@@ -119,30 +143,40 @@ class FramesRuntime(TimedKinematicRuntime):
         n, c = len(steps), compose(steps)
         R, o_n = c.R, np.array([p["px"], p["py"], p["pz"]])
         T = homogeneous(R, o_n)
-        frames = np.array([homogeneous(c.frames[k], o_n * k / n) for k in range(n + 1)])
+        frames = np.zeros((n + 1, 4, 4))  # T_0_k: orientation after k steps, at k/n of o_n
+        frames[:, :3, :3], frames[:, :3, 3], frames[:, 3, 3] = c.frames, np.outer(
+            np.arange(n + 1) / n, o_n), 1.0
         rates = np.full(n, math.radians(p["rate"]))
         R_dot = np.zeros((3, 3))
         if rates[0] != 0.0:  # Ṙ by a five-point difference of R(t) in time
             for k, w in ((-2, 1.0), (-1, -8.0), (1, 8.0), (2, -1.0)):
-                R_dot += w * compose(self.steps(adv + k * rates[0] * FD_STEP)).R
+                R_dot += w * _product(steps, c.order, k * rates[0] * FD_STEP)
             R_dot /= 12.0 * FD_STEP
         S = spin(R, R_dot)
         P0 = T @ np.array([p["Px"], p["Py"], p["Pz"], 1.0])   # position vector, (2.7)
         a0 = T @ np.array([p["ax"], p["ay"], p["az"], 0.0])   # free vector, (2.6)
-        R_rev = compose(steps[::-1]).R
+        R_rev = _product(steps[::-1], self._reversed_order(), 0.0)
         angles = np.array([s.angle for s in steps])
+        self._panels = {"T_inv": inverse_homogeneous(T), "frames": frames,  # state only
+                        "T_last": inverse_homogeneous(frames[-2]) @ frames[-1],
+                        "Pa": np.hstack([_in_frames(frames, P0), _in_frames(frames, a0)]),
+                        "axes": c.axes, "S": S, "R_rev": R_rev}
         return {"q": np.angle(np.exp(1j * angles)), "qd": rates, "R": R, "T": T,
-                "T_inv": inverse_homogeneous(T), "frames": frames,
-                "T_last": inverse_homogeneous(frames[-2]) @ frames[-1],
-                "P0": P0[:3], "a0": a0[:3],
-                "Pa": np.hstack([in_frames(frames, P0), in_frames(frames, a0)]),
-                "axes": c.axes, "omega": vee(S),
-                "omega_sum": angular_velocity(steps, rates).omega, "S": S,
-                "R_rev": R_rev, "order_gap": float(np.linalg.norm(R - R_rev))}
+                "P0": P0[:3], "a0": a0[:3], "omega": vee(S),
+                "omega_sum": angular_velocity(steps, rates).omega,
+                "order_gap": float(np.linalg.norm(R - R_rev))}
+
+    def _reversed_order(self) -> tuple[int, ...]:
+        """The product order of the steps made in reverse (`compose`'s rule), kept per
+        sequence of current / fixed choices (all the order depends on)."""
+        key = tuple(self.params[f"about{k}"] for k in range(1, int(self.params["steps"]) + 1))
+        if self._rev_order[0] != key:
+            self._rev_order = (key, compose(self.steps(0.0)[::-1]).order)
+        return self._rev_order[1]
 
     def values(self) -> dict[str, Any]:
         out = super().values()
-        out["formula"] = product_formula(self.steps(0.0))
+        out.update(self._panels, formula=product_formula(self.steps(0.0)))
         return out
 
     def update(self, params: Mapping[str, Any], changed: Mapping[str, Route]) -> dict[str, Any]:
@@ -176,19 +210,19 @@ class FramesRuntime(TimedKinematicRuntime):
         return out
 
     def scene_poses(self) -> dict[str, np.ndarray]:
-        v = self._outputs
+        v = {**self._outputs, **self._panels}
         frames, T, n = v["frames"], v["T"], len(v["frames"]) - 1
         out = {f"K{k}": frames[k] for k in range(n + 1)}
-        axes = v["axes"]
-        for k in range(n):  # step k+1 turns K_k about this axis, drawn at K_k's origin
-            out[f"axis{k + 1}"] = arrow_pose(frames[k][:3, 3], 0.35 * axes[k])
+        o, P0, a0 = T[:3, 3], v["P0"], v["a0"]
+        # step k+1 turns K_k about its axis, drawn at K_k's origin; a at o_n and at P (free:
+        # the same arrow shifted), u_P from o_0 to P, o_n, ω at o_n
+        tails = np.vstack([frames[:n, :3, 3], [o, P0, np.zeros(3), np.zeros(3), o]])
+        vectors = np.vstack([0.35 * v["axes"], [a0, a0, P0, o, OMEGA_SCALE * v["omega"]]])
+        names = (*(f"axis{k}" for k in range(1, n + 1)), "a_at_o", "a_at_P", "u_P", "o_n",
+                 "omega")
+        out.update(zip(names, arrow_poses(tails, vectors), strict=True))
         out["body"] = T.copy()
-        out["P"] = pose_from(np.eye(3), v["P0"])
-        out["a_at_o"] = arrow_pose(T[:3, 3], v["a0"])
-        out["a_at_P"] = arrow_pose(v["P0"], v["a0"])
-        out["u_P"] = arrow_pose(np.zeros(3), v["P0"])
-        out["o_n"] = arrow_pose(np.zeros(3), T[:3, 3])
-        out["omega"] = arrow_pose(T[:3, 3], OMEGA_SCALE * v["omega"])
+        out["P"] = pose_from(np.eye(3), P0)
         out["formula"] = pose_from(np.eye(3), (0.0, 0.0, 0.75))
         return out
 

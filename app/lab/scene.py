@@ -32,6 +32,8 @@ parameters change); `ArmScene.pose_array(F)` maps world frames F = T_w_i
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from app.arm.dh import link_transform
@@ -40,7 +42,8 @@ from app.lab.spec import SceneNode
 from app.robots.visuals import visuals
 from app.sim.posekernels import attach
 
-__all__ = ["ArmScene", "arrow_pose", "ellipsoid_pose", "pose_from", "semi_axes_pose"]
+__all__ = ["ArmScene", "arrow_pose", "arrow_poses", "ellipsoid_pose", "pose_from",
+           "semi_axes_pose"]
 
 LINK_COLOR = (70, 130, 200)
 JOINT_COLOR = (230, 160, 40)
@@ -103,20 +106,56 @@ def arrow_pose(tail: np.ndarray | tuple, vector: np.ndarray | tuple) -> np.ndarr
     >>> round(float(np.linalg.norm(T[:3, 2])), 12), np.round(T[:3, :2].T @ T[:3, 2], 12).tolist()
     (5.0, [0.0, 0.0])
     """
-    v = np.asarray(vector, dtype=float).reshape(3)
+    vx, vy, vz = np.asarray(vector, dtype=float).reshape(3).tolist()
     T = np.eye(4)
     T[:3, 3] = np.asarray(tail, dtype=float).reshape(3)
-    length = float(np.linalg.norm(v))
-    if length == 0.0:
-        T[:3, 2] = 0.0
+    top = max(abs(vx), abs(vy), abs(vz))
+    if top == 0.0:
+        T[2, 2] = 0.0
         return T
-    z = v / length
-    a = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = a - (a @ z) * z
-    x /= np.linalg.norm(x)
-    T[:3, 0] = x
-    T[:3, 1] = np.cross(z, x)
-    T[:3, 2] = v
+    ux, uy, uz = vx / top, vy / top, vz / top  # scaled first: a subnormal vector stays exact
+    n = math.sqrt(ux * ux + uy * uy + uz * uz)
+    zx, zy, zz = ux / n, uy / n, uz / n
+    # x: e_x (or e_y when z is near e_x) less its z part, normalised; y = z × x
+    # (3-vectors in plain floats: a display reads a dozen arrows per frame)
+    ax, ay = (1.0, 0.0) if abs(zx) < 0.9 else (0.0, 1.0)
+    dot = ax * zx + ay * zy
+    xx, xy, xz = ax - dot * zx, ay - dot * zy, -dot * zz
+    norm = math.sqrt(xx * xx + xy * xy + xz * xz)
+    xx, xy, xz = xx / norm, xy / norm, xz / norm
+    T[:3, 0] = (xx, xy, xz)
+    T[:3, 1] = (zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx)
+    T[:3, 2] = (vx, vy, vz)
+    return T
+
+
+def arrow_poses(tails: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """(m, 4, 4) poses of m arrow nodes at once, each as `arrow_pose` (tails, vectors (m, 3)
+    [m]): one batched computation for the dozen arrows a page draws per frame.
+
+    >>> P = arrow_poses(np.zeros((3, 3)), np.array([[0.0, 0.0, 2.0], [3.0, 4.0, 0.0], [0.0] * 3]))
+    >>> bool(np.allclose(P[:2], [arrow_pose((0, 0, 0), (0, 0, 2)), arrow_pose((0, 0, 0),
+    ...                                                                        (3, 4, 0))]))
+    True
+    >>> P[2, :3, 2].tolist(), P[2, :3, 0].tolist()  # a zero vector: z zero, nothing drawn
+    ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+    """
+    v = np.asarray(vectors, dtype=float).reshape(-1, 3)
+    m = len(v)
+    T = np.zeros((m, 4, 4))
+    T[:, 3, 3] = 1.0
+    T[:, :3, 3] = np.asarray(tails, dtype=float).reshape(m, 3)
+    top = np.abs(v).max(axis=1)
+    live = top > 0.0
+    u = v[live] / top[live, None]
+    z = u / np.sqrt(np.einsum("ij,ij->i", u, u))[:, None]
+    a = np.zeros_like(z)
+    near_x = np.abs(z[:, 0]) >= 0.9
+    a[~near_x, 0], a[near_x, 1] = 1.0, 1.0
+    x = a - np.einsum("ij,ij->i", a, z)[:, None] * z
+    x /= np.sqrt(np.einsum("ij,ij->i", x, x))[:, None]
+    T[live, :3, 0], T[live, :3, 1], T[live, :3, 2] = x, np.cross(z, x), v[live]
+    T[~live, 0, 0] = T[~live, 1, 1] = 1.0
     return T
 
 

@@ -15,8 +15,9 @@ joints). For the robot in use (`app.lab.spec.Shape`):
 - time-plot series of joints it does not have go (a chart with a series of
   nothing but NaN draws nothing at all in uPlot: its auto range is NaN), a plot
   with none left goes; a plot in its signals' unit takes their shaped unit, a plot
-  in degrees shows a prismatic joint in cm, and series in different units are split
-  into sibling plots (one unit per plot); XY series picking a missing joint go;
+  in degrees (deg/s) shows a prismatic joint in cm (cm/s), and series in different
+  units are split into sibling plots (one unit per plot); XY series picking a missing
+  joint go;
 - a matrix panel of a per-joint signal keeps the row (or column) headers of the
   joints the robot has.
 
@@ -122,7 +123,7 @@ def _plot(plot: Plot | XYPlot, signals: dict[str, Signal], declared: dict[str, S
         return []
     follows = plot.scale == 1.0 and all(
         x.signal in declared and declared[x.signal].unit == plot.unit for x in series)
-    in_degrees = plot.unit == "deg" and abs(plot.scale - DEG) < 1e-9
+    in_degrees = plot.unit in ("deg", "deg/s") and abs(plot.scale - DEG) < 1e-9
 
     def unit(x: Series) -> tuple[str, float]:
         """(unit, scale) this series is drawn in."""
@@ -132,7 +133,7 @@ def _plot(plot: Plot | XYPlot, signals: dict[str, Signal], declared: dict[str, S
         if follows and s is not None:
             return s.unit_of(x.index or 0), 1.0
         if in_degrees and prismatic:
-            return "cm", 100.0
+            return prismatic_unit(plot.unit), 100.0
         return plot.unit, plot.scale
 
     groups: dict[tuple[str, float], list[Series]] = {}

@@ -159,7 +159,8 @@ class TimedKinematicRuntime(LabRuntime):
                     self.pause(reason)
                     return
         self.x = x
-        self._outputs = self.outputs(x, self.t)
+        if steps and self._k % self.steps_per_record:  # (at a record instant: just computed)
+            self._outputs = self.outputs(x, self.t)
 
     def singular_message(self) -> str:
         return "singular configuration"
