@@ -1,6 +1,7 @@
 """``armlab bench labs``: how fast each lab's loop runs, and what a live session costs.
 
-For every lab (and both robots of the arm labs), one row:
+For every lab (and both robots of the arm labs, and the moving situation of a kinematic lab
+that can stand still: frames animated, jacobian-statics jogging), one row:
 - sim/wall:  simulated seconds per wall second of ``Session.run`` headless at the
              lab's physics step (1 kHz), best of ``--repeat`` runs of ``--seconds``;
 - sim/cpu:   the same per CPU second of this process (less sensitive to a busy machine);
@@ -26,8 +27,13 @@ import time
 import numpy as np
 
 ROWS: list[tuple[str, dict]] = [
+    ("frames", {}),
+    ("frames", {"steps": 5, "rate": 30.0}),
     ("euler-angles", {}),
     ("dh-kinematics", {}),
+    ("jacobian-statics", {}),
+    ("jacobian-statics", {"robot": "articulated-6r"}),
+    ("jacobian-statics", {"robot": "articulated-6r", "mode": "jog"}),
     ("reference-model", {"robot": "articulated-6r"}),
     ("reference-model", {"robot": "planar-2r"}),
     ("mrac", {"robot": "articulated-6r"}),
@@ -130,8 +136,10 @@ def main(argv: list[str] | None = None) -> int:
         wall, cpu = _headless(lab, params, args.seconds, args.repeat)
         rt = _realtime(lab, params, args.repeat)
         robot = params.get("robot", "-")
+        extra = " ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                         for k, v in params.items() if k != "robot")
         print(f"{lab:17s} {robot:15s} {wall:8.1f}x {cpu:7.1f}x {1e3 / wall:8.1f} "
-              f"{rt:8.1f} {1e3 / rt:9.1f}")
+              f"{rt:8.1f} {1e3 / rt:9.1f}" + (f"  ({extra})" if extra else ""))
     print("sim/wall >= 50x is the target for reference-model on articulated-6r; "
           "rt ms/s: CPU per simulated second of one live session at 60 fps.")
     return 0
