@@ -38,7 +38,7 @@ from app.arm.composition import (
     spin,
 )
 from app.arm.rotations import homogeneous, inverse_homogeneous, rot_x, rot_y, rot_z, vee
-from app.lab.scene import arrow_poses, pose_from
+from app.lab.scene import arrow_poses
 from app.lab.spec import Param, Route, SceneNode, Shape
 from app.lab.timed import TimedKinematicRuntime
 
@@ -222,8 +222,8 @@ class FramesRuntime(TimedKinematicRuntime):
                  "omega")
         out.update(zip(names, arrow_poses(tails, vectors), strict=True))
         out["body"] = T.copy()
-        out["P"] = pose_from(np.eye(3), P0)
-        out["formula"] = pose_from(np.eye(3), (0.0, 0.0, 0.75))
+        out["P"] = homogeneous(np.eye(3), P0)
+        out["formula"] = homogeneous(np.eye(3), (0.0, 0.0, 0.75))
         return out
 
     def scene_data(self) -> dict[str, np.ndarray | str]:
