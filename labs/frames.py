@@ -52,8 +52,8 @@ def _xyz(names: str, label: str, lim: float, values: tuple, group: str, doc: str
                  for n, c, v in zip(names.split(), "xyz", values, strict=True))
 
 
-PARAMS = (Param("steps", "n", "", 1, STEPS_MAX, 1, 2, "number of turns (seed 001 §2.1.3 examples: "
-                "2 to 5)", kind="int", route="rebuild", group="Sequence"),
+PARAMS = (Param("steps", "turns n", "", 1, STEPS_MAX, 1, 2, "number of turns (seed 001 "
+                "§2.1.3: 2 to 5)", kind="int", route="rebuild", group="Sequence"),
           *(p for k, values in enumerate(STEP_DEFAULTS, 1) for p in step_params(k, *values)),
           *_xyz("px py pz", "o_n⁰ ", 1.0, (0.4, 0.2, 0.3), "Translation", "origin of K_n in K_0"),
           *_xyz("Px Py Pz", "Pⁿ ", 0.5, (0.1, 0.0, 0.0), "Point / vector", "point P in K_n"),
