@@ -24,7 +24,8 @@ pytestmark = pytest.mark.browser
 
 # The slider each lab page moves, and where to: one that changes the picture.
 MOVES = {"euler-angles": ("A", 75.0), "dh-kinematics": ("q1", 60.0),
-         "reference-model": ("amplitude", -40.0), "mrac": ("amplitude", 70.0)}
+         "reference-model": ("amplitude", -40.0), "mrac": ("amplitude", 70.0),
+         "frames": ("angle2", 80.0), "jacobian-statics": ("q2", 45.0)}
 
 
 def move_for(lab: str) -> tuple[str, float]:
