@@ -34,7 +34,7 @@ def test_unknown_lab_is_a_session_error_naming_the_labs():
     assert issubclass(SessionError, ValueError) and issubclass(ParamError, ValueError)
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_spec_and_state_are_json_and_signals_are_recorded(lab):
     s = Session.open(lab)
     spec = json.loads(json.dumps(s.spec.as_dict()))
@@ -69,7 +69,7 @@ def snapshot(s: Session) -> tuple:
     return (s.params, st["t"], json.dumps(st), len(s.history()["t"]))
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_bad_input_never_changes_the_session(lab):
     s = Session.open(lab)
     s.run(0.02)
@@ -160,7 +160,7 @@ def test_closed_session_raises_session_error():
             call()
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_every_scene_node_has_a_finite_world_pose(lab):
     s = Session.open(lab)
     s.run(0.05)
@@ -175,7 +175,7 @@ def test_every_scene_node_has_a_finite_world_pose(lab):
     json.dumps([n.as_dict() for n in nodes])
 
 
-@pytest.mark.parametrize("lab", FIRST_FIVE)
+@pytest.mark.parametrize("lab", lab_ids())
 def test_the_pose_array_is_the_poses_in_node_order(lab):
     s = Session.open(lab)
     s.run(0.05)
@@ -231,6 +231,15 @@ def test_a_preset_sets_its_whole_situation_at_t_0():
     with pytest.raises(ParamError, match="preset"):
         s.preset("no such preset")
     assert s.params["d"] == 0.5
+
+
+def test_a_preset_at_a_singular_pose_reports_it_after_the_preset_event():
+    s = Session.open("dh-kinematics")
+    seq = s.events()[-1]["seq"] if s.events() else 0
+    s.preset("wrist singularity (q5 = 0)")
+    kinds = [(e["kind"], e["message"][:6]) for e in s.events(since=seq)]
+    assert kinds[0] == ("info", "preset") and ("singular", "articu") in kinds[1:]
+    assert s.state()["singular"] == 1.0
 
 
 def test_a_change_after_a_divergence_restarts_the_run():
