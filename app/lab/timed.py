@@ -5,12 +5,14 @@ Cartesian jogging, potential-field descent (§4.2.1, q' = −∇U), image-based
 visual servoing in its kinematic mode (App. C.4, ξ = −γ L⁺ e) are all a state
 moved by a rate law, with no dynamics and no MuJoCo. `TimedKinematicRuntime`
 integrates ``rate(x, t)`` at the fixed step ``dt`` (classic Runge-Kutta 4 by
-default, or explicit Euler), records ``outputs(x, t)`` every ``record_period``
-(the loop's 250 Hz), keeps fractions of a step for the next call (many short
-real-time ticks add up to one long run), and pauses with a "diverged" event
-when the state stops being finite or leaves ``|x| <= x_limit`` (or a lab's own
-`guard` says so). Actions and events are a `LabRuntime`'s; ``singular_signal``
-emits a "singular" event on its rising edge, as in `KinematicRuntime`.
+default, the midpoint rule or explicit Euler; a lab with a Δt slider gives the step
+from its parameters, `step_size`), records ``outputs(x, t)`` every ``record_period``
+(the loop's 250 Hz, rounded to a whole number of steps), keeps fractions of a step
+for the next call (many short real-time ticks add up to one long run), and
+pauses with a "diverged" event when the state stops being finite or leaves
+``|x| <= x_limit`` (or a lab's own `guard` says so). Actions and events are a
+`LabRuntime`'s; ``singular_signal`` emits a "singular" event on its rising edge, as
+in `KinematicRuntime`.
 
 A parameter change goes by its route: "rebuild" restarts at t = 0 from
 ``initial(params)`` with a fresh history; "view" changes nothing; any other route
@@ -50,23 +52,19 @@ __all__ = ["TimedKinematicRuntime"]
 class TimedKinematicRuntime(LabRuntime):
     """A state x (n,) moved by ``rate(x, t)`` at a fixed step, recorded like the loop.
 
-    dt:      integration step [s] (1 ms; a whole number of steps per record period).
-    method:  "rk4" (4th order) or "euler" (1st order).
+    dt:      integration step [s] (1 ms) unless `step_size` says otherwise for the params.
+    method:  "rk4" (4th order), "midpoint" (2nd order) or "euler" (1st order).
     x_limit: |x| beyond this (any entry) counts as divergence.
     """
 
     dt: float = 1e-3
-    method: Literal["rk4", "euler"] = "rk4"
+    method: Literal["rk4", "midpoint", "euler"] = "rk4"
     x_limit: float = 1e6
     singular_signal: str | None = None
 
     def __init__(self, params: Mapping[str, Any], **options: Any) -> None:
         super().__init__(params, **options)
-        k = self.record_period / self.dt
-        if k < 1.0 or not math.isclose(k, round(k), rel_tol=1e-6):
-            raise ValueError(f"record period {self.record_period} s must be a whole number "
-                             f"of steps of {self.dt} s")
-        self.steps_per_record = int(round(k))
+        self._period = self.record_period  # the period asked for; steps of dt fit it below
         self._start()
 
     # -- subclasses --------------------------------------------------------------------
@@ -82,16 +80,23 @@ class TimedKinematicRuntime(LabRuntime):
     def outputs(self, x: np.ndarray, t: float) -> dict[str, Any]:
         """The signals at state x, time t (recorded every ``record_period``)."""
 
+    def step_size(self, params: Mapping[str, Any]) -> float:
+        """The integration step [s] for ``params``: the class's ``dt`` unless a lab reads
+        it from a parameter (a Δt slider, whose change goes by route "rebuild")."""
+        return type(self).dt
+
     def guard(self, x: np.ndarray, t: float) -> str | None:
         """A lab's own divergence test (default: none beyond finiteness and ``x_limit``)."""
         return None
 
     # -- the integrator ------------------------------------------------------------------
     def step(self, x: np.ndarray, t: float) -> np.ndarray:
-        """x(t + dt) from x(t): one explicit Euler or classic Runge-Kutta step."""
+        """x(t + dt) from x(t): one explicit Euler, midpoint or classic Runge-Kutta step."""
         h, f = self.dt, self.rate
         if self.method == "euler":
             return x + h * f(x, t)
+        if self.method == "midpoint":  # x + h f(x + h/2 f(x, t), t + h/2): local error O(h³)
+            return x + h * f(x + 0.5 * h * f(x, t), t + 0.5 * h)
         k1 = f(x, t)
         k2 = f(x + 0.5 * h * k1, t + 0.5 * h)
         k3 = f(x + 0.5 * h * k2, t + 0.5 * h)
@@ -99,6 +104,12 @@ class TimedKinematicRuntime(LabRuntime):
         return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
     def _start(self) -> None:
+        dt = float(self.step_size(self.params))
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"the integration step must be > 0 s, got {dt!r}")
+        # the record period: the whole number of steps nearest to the one asked for
+        self.dt, self.steps_per_record = dt, max(1, round(self._period / dt))
+        self.record_period = self.steps_per_record * dt
         x0 = np.array(self.initial(self.params), dtype=float).reshape(-1)
         self.x, self._k, self._carry = x0, 0, 0.0
         self._outputs = self.outputs(self.x, 0.0)
@@ -119,17 +130,30 @@ class TimedKinematicRuntime(LabRuntime):
     def signal_shapes(self) -> list[tuple[str, tuple[int, ...]]]:
         return [(k, np.shape(v)) for k, v in self._outputs.items()]
 
+    def steps(self, x: np.ndarray, t: float, k: int) -> np.ndarray:
+        """x after ``k`` steps from (x, t) (k never passes a record instant): `step` k
+        times; a lab with a compiled integrator does all k in one call."""
+        for i in range(k):
+            x = self.step(x, t + i * self.dt)
+        return x
+
     def advance(self, seconds: float) -> None:
+        """Integrate ``seconds`` more (whole steps; the fraction carries to the next call)
+        in runs of `steps` up to each record instant, where the outputs are recorded, the
+        state is checked (finite, within ``x_limit``, `guard`) and singular events fire."""
         total = seconds / self.dt + self._carry
-        steps = int(total + 1e-9)
-        self._carry = max(total - steps, 0.0)
+        left = int(total + 1e-9)
+        self._carry = max(total - left, 0.0)
         x = self.x
         with np.errstate(over="ignore", invalid="ignore"):
-            for _ in range(steps):
-                x = self.step(x, self.t)
-                self._k += 1
+            while left > 0:
+                k = min(left, self.steps_per_record - self._k % self.steps_per_record)
+                x = self.steps(x, self.t, k)
+                self._k += k
+                left -= k
                 reason = None
-                if not (np.all(np.isfinite(x)) and np.max(np.abs(x), initial=0.0) <= self.x_limit):
+                # one reduction: a NaN compares False, an inf exceeds the limit
+                if not np.abs(x).max(initial=0.0) <= self.x_limit:
                     reason = (f"the state left |x| <= {self.x_limit:g} (or is not finite) at "
                               f"t = {self.t:.3f} s")
                 if reason is None and self._k % self.steps_per_record == 0:

@@ -147,5 +147,45 @@ def test_dynamic_nodes_take_their_geometry_from_scene_data():
     assert s.scene_data()["trail"].any()
 
 
+def test_midpoint_follows_the_exponential_to_second_order():
+    """One midpoint step of q' = -K q multiplies by 1 + z + z²/2 (z = -K h): the global
+    error falls 4x when the step halves."""
+    coarse, fine = error_at(1.0, 0.01, "midpoint", K=5.0), error_at(1.0, 0.005, "midpoint", K=5.0)
+    assert coarse / fine == pytest.approx(4.0, rel=0.05)
+    rt = make(0.05, "midpoint", K=5.0)
+    rt.run(1.0)
+    assert rt.values()["q"][0] == pytest.approx((1 - 0.25 + 0.25**2 / 2) ** 20, rel=1e-13)
+
+
+class Stepped(Decay):
+    """Δt from a parameter (ms), and all steps up to a record in one call."""
+
+    calls = 0
+
+    def step_size(self, params):
+        return params["dt_ms"] * 1e-3
+
+    def steps(self, x, t, k):
+        type(self).calls += 1
+        return x * (1.0 - self.params["K"] * self.dt) ** k   # k Euler steps at once
+
+
+def test_the_step_comes_from_the_params_and_the_record_period_fits_it():
+    for dt_ms, period in ((1.0, 0.004), (3.0, 0.003), (50.0, 0.05), (2.0, 0.004)):
+        rt = Stepped({**SPEC.defaults(), "dt_ms": dt_ms})
+        assert rt.dt == pytest.approx(dt_ms * 1e-3) and rt.record_period == pytest.approx(period)
+        Stepped.calls = 0
+        rt.run(0.3)
+        assert Stepped.calls == round(0.3 / period)       # one call per record interval
+        assert rt.values()["q"][0] == pytest.approx((1 - 2.0 * rt.dt) ** round(0.3 / rt.dt),
+                                                    rel=1e-12)
+        t = np.array(rt.history(["q"])["t"])
+        np.testing.assert_allclose(np.diff(t), period, atol=1e-12)
+        # a change of the step (a rebuild) starts again at t = 0 with the new step
+        rt.params["dt_ms"] = 5.0
+        rt.restart()
+        assert rt.t == 0.0 and rt.dt == pytest.approx(0.005)
+
+
 def test_docstring_examples():
     assert doctest.testmod(app.lab.timed).failed == 0
