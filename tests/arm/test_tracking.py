@@ -20,6 +20,7 @@ from app.arm.ik import (
     clik_step,
     joint_limit_distance,
     manipulability_objective,
+    singular_line,
     through_singularity,
 )
 from app.arm.jacobian import RepresentationSingularityError, jacobian
@@ -234,8 +235,31 @@ def test_through_singularity_ends_on_the_singular_configurations(catalogue):
     np.testing.assert_allclose(ln.start - d6 * R[:, 2], frames(arm, q0)[4, :3, 3], atol=1e-12)
     with pytest.raises(ValueError, match="holds the orientation"):
         through_singularity(arm, q0, 4.0, orientation=False)
-    with pytest.raises(ValueError, match="knows planar arms"):
-        through_singularity(catalogue("rrt"), catalogue("rrt").pose("home"), 4.0)
+    with pytest.raises(ValueError, match="knows planar arms"):   # joint 1 slides
+        through_singularity(catalogue("tr-robot"), catalogue("tr-robot").pose("home"), 4.0)
+
+
+@pytest.mark.parametrize("name", ["rrt", "cylindrical-3"])
+def test_singular_line_takes_the_tool_point_through_the_axis_of_joint_1(name, catalogue):
+    """An arm whose joint 1 turns about z_0: at t = P/4 the tool point is on z_0, where
+    column 1 of J, z_0 x (p - o_0), vanishes (finite differences of fkine about q1)."""
+    robot = catalogue(name)
+    T = fkine(robot, robot.pose("home"))
+    ln = singular_line(robot, T, 4.0, orientation=False)
+    on_axis = ln(1.0).p
+    np.testing.assert_allclose(on_axis[:2], 0.0, atol=1e-12)
+    assert on_axis[2] == pytest.approx(T[2, 3])
+    np.testing.assert_allclose(ln(2.0).p, [-T[0, 3], -T[1, 3], T[2, 3]], atol=1e-12)
+    assert ln.R is None and singular_line(robot, T, 4.0).R is not None
+    # a configuration with its tool point on z_0: turning joint 1 does not move it
+    q = robot.pose("home").copy()
+    for _ in range(50):   # pull the tool onto the axis by Newton steps on (x, y)
+        J = jacobian(robot, q)[:2]
+        q = q - np.linalg.lstsq(J, fkine(robot, q)[:2, 3], rcond=None)[0]
+    assert np.linalg.norm(fkine(robot, q)[:2, 3]) < 1e-10
+    e1 = np.eye(robot.n)[0] * 1e-6
+    dp = (fkine(robot, q + e1)[:3, 3] - fkine(robot, q - e1)[:3, 3]) / 2e-6
+    np.testing.assert_allclose(dp, 0.0, atol=1e-9)
 
 
 def test_clik_through_the_shoulder_singularity_stays_bounded_with_damping(catalogue):

@@ -12,7 +12,8 @@
   position sub-problem of §2.3.2 (atan2 order corrected).
 - `clik_rate`, `clik_step`: CLIK as the velocity law qd = J_a^-1 (Xd_dot + K e)
   of seed 001 §3.3.2 at a fixed time step, with damping and a null-space term;
-  the reference paths `Hold`, `Circle`, `Line`, `through_singularity` give
+  the reference paths `Hold`, `Circle`, `Line`, `through_singularity`
+  (`singular_line` from a pose) give
   X_d(t), Xd_dot(t); the null-space objectives `joint_limit_distance` and
   `manipulability_objective` (seed 001 §3.3.1).
 
@@ -39,7 +40,7 @@ from app.arm.ik.nullspace import (
     joint_limit_distance,
     manipulability_objective,
 )
-from app.arm.ik.paths import Circle, Hold, Line, TaskSample, through_singularity
+from app.arm.ik.paths import Circle, Hold, Line, TaskSample, singular_line, through_singularity
 from app.arm.ik.planar import ik_planar_2r, ik_planar_2r_robot
 from app.arm.ik.solutions import IKSolutions, StructureError, UnreachableError, wrap_angle
 from app.arm.ik.solve import IKReport, decoupled_position, solve_ik
@@ -63,6 +64,7 @@ __all__ = [
     "Circle",
     "Line",
     "through_singularity",
+    "singular_line",
     "CLIKRate",
     "clik_rate",
     "clik_step",

@@ -10,7 +10,8 @@ orientation R_d (or None for a position-only task) with omega_d = 0.
   no initial error): p_d = c + rho (cos(w t) e_1 + sin(w t) e_2), w = 2 pi / P.
 - `Line`: from ``start`` to ``end`` and back, smooth at the turns:
   p_d = start + s(t) (end - start), s = (1 - cos(2 pi t / P)) / 2.
-- `through_singularity(robot, q0, period)`: a `Line` whose far end is singular.
+- `through_singularity(robot, q0, period)`, `singular_line(robot, T, period)`: a `Line`
+  from the tool pose at q0 (or T) that takes the arm onto a singularity.
 
 >>> c = Circle(start=np.array([0.6, 0.0, 0.0]), radius=0.1, period=4.0)
 >>> c(0.0).p.tolist(), c(1.0).p.round(12).tolist(), c(1.0).v.round(12).tolist()
@@ -30,7 +31,7 @@ from app.arm.ik.articulated import _articulated_structure
 from app.arm.ik.solutions import StructureError
 from app.arm.robot import Robot
 
-__all__ = ["TaskSample", "Hold", "Circle", "Line", "through_singularity"]
+__all__ = ["TaskSample", "Hold", "Circle", "Line", "singular_line", "through_singularity"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,7 +172,24 @@ class Line:
 def through_singularity(
     robot: Robot, q0: Sequence[float] | np.ndarray, period: float, *, orientation: bool = True
 ) -> Line:
-    """A `Line` from the tool pose at q0 whose far end puts the arm on a singularity.
+    """A `Line` from the tool pose at q0 whose far end or middle puts the arm on a singularity.
+
+    The tool pose T_0_n(q0) is the start of `singular_line` (which see). The
+    orientation R(q0) is held unless ``orientation=False`` (position-only task).
+
+    >>> from app.robots import load
+    >>> arm = load("planar-2r")
+    >>> ln = through_singularity(arm, arm.pose("home"), 4.0, orientation=False)
+    >>> round(float(np.linalg.norm(ln.end)), 12)
+    0.9
+    """
+    return singular_line(robot, fkine(robot, q0), period, orientation=orientation)
+
+
+def singular_line(
+    robot: Robot, T: np.ndarray, period: float, *, orientation: bool = True
+) -> Line:
+    """A `Line` from the tool pose T (4, 4) in K_0 that takes the arm onto a singularity.
 
     - Planar arm (revolute joints, all alpha_i = 0): radially outward to the
       full reach sum(a_i), the stretched arm (seed 001 §1.4.3: the singular
@@ -182,31 +200,39 @@ def through_singularity(
       o_c = p - R r_6 goes through the axis of joint 1 to its mirror image,
       crossing the shoulder singularity x_c = y_c = 0 at t = P/4 (seed 001
       §2.3.2) and ending at the mirror point.
+    - Any other arm whose joint 1 turns about z_0 (rrt, cylindrical-3): the tool
+      point goes through the z_0 axis to its mirror image (-x, -y, z), crossing it
+      at t = P/4: there column 1 of J, z_0 x (p - o_0), vanishes (seed 001 §3.2.4).
 
-    Other structures raise `StructureError`. The orientation R(q0) is held
-    unless ``orientation=False`` (position-only task).
+    An arm whose joint 1 slides raises `StructureError`. R is held unless
+    ``orientation=False`` (position-only task).
 
     >>> from app.robots import load
-    >>> arm = load("planar-2r")
-    >>> ln = through_singularity(arm, arm.pose("home"), 4.0, orientation=False)
-    >>> round(float(np.linalg.norm(ln.end)), 12)
-    0.9
+    >>> arm = load("rrt")
+    >>> ln = singular_line(arm, fkine(arm, arm.pose("home")), 4.0, orientation=False)
+    >>> ln.start.round(12).tolist(), ln(1.0).p.round(12).tolist()
+    ([0.4, -0.0, -0.5], [0.0, 0.0, -0.5])
     """
-    T = fkine(robot, q0)
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4):
+        raise ValueError(f"T must be a (4, 4) tool pose in K_0, got shape {T.shape}")
     p, R = T[:3, 3], T[:3, :3]
     held = R if orientation else None
     if robot.kinds == "R" * robot.n and all(abs(lk.alpha) < 1e-12 for lk in robot.links):
         reach = sum(abs(lk.a) for lk in robot.links)
         radial = np.array([p[0], p[1], 0.0])
         if np.linalg.norm(radial) < 1e-9:
-            raise ValueError(f"{robot.name}: the tool is on the base axis at q0; no radial line")
+            raise ValueError(f"{robot.name}: the tool is on the base axis; no radial line")
         end = radial / np.linalg.norm(radial) * reach + np.array([0.0, 0.0, p[2]])
         return Line(p, end, period, held)
     try:
         k = _articulated_structure(robot)
     except StructureError as exc:
-        raise StructureError(f"{robot.name}: through_singularity knows planar arms and the "
-                             f"anthropomorphic arm with spherical wrist; {exc}") from None
+        if robot.links[0].kind != "R":
+            raise StructureError(f"{robot.name}: singular_line knows planar arms, the "
+                                 "anthropomorphic arm with spherical wrist and arms whose "
+                                 f"joint 1 turns about z_0; {exc}") from None
+        return Line(p, np.array([-p[0], -p[1], p[2]]), period, held)
     if not orientation:
         raise ValueError("through_singularity of a spatial arm holds the orientation: the "
                          "wrist centre moves only with R fixed")
