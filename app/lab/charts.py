@@ -5,13 +5,16 @@
 [('line', 'locus', (None, 0, 0)), ('marker', 'poles', (0, 0))]
 >>> [s.label for s in joints_plot("e", "Error", "rad", "e", 2).series]
 ['e1', 'e2']
+>>> [s.kind for s in curve_marker_plot("law", "λ(σ)", ("σ", ""), ("λ", ""), "law",
+...                                    ("sigma", "lam")).series]
+['line', 'marker']
 """
 
 from __future__ import annotations
 
 from app.lab.spec import Pick, Plot, Series, XYPlot, XYSeries
 
-__all__ = ["joints_plot", "root_locus_plot"]
+__all__ = ["curve_marker_plot", "joints_plot", "root_locus_plot"]
 
 
 def joints_plot(signal: str, title: str, unit: str, label: str, joints: int = 6,
@@ -37,3 +40,14 @@ def root_locus_plot(id: str, title: str, locus: str = "locus", poles: str = "pol
 
     return XYPlot(id, title, "Re", unit, "Im", unit,
                   (*map(branch, range(branches)), *map(pole, range(branches))), equal=True)
+
+
+def curve_marker_plot(id: str, title: str, x: tuple[str, str], y: tuple[str, str], curve: str,
+                      marker: tuple[str, str], equal: bool = False) -> XYPlot:
+    """A static curve, the state value ``curve`` (N, 2) of (x, y) points, with the live point
+    now (the scalar signals ``marker`` = (x name, y name)) as a big marker on it; ``x`` and
+    ``y`` are (label, unit)."""
+    return XYPlot(id, title, *x, *y, (
+        XYSeries(Pick(curve, (None, 0), "state"), Pick(curve, (None, 1), "state"), y[0]),
+        XYSeries(Pick(marker[0], (), "state"), Pick(marker[1], (), "state"), "now", "marker")),
+        equal=equal)

@@ -98,12 +98,20 @@ class GhostArms:
             out += [replace(nd, style=style, color=GHOST_COLORS[k]) for nd in arm.nodes()]
         return out
 
-    def pose_array(self, Q: np.ndarray) -> np.ndarray:
+    def pose_array(self, Q: np.ndarray, frames: np.ndarray | None = None) -> np.ndarray:
         """(count * N, 4, 4) world poses of every ghost's nodes, in `nodes` order, from
-        ``count`` joint vectors Q (count, n); a ghost beyond len(Q) repeats the last."""
+        ``count`` joint vectors Q (count, n); a ghost beyond len(Q) repeats the last.
+        ``frames``: their `batched_frames` if the caller has them already."""
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         if len(Q) < self.count:
             Q = np.vstack([Q, np.repeat(Q[-1:], self.count - len(Q), axis=0)])
-        F = batched_frames(self.robot, Q[:self.count])
+        F = batched_frames(self.robot, Q[:self.count]) if frames is None else frames
         out = F[:, self._src] @ self._C[None]
         return out.reshape(-1, 4, 4)
+
+    @property
+    def names(self) -> list[str]:
+        """The node names in `nodes` order (kept: `nodes` builds new nodes each call)."""
+        if getattr(self, "_names", (None,))[0] is not self.arms:
+            self._names = (self.arms, [n.name for n in self.nodes()])
+        return self._names[1]

@@ -9,13 +9,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import app.lab.charts
 import app.lab.ghosts
+import app.lab.ik_scene
 import app.lab.runtime
 import app.lab.scene
 import app.lab.shape
 import app.lab.sim_runtime
 from app.arm.dh import world_frames
-from app.lab.ghosts import GHOST_COLORS, GhostArms
+from app.lab.ghosts import GHOST_COLORS, GhostArms, batched_frames
 from app.lab.scene import ArmScene, arrow_pose
 from app.robots import load, names
 
@@ -60,7 +62,7 @@ def test_ghost_nodes_are_prefixed_and_translucent():
 
 
 @pytest.mark.parametrize("module", [app.lab.scene, app.lab.runtime, app.lab.ghosts, app.lab.shape,
-                                    app.lab.sim_runtime])
+                                    app.lab.sim_runtime, app.lab.charts, app.lab.ik_scene])
 def test_docstring_examples(module):
     assert doctest.testmod(module).failed == 0
 
@@ -96,6 +98,9 @@ def test_ghost_arms_are_each_arm_posed_by_forward_kinematics(name):
                                    single.pose_array(world_frames(robot, Q[k])), atol=1e-12)
         assert {n.style for n in nodes[k * per:(k + 1) * per]} == {"highlight" if k == 2 else ""}
         assert {n.color for n in nodes[k * per:(k + 1) * per]} == {GHOST_COLORS[k]}
+    assert ghosts.names == [n.name for n in nodes]
+    np.testing.assert_array_equal(ghosts.pose_array(Q, batched_frames(robot, Q)), poses)
     assert ghosts.set_active(0) and not ghosts.set_active(0)
+    assert ghosts.names == [n.name for n in ghosts.nodes()]
     with pytest.raises(ValueError, match="1 to 8"):
         GhostArms(robot, 9)
