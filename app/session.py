@@ -68,8 +68,9 @@ def check_seconds(seconds: Any) -> float:
 
 def _probe(full: LabSpec, changes: Any, current: dict[str, Any]) -> dict[str, Any]:
     """``current`` with the choice, bool and int values of ``changes`` (checked against the
-    full spec): enough to tell the shape the change leads to (`LabRuntime.shape_of`).
-    Unknown names and bad choices are refused here."""
+    full spec) and those their choices imply (`Param.implies`): enough to tell the shape
+    the change leads to (`LabRuntime.shape_of`). Unknown names and bad choices are refused
+    here."""
     if not isinstance(changes, Mapping):
         raise ParamError("params", f"expected an object of name: value, got {excerpt(changes)}")
     probe = dict(current)
@@ -77,6 +78,11 @@ def _probe(full: LabSpec, changes: Any, current: dict[str, Any]) -> dict[str, An
         p = full.param(str(name))
         if p.kind in ("choice", "bool", "int"):
             probe[p.name] = p.validate(value)
+    for name in changes:  # a choice brings its implied choices (a robot its method)
+        p = full.param(str(name))
+        for other, value in p.implies.get(probe.get(p.name), {}).items():
+            if other not in changes and full.param(other).kind in ("choice", "bool", "int"):
+                probe[other] = value
     return probe
 
 
@@ -211,8 +217,14 @@ class Session:
         except Exception:
             rt.close()
             raise
-        # the tabs follow by event number and scene version: both go on from the old run
+        # the tabs follow by event number and scene version: both go on from the old run;
+        # what the new run said while the preset was applied (unreachable, singular) follows,
+        # but not its restart notices ("...: restarted, t = 0"): the preset's own says so
+        said = [e for e in rt.log.since(0)
+                if e["kind"] != "info" or not e["message"].endswith("t = 0")]
         rt.log = old.log
+        for event in said:
+            rt.log.emit(event["t"], event["kind"], event["message"])
         rt.scene_version = old.scene_version + 1 + rt.scene_version
         old.close()
         self._rt = rt

@@ -293,6 +293,32 @@ def test_a_parameter_without_effect_now_is_hidden_and_refused_until_its_choice_i
         s.set(Kp=50.0)
 
 
+def test_a_change_is_checked_against_the_choices_its_choice_implies():
+    """A robot without a closed form brings the method CLIK (``implies``): a parameter
+    CLIK shows (k0 on the redundant planar-3r) may come with it in one change."""
+    s = Session.open("inverse-kinematics")
+    assert not s.spec.has("k0")                       # analytic: the CLIK sliders hidden
+    s.set(robot="planar-3r", k0=5.0)
+    assert s.params["k0"] == 5.0 and s.spec.has("k0") and "method" not in s.params
+    s.preset("planar-3r: self-motion")                # a preset is such a change too
+    assert s.params["robot"] == "planar-3r"
+
+
+def test_what_a_preset_says_while_it_is_applied_reaches_the_events():
+    """The new run's events while the preset's values go in (an unreachable target, a
+    singular configuration) follow into the session's log; its restart notices do not."""
+    s = Session.open("inverse-kinematics")
+    seq = s.events()[-1]["seq"] if s.events() else 0
+    s.preset("unreachable target")
+    messages = [e["message"] for e in s.events(since=seq)]
+    assert any(m.startswith("unreachable") for m in messages)
+    assert messages[-1] == "preset 'unreachable target': t = 0"
+    assert not any(m.endswith("restarted, t = 0") for m in messages)
+    e = Session.open("euler-angles")
+    e.preset("gimbal lock (B = 90°)")
+    assert [x["kind"] for x in e.events()][-2:] == ["singular", "info"]
+
+
 def test_history_is_the_whole_run_since_reset_in_bounded_memory():
     s = Session.open("reference-model", robot="planar-2r")
     s.run(90.0)

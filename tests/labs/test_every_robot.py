@@ -73,16 +73,16 @@ def test_every_plot_series_of_the_shaped_spec_has_finite_data(lab, robot):
             assert len(panel.cols) == value.shape[1], panel.id
 
 
-def alternatives(p) -> list:
-    """Other values of a parameter: every other option, the other bool, both ends."""
+def alternatives(p, value) -> list:
+    """Other values of a parameter than ``value`` (the one in force: a robot may bring its
+    own): every other option, the other bool, both ends."""
     if p.kind == "choice":
-        return [o for o in p.options if o != p.default]
+        return [o for o in p.options if o != value]
     if p.kind == "bool":
-        return [not p.default]
+        return [not value]
     if p.kind == "int":
-        return [v for v in (p.min, p.max) if v != p.default]
-    return [p.default + 0.9 * (end - p.default) for end in (p.min, p.max)
-            if abs(end - p.default) > 1e-9]
+        return [v for v in (p.min, p.max) if v != value]
+    return [value + 0.9 * (end - value) for end in (p.min, p.max) if abs(end - value) > 1e-9]
 
 
 def fingerprint(s: Session) -> dict:
@@ -118,7 +118,7 @@ def test_no_parameter_of_the_shaped_spec_is_dead(lab, robot):
         if p.name == "robot" or p.route == "view":
             continue
         alive = False
-        for value in alternatives(p):
+        for value in alternatives(p, base.params[p.name]):
             try:
                 s = opened(lab, robot, **{p.name: value})
             except Exception as exc:  # an alternative the lab refuses is a finding too
