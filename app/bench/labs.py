@@ -33,6 +33,10 @@ ROWS: list[tuple[str, dict]] = [
     ("mrac", {"robot": "articulated-6r"}),
     ("mrac", {"robot": "planar-2r"}),
     ("flexible-joint", {}),
+    ("inverse-kinematics", {"robot": "articulated-6r"}),
+    ("inverse-kinematics", {"robot": "articulated-6r", "method": "CLIK"}),
+    ("inverse-kinematics", {"robot": "articulated-6r", "method": "CLIK", "path": "circle",
+                            "integrator": "midpoint"}),
 ]
 
 
@@ -119,18 +123,19 @@ def main(argv: list[str] | None = None) -> int:
 
     print("armlab bench labs: physics 1 kHz, headless Session.run, best of "
           f"{args.repeat} x {args.seconds:g} s")
-    head = (f"{'lab':17s} {'robot':15s} {'sim/wall':>9s} {'sim/cpu':>8s} {'us/step':>8s} "
+    head = (f"{'lab':18s} {'robot':15s} {'sim/wall':>9s} {'sim/cpu':>8s} {'us/step':>8s} "
             f"{'rt ms/s':>8s} {'sess/core':>9s}")
     print(head)
     print("-" * len(head))
     wall, cpu = _bare_computed_torque(args.seconds, args.repeat)
-    print(f"{'(bare MuJoCo+CT)':17s} {'articulated-6r':15s} {wall:8.1f}x {cpu:7.1f}x "
+    print(f"{'(bare MuJoCo+CT)':18s} {'articulated-6r':15s} {wall:8.1f}x {cpu:7.1f}x "
           f"{1e3 / wall:8.1f} {'':>8s} {'':>9s}")
     for lab, params in rows:
         wall, cpu = _headless(lab, params, args.seconds, args.repeat)
         rt = _realtime(lab, params, args.repeat)
-        robot = params.get("robot", "-")
-        print(f"{lab:17s} {robot:15s} {wall:8.1f}x {cpu:7.1f}x {1e3 / wall:8.1f} "
+        robot = " ".join([params.get("robot", "-")] + [f"{v}" for k, v in params.items()
+                                                       if k != "robot"])
+        print(f"{lab:18s} {robot:15s} {wall:8.1f}x {cpu:7.1f}x {1e3 / wall:8.1f} "
               f"{rt:8.1f} {1e3 / rt:9.1f}")
     print("sim/wall >= 50x is the target for reference-model on articulated-6r; "
           "rt ms/s: CPU per simulated second of one live session at 60 fps.")
