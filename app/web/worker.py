@@ -45,6 +45,7 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+from app.lab.runtime import jsonable
 from app.lab.spec import excerpt
 from app.web.fastpath import (
     DirectStream,
@@ -53,7 +54,7 @@ from app.web.fastpath import (
     tolerant_message_consumer,
 )
 from app.web.handoff import Adopter, viser_protocol_factory
-from app.web.host import HostedSession, jsonable
+from app.web.host import HostedSession
 from app.web.logs import configure_logging
 from app.web.rpc import encode, recv_frame, send_frame
 from app.web.settings import Settings
@@ -117,9 +118,9 @@ def _rss_bytes() -> int:
 
 def warm_up() -> None:
     """Compile (or load from numba's on-disk cache) the compiled kernels of the physics and
-    the pose frames now, not while the first tab waits for its page (~2 s the first time
-    after an install, ~0.1 s from the cache): a kernel compiles holding the GIL, so a
-    first compile in a running worker would stall every session on it. Between them the
+    the pose frames now, not while the first tab waits for its page (seconds the first
+    time after an install, far less from the cache): a kernel compiles holding the GIL,
+    so a first compile in a running worker would stall every session on it. Between them the
     three labs run every kernel: reference-model's sample and frames, mrac's sample and
     quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
     from app.session import Session
