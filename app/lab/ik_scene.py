@@ -27,9 +27,10 @@ import numpy as np
 
 from app.arm.dh import world_frames
 from app.arm.robot import Robot
+from app.arm.rotations import homogeneous
 from app.arm.velocity import is_planar
 from app.lab.ghosts import GhostArms, batched_frames
-from app.lab.scene import ArmScene, arm_scale, arrow_pose, pose_from
+from app.lab.scene import ArmScene, arm_scale, arrow_pose
 from app.lab.spec import SceneNode
 from app.lab.target import POSITION, TARGET, target_gizmo
 
@@ -156,7 +157,7 @@ class IKScene:
         out = self.arm.poses(world_frames(self.robot, q))
         if self.ghosts is not None:
             out.update(self._ghost_poses())
-        X_d = W @ pose_from(T_d[:3, :3], p_d)
+        X_d = W @ homogeneous(T_d[:3, :3], p_d)
         out["target"], out["X_d"] = W.copy(), X_d
         if self.r6 is not None:
             oc = W[:3, :3] @ o_c + W[:3, 3]
