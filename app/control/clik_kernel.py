@@ -61,7 +61,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["INFO", "clik_sample", "clik_steps", "dh_arrays", "path_array", "svd_small"]
+__all__ = ["INFO", "clik_sample", "clik_steps", "dh_arrays", "path_array", "svd_small", "warm"]
 
 INFO = 15  # entries of clik_sample's info
 PATH = 21  # entries of a path_array
@@ -483,3 +483,27 @@ def _law(dh: np.ndarray, kinds: np.ndarray, q: np.ndarray, path: np.ndarray, t: 
         if x < lo - 1e-9 or x > hi + 1e-9:
             inside = 0.0
     info[14] = inside
+
+
+def warm() -> None:
+    """Compile (or load from the cache) every kernel of this module for the types the
+    runtime passes, the helpers too: loaded from the on-disk cache, a caller carries its
+    helpers' code and the helpers themselves stay uncompiled until first called."""
+    dh = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.5, 0.0]])
+    kinds, q = np.zeros(2, np.int64), np.array([0.3, 1.2])
+    path, rows = np.zeros(PATH), np.array([0, 1], dtype=np.int64)
+    path[12:] = np.eye(3).ravel()
+    gains, limits = np.array([5.0, 0.05, 0.05, 1.0]), np.array([[-3.0, -3.0], [3.0, 3.0]])
+    qd, info = np.empty(2), np.empty(INFO)
+    clik_sample(dh, kinds, q, path, 0.0, rows, gains, 1, limits, rows, qd, info)
+    clik_steps(dh, kinds, q, path, 0.0, 1e-3, 2, True, rows, gains, 0, limits, rows, qd, False,
+               info)
+    _check(dh, kinds, q, path, rows, gains, limits, rows, qd, info)
+    _law(dh, kinds, q, path, 0.0, rows, gains, -1, limits, rows, qd, info)
+    F = _frames(dh, kinds, q)
+    J = _jacobian(F, kinds)
+    _cross(F[0, :3, 2], F[1, :3, 2])
+    _manipulability(J, _jacobian_derivative(F, kinds), rows, np.empty(2))
+    _orientation_error(np.eye(3), np.eye(3))
+    _reference(path, 0.0)
+    svd_small(J)

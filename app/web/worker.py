@@ -121,12 +121,15 @@ def warm_up() -> None:
     the pose frames now, not while the first tab waits for its page (seconds the first
     time after an install, far less from the cache): a kernel compiles holding the GIL,
     so a first compile in a running worker would stall every session on it. Between them the
-    three labs run every kernel: reference-model's sample and frames, mrac's sample and
-    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node)."""
+    labs run every kernel: reference-model's sample and frames, mrac's sample and
+    quintic set-point, dh-kinematics' ellipsoid (rotations of a scaled node); the CLIK
+    law of inverse-kinematics has its own (`app.control.clik_kernel.warm`)."""
+    from app.control import clik_kernel
     from app.session import Session
     from app.web import posepack
     from app.web.scene import SceneLayout
 
+    clik_kernel.warm()  # inverse-kinematics' CLIK law, its helpers too
     for lab in ("reference-model", "mrac", "dh-kinematics"):
         s = Session.open(lab)
         try:
