@@ -91,9 +91,10 @@ PARAMS = (
 
 
 PLOTS = (
-    Plot("error", "Task error and ‖e₀‖ e^(−Kt)", "", (
+    Plot("error", "Task error and ‖e₀‖ e^(−Kt), in decades", "", (
         Series("e_norm", None, "‖e‖"), Series("e_model", None, "‖e₀‖ e^(−Kt)", True),
-        Series("e_pos", None, "‖e_pos‖ [m]"), Series("e_rot", None, "‖e_rot‖ [rad]"))),
+        Series("e_pos", None, "‖e_pos‖ [m]"), Series("e_rot", None, "‖e_rot‖ [rad]")),
+         log=True),
     Plot("damping", "σ_min and λ", "", (Series("sigma_min", None, "σ_min"),
                                         Series("lam", None, "λ"))),
     joints_plot("q", "Joints q(t)", "deg", "q", scale=DEG),

@@ -187,7 +187,8 @@ SIGNALS = (
     _signal("qd", "rad/s", (6,), "CLIK joint rates", per_joint=True),
     *(_signal(k, u, (), d) for k, u, d in (
         ("e_pos", "m", "‖p_d − p‖"), ("e_rot", "rad", "angle of R_d Rᵀ"),
-        ("e_norm", "", "‖e‖ of the task rows"), ("e_model", "", "‖e(t₀)‖ e^{−K(t − t₀)}"),
+        ("e_norm", "", "‖e‖ of the task rows"),
+        ("e_model", "", "‖e(t₀)‖ e^{−K(t − t₀)} (analytic: ‖e‖)"),
         ("sigma_min", "", "σ_min of the task Jacobian"), ("lam", "", "damping λ"),
         ("v_tcp", "m/s", "‖J_v q'‖"), ("w", "", "null-space objective w(q)"),
         ("n_solutions", "", "closed-form solutions"), ("n_valid", "", "within the ranges"),
@@ -402,7 +403,11 @@ class IKRuntime(TimedKinematicRuntime):
                 s["analytic"], s["orientation"]):
             self.scene = IKScene(s["robot"], s["analytic"], s["orientation"])
             self.scene_version += 1
-        if self.scene.show(s["solved"], self._family(s["solved"])):
+        # CLIK draws the closed-form solutions of a held target (where it may converge to),
+        # not of the start of a moving path
+        shown = s["solved"] if s["analytic"] or isinstance(s["path"], Hold) else Solved(
+            None, None, None)
+        if self.scene.show(shown, self._family(shown)):
             self.scene_version += 1
         self._tell(s["solved"])
 
@@ -489,7 +494,8 @@ class IKRuntime(TimedKinematicRuntime):
         if self._anchor is None:
             self._anchor = (t, e_norm)
         K = float(s["gains"][0])
-        e_model = 0.0 if s["analytic"] else self._anchor[1] * math.exp(-K * (t - self._anchor[0]))
+        e_model = e_norm if s["analytic"] else \
+            self._anchor[1] * math.exp(-K * (t - self._anchor[0]))
         n_sol, n_valid, in_use, singular = s["solved"].counts
         if not (s["analytic"] and in_use >= 0):
             singular = float(info[3] < EPSILON)

@@ -2,14 +2,17 @@
 
 The arm at the q in use; every closed-form solution of the target as a translucent
 ghost arm (`app.lab.ghosts.GhostArms`, one colour per branch, the one in use
-highlighted) with a label naming its branch and whether it lies within the joint
-ranges; at a wrist singularity two more ghosts of the family (θ4 + δ, θ6 − δ) (seed
-000 Fig. 3.11); the draggable target (`app.lab.target.target_gizmo`) and the frame
-X_d of the desired pose now; for a spherical wrist the wrist centre o_c = p_d − d6
-R_d z (seed 001 §2.3.2) and the vector d6 z_6 from it to p_d; for the planar elbow
-its reachable annulus |a1 − a2| ≤ r ≤ a1 + a2 and, dashed, the circle inside which
-the joint range |q2| ≤ q2,max no longer reaches (seed 001 §1.4.2); in CLIK the trail
-of TCP iterates and the error arrow from the TCP to p_d; a status label at the target.
+highlighted) with arrows along its joint axes z_{i−1} (the front and back solutions
+of an arm without shoulder offset, and the two wrists, put their links on the same
+lines: the axes show they turn the other way) and a label naming its branch and
+whether it lies within the joint ranges; at a wrist singularity two more ghosts of
+the family (θ4 + δ, θ6 − δ) (seed 000 Fig. 3.11); the draggable target
+(`app.lab.target.target_gizmo`) and the frame X_d of the desired pose now; for a
+spherical wrist the wrist centre o_c = p_d − d6 R_d z (seed 001 §2.3.2) and the vector
+d6 z_6 from it to p_d; for the planar elbow its reachable annulus |a1 − a2| ≤ r ≤
+a1 + a2 and, dashed, the circle inside which the joint range |q2| ≤ q2,max no longer
+reaches (seed 001 §1.4.2); in CLIK the trail of TCP iterates and the error arrow from
+the TCP to p_d; a status label at the target.
 
 >>> from app.robots import load
 >>> scene = IKScene(load("planar-2r"), analytic=True, orientation=False)
@@ -29,7 +32,7 @@ from app.arm.dh import world_frames
 from app.arm.robot import Robot
 from app.arm.rotations import homogeneous
 from app.arm.velocity import is_planar
-from app.lab.ghosts import GhostArms, batched_frames
+from app.lab.ghosts import GHOST_COLORS, GhostArms, batched_frames
 from app.lab.scene import ArmScene, arm_scale, arrow_pose
 from app.lab.spec import SceneNode
 from app.lab.target import POSITION, TARGET, target_gizmo
@@ -37,7 +40,8 @@ from app.lab.target import POSITION, TARGET, target_gizmo
 __all__ = ["IKScene"]
 
 WRIST, ERROR, TRAIL = (150, 60, 200), (220, 40, 40), (30, 120, 220)
-LABEL_LIFT = 0.06  # labels float this far above the point they name [m]
+LABEL_LIFT = 0.035  # labels float this far above the point they name [m], ghosts' stacked
+AXIS_LENGTH, AXIS_OPACITY = 0.05, 0.6  # a ghost's joint-axis arrows: per metre of arm scale
 
 
 _I4 = np.eye(4)
@@ -83,9 +87,9 @@ class IKScene:
         Q = np.zeros((0, self.robot.n)) if sols is None else sols.q
         texts = []
         for i in range(len(Q)):
-            words = [f"{i + 1}: {' '.join(sols.branches[i])}"]
+            words = [f"{i + 1} {' '.join(sols.branches[i])}"]
             if not sols.within_limits[i]:
-                words.append("outside the joint ranges")
+                words.append("out of range")
             if sols.singular[i]:
                 words.append("singular: " + ", ".join(sols.singular[i]))
             if i == solved.index and self.mode[0]:
@@ -110,6 +114,9 @@ class IKScene:
         out = list(self.arm.nodes())
         if self.ghosts is not None:
             out += self.ghosts.nodes()
+            for k in range(self.ghosts.count):  # which way each joint turns (z_{i-1})
+                out += [SceneNode(f"ghost{k}/axis{i}", "arrow", (0.004 * s,), GHOST_COLORS[k],
+                                  AXIS_OPACITY) for i in range(1, self.robot.n + 1)]
             out += [SceneNode(f"ghost{k}/label", "label") for k in range(self.ghosts.count)]
         out += [target_gizmo(self.binds, scale=0.25 * s),
                 SceneNode("X_d", "frame", (0.12 * s,), label="X_d")]
@@ -140,8 +147,15 @@ class IKScene:
                 self._ghost_key[1] is not key[1]:
             F = batched_frames(self.robot, self.Q)
             poses = dict(zip(self.ghosts.names, self.ghosts.pose_array(self.Q, F), strict=True))
-            for k, tip in enumerate(F[:, -1, :3, 3]):
-                poses[f"ghost{k}/label"] = _at(tip + (0.0, 0.0, LABEL_LIFT))
+            length = AXIS_LENGTH * self.scale
+            for k in range(len(F)):
+                for i in range(1, self.robot.n + 1):
+                    poses[f"ghost{k}/axis{i}"] = arrow_pose(F[k, i - 1, :3, 3],
+                                                            length * F[k, i - 1, :3, 2])
+            # above the elbow (the end of link 2), stacked: ghosts whose links coincide
+            # (front and back of an arm without shoulder offset, a wrist flip) read apart
+            for k, elbow in enumerate(F[:, min(2, self.robot.n - 1), :3, 3]):
+                poses[f"ghost{k}/label"] = _at(elbow + (0.0, 0.0, LABEL_LIFT * (2 + k)))
             self._ghost_key, self._ghost_cache = key, poses
         return self._ghost_cache
 
@@ -169,7 +183,7 @@ class IKScene:
             tcp = out["tcp"][:3, 3]
             out["trail"] = _I4.copy()
             out["error"] = arrow_pose(tcp, X_d[:3, 3] - tcp)
-        out["status"] = _at(X_d[:3, 3] + (0.0, 0.0, 2 * LABEL_LIFT))
+        out["status"] = _at(X_d[:3, 3] + (0.0, 0.0, 3 * LABEL_LIFT))
         return out
 
     def data(self, trail: np.ndarray, message: str) -> dict[str, np.ndarray | str]:

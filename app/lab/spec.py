@@ -303,6 +303,8 @@ class Plot:
 
     scale: multiplies the plotted values (``180/π`` to plot radians in degrees, the
            unit the sliders use; ``unit`` names the plotted unit).
+    log:   drawn in decades, log₁₀ of the values (an error decaying as e^{−Kt} is a
+           straight line of slope −K/ln 10); values <= 0 are left out.
     """
 
     id: str
@@ -310,10 +312,11 @@ class Plot:
     unit: str
     series: tuple[Series, ...]
     scale: float = 1.0
+    log: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         return {"id": self.id, "title": self.title, "unit": self.unit, "kind": "time",
-                "scale": self.scale,
+                "scale": self.scale, "log": self.log,
                 "series": [{"signal": s.signal, "index": s.index, "label": s.label or s.signal,
                             "dashed": s.dashed} for s in self.series]}
 

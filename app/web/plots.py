@@ -53,7 +53,8 @@ def uplot_config(plot: Plot) -> dict[str, Any]:
         "series": tuple(series),
         "title": f"{plot.title} [{plot.unit}]" if plot.unit else plot.title,
         "scales": {"x": {"time": False}},
-        "axes": ({"label": "t [s]"}, {"label": plot.unit or ""}),
+        "axes": ({"label": "t [s]"}, {"label": (f"log₁₀ ({plot.unit})" if plot.unit else "log₁₀")
+                                      if plot.log else plot.unit or ""}),
         "legend": {"show": True},
         "aspect": 1.6,
     }
@@ -95,7 +96,11 @@ def plot_arrays(plot: Plot, history: Mapping[str, Sequence[Any]],
         if a is None or a.shape[0] != len(t) or k >= a.shape[1]:
             cols.append(np.full(len(t), np.nan))
         else:
-            cols.append(a[:, k] * plot.scale if plot.scale != 1.0 else a[:, k])
+            col = a[:, k] * plot.scale if plot.scale != 1.0 else a[:, k]
+            if plot.log:  # decades: the exponent, readable on a plain axis
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    col = np.where(col > 0.0, np.log10(col), np.nan)
+            cols.append(col)
     return tuple(cols)
 
 

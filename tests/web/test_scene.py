@@ -119,6 +119,6 @@ def test_every_lab_scene_packs_to_finite_arrays_of_matching_sizes(lab):
             assert arr["batched_positions"].shape == (len(g.nodes), 3)
             assert arr["batched_wxyzs"].shape == (len(g.nodes), 4)
             assert all(np.isfinite(a).all() for a in arr.values())
-        assert len(lay.labels) == sum(1 for n in nodes if n.label)
+        assert len(lay.labels) == sum(1 for n in nodes if n.label or n.kind == "label")
     finally:
         s.close()
