@@ -19,15 +19,15 @@ import numpy as np
 
 from app.arm.dh import fkine
 from app.lab.charts import curve_marker_plot, joints_plot
-from app.lab.ik_runtime import (
+from app.lab.ik_params import (
     BRANCHES,
     SIGNALS,
-    IKRuntime,
     choice,
     clik_params,
     path_params,
     robot_param,
 )
+from app.lab.ik_runtime import IKRuntime
 from app.lab.spec import DEG, Action, LabSpec, MatrixPanel, Plot, Preset, Series
 from app.lab.target import target_params, target_values
 from app.robots import shared

@@ -6,9 +6,11 @@ tasks, text), sized for the robot in use by `app.lab.shape`; `app.lab.runtime`
 turns it into a running lab: `KinematicRuntime`, `app.lab.timed`'s
 time-stepped kinematic runtime, or `app.lab.sim_runtime`'s plant in the loop
 built from a lab's small builders (`app.lab.flexible_runtime` for the flexible
-joint). `app.lab.recorder` keeps the history of the whole run, `app.lab.scene`
-and `app.lab.ghosts` draw arms, arrows and ghosts, `app.lab.arm_params` and
-`app.lab.charts` are the sliders and plots several labs declare alike. It sits
+joint; `app.lab.ik_runtime`, `app.lab.ik_params` and `app.lab.ik_scene` for inverse
+kinematics). `app.lab.recorder` keeps the history of the whole run, `app.lab.scene`
+and `app.lab.ghosts` draw arms, arrows and ghosts, `app.lab.arm_params`,
+`app.lab.target` (a pose and its draggable gizmo) and `app.lab.charts` are the
+sliders and plots several labs declare alike. It sits
 between the simulation (`app.sim`) and the Session API (`app.session`); it
 knows nothing of the web.
 """

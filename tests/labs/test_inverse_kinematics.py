@@ -369,7 +369,7 @@ def test_analytic_is_refused_for_a_robot_without_a_closed_form():
 
 
 @pytest.mark.parametrize("module", ["labs.inverse_kinematics", "app.lab.ik_runtime",
-                                    "app.lab.ik_scene"])
+                                    "app.lab.ik_params", "app.lab.ik_scene"])
 def test_docstring_examples(module):
     import doctest
     import importlib
