@@ -130,7 +130,7 @@ class FramesRuntime(TimedKinematicRuntime):
     def moving(self) -> bool:
         return self.params["rate"] != 0.0
 
-    def steps(self, advance: float) -> list[Step]:
+    def turns(self, advance: float) -> list[Step]:
         """The first n steps with every angle advanced by ``advance`` [rad]."""
         p = self.params
         return [Step(p[f"axis{k}"], math.radians(p[f"angle{k}"]) + advance, p[f"about{k}"],
@@ -139,7 +139,7 @@ class FramesRuntime(TimedKinematicRuntime):
     # -- signals -----------------------------------------------------------------------------
     def outputs(self, x: np.ndarray, t: float) -> dict[str, Any]:
         p, adv = self.params, float(x[0])
-        steps = self.steps(adv)
+        steps = self.turns(adv)
         n, c = len(steps), compose(steps)
         R, o_n = c.R, np.array([p["px"], p["py"], p["pz"]])
         T = homogeneous(R, o_n)
@@ -171,12 +171,12 @@ class FramesRuntime(TimedKinematicRuntime):
         sequence of current / fixed choices (all the order depends on)."""
         key = tuple(self.params[f"about{k}"] for k in range(1, int(self.params["steps"]) + 1))
         if self._rev_order[0] != key:
-            self._rev_order = (key, compose(self.steps(0.0)[::-1]).order)
+            self._rev_order = (key, compose(self.turns(0.0)[::-1]).order)
         return self._rev_order[1]
 
     def values(self) -> dict[str, Any]:
         out = super().values()
-        out.update(self._panels, formula=product_formula(self.steps(0.0)))
+        out.update(self._panels, formula=product_formula(self.turns(0.0)))
         return out
 
     def update(self, params: Mapping[str, Any], changed: Mapping[str, Route]) -> dict[str, Any]:
@@ -227,4 +227,4 @@ class FramesRuntime(TimedKinematicRuntime):
         return out
 
     def scene_data(self) -> dict[str, np.ndarray | str]:
-        return {"formula": product_formula(self.steps(0.0))}
+        return {"formula": product_formula(self.turns(0.0))}
