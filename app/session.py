@@ -211,12 +211,15 @@ class Session:
         except Exception:
             rt.close()
             raise
-        # the tabs follow by event number and scene version: both go on from the old run
-        rt.log = old.log
+        # the tabs follow by event number and scene version: both go on from the old run;
+        # what setting the preset up said (a singular pose) follows the preset's own event
+        said, rt.log = rt.log.since(0), old.log
         rt.scene_version = old.scene_version + 1 + rt.scene_version
         old.close()
         self._rt = rt
         rt.log.emit(0.0, "info", f"preset {name!r}: t = 0")
+        for event in said:
+            rt.log.emit(event["t"], event["kind"], event["message"])
         self.preset_name, self.preset_modified = name, False
         return self.params
 

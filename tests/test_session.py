@@ -328,8 +328,10 @@ def test_an_idle_session_does_not_grow_with_the_length_of_its_run():
     assert grown < 50_000, f"{grown} bytes more after 300 s"
 
 
-def test_scene_data_is_empty_for_labs_without_dynamic_nodes():
+def test_scene_data_gives_exactly_the_dynamic_nodes_geometry():
+    """Empty for a lab without dynamic nodes; dh-kinematics' workspace cloud is one."""
     for lab in FIRST_FIVE:
         s = Session.open(lab)
         _, nodes = s.scene_nodes()
-        assert not [n for n in nodes if n.dynamic] and s.scene_data() == {}
+        assert {n.name for n in nodes if n.dynamic} == set(s.scene_data())
+    assert set(Session.open("dh-kinematics").scene_data()) == {"workspace"}

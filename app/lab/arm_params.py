@@ -10,6 +10,8 @@ rebuilds the model (route "rebuild").
 >>> values = robot_sliders("planar-2r")
 >>> values["a1"], values["q2"], values["a3"]
 (0.5, 90.0, 0.0)
+>>> robot_sliders("articulated-6r", dh=False, pose="shoulder")["q2"]
+120.0
 >>> q = joints_from_sliders(robot_from_sliders({"robot": "planar-2r", **values}), values)
 >>> np.degrees(q).round(9).tolist()
 [-45.0, 90.0]
@@ -18,7 +20,8 @@ rebuilds the model (route "rebuild").
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -32,11 +35,12 @@ __all__ = ["dh_params", "joint_params", "joints_from_sliders", "robot_from_slide
 KEYS = ("q", "theta", "d", "a", "alpha")
 
 
-def robot_sliders(name: str, n_max: int = 6, dh: bool = True) -> dict[str, float]:
-    """The slider values of catalogue robot ``name``: q_i of its home pose (slider units)
-    and, with ``dh``, its DH table (joints beyond its n: 0)."""
+def robot_sliders(name: str, n_max: int = 6, dh: bool = True,
+                  pose: str = "home") -> dict[str, float]:
+    """The slider values of catalogue robot ``name``: q_i of its named ``pose`` (slider
+    units) and, with ``dh``, its DH table (joints beyond its n: 0)."""
     robot = shared(name)
-    home, shape = robot.pose("home"), Shape.of(robot)
+    home, shape = robot.pose(pose), Shape.of(robot)
     keys = KEYS if dh else KEYS[:1]
     out = {f"{key}{i + 1}": 0.0 for key in keys for i in range(n_max)}
     for i, lk in enumerate(robot.links):
@@ -47,12 +51,14 @@ def robot_sliders(name: str, n_max: int = 6, dh: bool = True) -> dict[str, float
     return out
 
 
-def robot_param(robots: Sequence[str], default: str, dh: bool = True, n_max: int = 6) -> Param:
-    """The robot picker; a choice brings the robot's slider values (`robot_sliders`)."""
+def robot_param(robots: Sequence[str], default: str, dh: bool = True, n_max: int = 6,
+                also: Mapping[str, Any] | None = None) -> Param:
+    """The robot picker; a choice brings the robot's slider values (`robot_sliders`) and
+    the values ``also`` (e.g. a joint index back to 1)."""
     return Param("robot", "Robot", "", 0, 0, 0, default, "catalogue robot; its home pose"
                  + (" and DH table load" if dh else " loads") + " into the sliders",
                  kind="choice", options=tuple(robots), route="rebuild", group="Robot",
-                 implies={r: robot_sliders(r, n_max, dh) for r in robots})
+                 implies={r: {**robot_sliders(r, n_max, dh), **(also or {})} for r in robots})
 
 
 def joint_params(default: str, n_max: int = 6, group: str = "Joints") -> tuple[Param, ...]:
