@@ -85,10 +85,10 @@ PLOTS = (
     Plot("det_B", "det B and singular", "", (Series("det_B", None, "det B"),
                                             Series("singular", None, "singular", True))),
 )
-PANELS = (MatrixPanel("R", "R: the axes of K_W in K_R, (2.12)", "R", ("x_R", "y_R", "z_R"),
-                      ("x_W", "y_W", "z_W")),
+XYZ = ("x_R", "y_R", "z_R")
+PANELS = (MatrixPanel("R", "R: the axes of K_W in K_R, (2.12)", "R", XYZ, ("x_W", "y_W", "z_W")),
           MatrixPanel("B", "B(α): ω = B α̇", "B", ("ω_x", "ω_y", "ω_z"), SYMBOLS),
-          MatrixPanel("S", "S = Ṙ Rᵀ = S(ω)", "S", col_scale=(DEG,) * 3, unit="deg/s"))
+          MatrixPanel("S", "S = Ṙ Rᵀ = S(ω) [deg/s]", "S", XYZ, XYZ, col_scale=(DEG,) * 3))
 
 
 class EulerRuntime(KinematicRuntime):

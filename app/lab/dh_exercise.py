@@ -74,9 +74,9 @@ SIGNALS = (
 )
 
 PANELS = (
-    MatrixPanel("ex_check", "DH1 and DH2 for your K_i", "ex_check", ("yours",),
+    MatrixPanel("ex_check", "Assign frames: DH1, DH2 for your K_i", "ex_check", ("yours",),
                 ("|x_i·z_i−1|", "gap", "DH1", "DH2"), ("", "m", "", "")),
-    MatrixPanel("ex_dh", "DH row read off K_i", "ex_dh", ("yours", "procedure"),
+    MatrixPanel("ex_dh", "Assign frames: the DH row read off K_i", "ex_dh", ("yours", "procedure"),
                 ("θ", "d", "a", "α"), ("deg", "m", "m", "deg"), (DEG, 1.0, 1.0, DEG)),
 )
 
@@ -149,7 +149,7 @@ class FrameExercise:
 
     @staticmethod
     def nodes(hint: bool) -> list[SceneNode]:
-        out = [SceneNode("ex_K", "frame", (0.15,), label="your K_i"),
+        out = [SceneNode("ex_K", "frame", (0.25,), label="yours"),
                SceneNode("ex_label", "label"),
                *(SceneNode(name, "polyline", (0.004,), color) for name, color in (
                    ("ex_z_prev", LINE_COLOR), ("ex_z", LINE_COLOR), ("ex_x", X_COLOR),

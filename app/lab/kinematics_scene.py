@@ -31,7 +31,7 @@ from app.lab.workspace_cloud import cloud
 __all__ = ["ELLIPSOID_SCALE", "WORKSPACE", "KinematicsScene"]
 
 ELLIPSOID_SCALE = 0.25  # drawn semi-axis [m] per (m/s per unit joint rate)
-CLOUD_COLOR = (110, 150, 220)
+CLOUD_COLOR = (150, 180, 230)
 WORKSPACE = Param("workspace", "workspace cloud", "", 0, 1, 1, True, "the TCP over the joint "
                   "ranges (seed 001 §4.1.2)", kind="bool", route="view", group="Robot")
 
@@ -58,7 +58,7 @@ class KinematicsScene:
         out = [n for n in self.arm.nodes() if n.name not in mine]
         out.append(SceneNode("ellipsoid", "ellipsoid", (1.0,), (240, 120, 60), 0.35))
         if workspace:
-            out.append(SceneNode("workspace", "points", (0.01,), CLOUD_COLOR, 0.5))
+            out.append(SceneNode("workspace", "points", (0.005,), CLOUD_COLOR, 0.5))
         return out + ([] if exercise is None else FrameExercise.nodes(hint))
 
     def poses(self, F: np.ndarray, q: np.ndarray, exercise: FrameExercise | None

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from app.arm import rotations as rot
+from app.lab.rotation_view import ARROW_SCALE, LOST_LENGTH
 from app.session import Session
 
 MAPS = {"abc": (rot.euler_abc, rot.abc_from_matrix, rot.abc_frames),
@@ -213,7 +214,7 @@ def test_the_columns_of_B_are_the_axes_of_the_three_turns():
     shares = [poses[f"term{i + 1}"][:3, 2] for i in range(3)]
     np.testing.assert_allclose(sum(shares), poses["omega"][:3, 2], atol=1e-12)
     for i in range(3):
-        np.testing.assert_allclose(shares[i] / 0.5, Bm[:, i] * rates[i], atol=1e-12)
+        np.testing.assert_allclose(shares[i] / ARROW_SCALE, Bm[:, i] * rates[i], atol=1e-12)
 
 
 @pytest.mark.parametrize("convention,B,lost_axis", [("abc", 90.0, 0), ("abc", -90.0, 0),
@@ -233,7 +234,7 @@ def test_gimbal_lock_is_a_rate_singularity_with_a_direction_no_rates_make(conven
         s.set(A_dot=rates[0], B_dot=rates[1], C_dot=rates[2])
         assert abs(np.array(s.state()["omega"]) @ lost) < 1e-12
     arrow = s.scene_poses()["lost"][:3, 2]
-    np.testing.assert_allclose(arrow, 0.35 * lost, atol=1e-12)
+    np.testing.assert_allclose(arrow, LOST_LENGTH * lost, atol=1e-12)
     dashed = {n.name: n.style for n in s.scene_nodes()[1]}
     assert dashed["lost"] == "dashed"
 
@@ -244,7 +245,7 @@ def test_the_dashed_arrow_grows_as_B_approaches_gimbal_lock():
         s = Session.open("euler-angles", B=B)
         lengths.append(float(np.linalg.norm(s.scene_poses()["lost"][:3, 2])))
         assert s.state()["det_B"] == pytest.approx(math.cos(math.radians(B)), abs=1e-12)
-    assert lengths[0] == pytest.approx(0.0, abs=1e-12) and lengths[-1] == pytest.approx(0.35)
+    assert lengths[0] == pytest.approx(0.0, abs=1e-12) and lengths[-1] == pytest.approx(LOST_LENGTH)
     assert all(x < y for x, y in zip(lengths, lengths[1:], strict=False))
 
 
