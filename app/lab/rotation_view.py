@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 
 from app.arm.orientation import Rates
-from app.arm.rotations import EulerFrames
-from app.lab.scene import arrow_pose, pose_from
+from app.arm.rotations import EulerFrames, homogeneous
+from app.lab.scene import arrow_pose
 from app.lab.spec import SceneNode
 
 __all__ = ["ACROSS", "ARROW_SCALE", "LOST_LENGTH", "RotationView"]
@@ -59,7 +59,7 @@ class RotationView:
     def poses(self, F: EulerFrames, r: Rates) -> dict[str, np.ndarray]:
         """World poses from the frames ``F`` (K′, K″, K_W in K_R) and the rates ``r``."""
         rots = (np.eye(3), F.R_R_1, F.R_R_2, F.R_R_W)
-        out = {name: pose_from(R, y * ACROSS + (0.0, 0.0, self.height))
+        out = {name: homogeneous(R, y * ACROSS + (0.0, 0.0, self.height))
                for name, R, y in zip(self.names, rots, self.places, strict=True)}
         origin = out["K_W"][:3, 3]
         out["body"] = out["K_W"].copy()
