@@ -26,7 +26,7 @@ from typing import Literal
 
 import numpy as np
 
-from app.arm.dh import fkine
+from app.arm.dh import fkine_fast
 from app.arm.robot import Robot
 
 __all__ = ["Workspace", "sample_workspace", "radial_range"]
@@ -85,7 +85,7 @@ def sample_workspace(
         q = np.random.default_rng(seed).uniform(lo, hi, size=(samples, robot.n))
     else:
         raise ValueError(f"method must be 'grid' or 'random', got {method!r}")
-    points = np.array([fkine(robot, qi)[:3, 3] for qi in q])
+    points = np.array([fkine_fast(robot, qi)[:3, 3] for qi in q])  # = fkine, faster
     return Workspace(points=points, q=q)
 
 
