@@ -15,7 +15,7 @@ import time
 import httpx
 import pytest
 
-from app.session import lab_spec
+from app.session import Session, lab_spec
 from app.web.panel import param_label
 from app.web.probe import ViserProbe
 
@@ -107,7 +107,7 @@ async def _attach(live, path: str) -> tuple[ViserProbe, list[dict]]:
 
 def test_relay_attaches_a_tab_to_its_session_with_the_generated_panel_and_scene(live):
     path = open_page(live, "dh-kinematics")
-    spec = lab_spec("dh-kinematics")
+    shown = Session.open("dh-kinematics").spec.params  # the page's: no hidden parameter
 
     async def run():
         probe, messages = await _attach(live, path)
@@ -118,7 +118,7 @@ def test_relay_attaches_a_tab_to_its_session_with_the_generated_panel_and_scene(
     kinds = {m["type"] for m in messages}
     assert {"BatchedMeshesMessage", "BatchedAxesMessage", "GridMessage", "GuiSliderMessage",
             "GuiUplotMessage", "LabelMessage"} <= kinds
-    for p in spec.params:  # one widget per parameter, labelled with symbol and unit
+    for p in shown:  # one widget per parameter shown, labelled with symbol and unit
         assert param_label(p) in probe.gui, param_label(p)
     labels = {m["props"]["text"] for m in messages if m["type"] == "LabelMessage"}
     assert {"K0", "K6", "TCP"} <= labels

@@ -24,6 +24,8 @@ import numpy as np
 import pytest
 import viser
 
+from app.session import lab_spec
+from app.web.panel import param_label
 from app.web.probe import ViserProbe
 from app.web.settings import Settings
 from app.web.worker import Worker
@@ -83,7 +85,7 @@ def test_the_websocket_path_reaches_the_connect_callback_and_picks_the_session(w
     probe = _connect(worker, f"/s/{b}")
     assert f"/s/{b}" in seen
     # the tab got session b's panel (A = 50), not a's
-    assert probe.gui["A | φ [deg]"]["value"] == 50.0
+    assert probe.gui[param_label(lab_spec("euler-angles").param("A"))]["value"] == 50.0
     assert worker.sessions[a].views == []
 
 
