@@ -328,8 +328,20 @@ def test_an_idle_session_does_not_grow_with_the_length_of_its_run():
     assert grown < 50_000, f"{grown} bytes more after 300 s"
 
 
-def test_scene_data_is_empty_for_labs_without_dynamic_nodes():
+def test_scene_data_gives_the_geometry_of_exactly_the_dynamic_nodes():
+    """A polyline / point cloud without fixed points gets (M, 3) points (M >= 2 for a
+    polyline), a label without text a string; a lab without dynamic nodes gives {}."""
     for lab in FIRST_FIVE:
         s = Session.open(lab)
+        s.run(0.1)
         _, nodes = s.scene_nodes()
-        assert not [n for n in nodes if n.dynamic] and s.scene_data() == {}
+        dynamic = {n.name: n for n in nodes if n.dynamic}
+        data = s.scene_data()
+        assert set(data) == set(dynamic), lab
+        for name, value in data.items():
+            if dynamic[name].kind == "label":
+                assert isinstance(value, str)
+            else:
+                pts = np.asarray(value, dtype=float)
+                assert pts.ndim == 2 and pts.shape[1] == 3 and np.all(np.isfinite(pts))
+                assert dynamic[name].kind != "polyline" or len(pts) >= 2, (lab, name)

@@ -8,6 +8,11 @@ Per joint i a linear reference behaviour between q_d and q is chosen (5.2):
   a0 = b0 = 1/T^2, a1 = 2 d/T, b1 = b2 = 0; Q/Q_d = 1/(1 + 2 d T s + T^2 s^2) (5.5).
 - PT1 (time constant T_i), eq. (5.6)/(5.10):
   a0 = b0 = 1/T^2, a1 = 2/T, b1 = 1/T, b2 = 0; Q/Q_d = 1/(1 + T s) (5.7).
+- general (5.2)/(5.3) ("general"): a0 = b0 = 1/T^2, a1 = 2 d/T as the PT2, with b1_i
+  [1/s] and b2_i chosen: Q/Q_d = (b0 + b1 s + b2 s^2)/(a0 + a1 s + s^2). B2 = I, B1 = A1
+  (B0 = A0 always) makes the numerator the denominator, Q/Q_d = 1: with e = q_d - q,
+  (5.11) in (5.15) gives e'' + A1 e' + A0 e = 0 (the form (5.16) of §5.2, K_v = A1,
+  K_p = A0): exact tracking of a smooth q_d; b1 = b2 = 0 is the PT2.
 
 Solved for qdd this is the control vector (5.11)
 
@@ -35,18 +40,25 @@ counts as a step at t = 0). ``pt1_qd="setpoint"`` takes qd_d from the setpoint
 
 The reference model's OWN response q_ref (the ghost arm, e = q_ref - q) is
 integrated exactly for a zero-order-held q_d (both B1 = B2 = 0 for PT2, and for
-PT1 the transfer function is first order):
+PT1 the transfer function is first order; the general model's numerator is applied to
+the PT2 part, below):
 - PT2: x = (q_ref, qd_ref), x' = [[0, 1], [-a0, -a1]] x + [0, a0]^T q_d,
   x[k+1] = Phi x[k] + Gamma q_d[k], Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B
   (matrix exponential of the augmented matrix, per joint, on each gain change);
 - PT1: q_ref[k+1] = q_d[k] + (q_ref[k] - q_d[k]) e^{-h/T}, qd_ref = (q_d - q_ref)/T;
-state initialised at the measured q (and qd for PT2) on reset.
+- general: with z the PT2 response (z'' + A1 z' + A0 z = A0 q_d, the same exact ZOH),
+  (b0 + b1 s + b2 s^2)/(a0 + a1 s + s^2) = b2 + ((b1 - a1 b2) s + a0 (1 - b2))/(...), so
+  q_ref = B2 q_d + (B1 - A1 B2) A0^-1 z' + (I - B2) z (q_ref = q_d for B2 = I, B1 = A1),
+  qd_ref = B2 qd_d + (B1 - A1 B2) A0^-1 z'' + (I - B2) z';
+state initialised at the measured q (and qd for PT2 and general) on reset.
 
 Public API
 ----------
-``ReferenceModelController(model, *, kind="PT2", T=0.1, d=1.0, pt1_qd="difference",
-dt=1e-3)`` (model: `RobotModel`; T [s] and d scalar or (n,)).
-    ``set_gains(T=..., d=..., kind=...)`` live (kind "PT1" | "PT2"); ``coefficients()``
+``ReferenceModelController(model, *, kind="PT2", T=0.1, d=1.0, b1=0.0, b2=0.0,
+pt1_qd="difference", dt=1e-3)`` (model: `RobotModel`; T [s], d, b1 [1/s], b2 scalar or
+(n,); b1, b2 act in kind "general" only).
+    ``set_gains(T=..., d=..., b1=..., b2=..., kind=...)`` live (kind "PT1" | "PT2" |
+    "general"); ``coefficients()``
     -> dict A0, A1, B0, B1, B2 (each (n,), the diagonals of (5.9)/(5.10)).
     Signals: q_ref, qd_ref, e (= q_ref - q), r0, U_s (= u, the plant input).
 ``pt2_step(t, T, d) / pt1_step(t, T)``: the closed-form unit step responses of
@@ -62,6 +74,8 @@ product over the stacked vector z = (q_d - q, qd, q_d, q, q_ref, qd_ref) (PT2) o
 each block. The same product gives the motor speeds Omega = T_G^-1 qd whose sign the
 inverse model's Coulomb term needs. The product (and that sign) is one compiled call,
 `app.control.kernels.diagonal_sample`, which uses that the per-joint blocks are diagonal.
+The general model is evaluated in plain numpy, line by line as (5.11) and (5.3) read
+(`_sample_general`): it needs qd_d and qdd_d, which the fused product has no room for.
 """
 
 from __future__ import annotations
@@ -79,7 +93,7 @@ from app.control.model import RobotModel
 
 __all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh"]
 
-_KINDS = ("PT1", "PT2")
+_KINDS = ("PT1", "PT2", "general")
 
 
 def pt2_step(t: np.ndarray | float, T: float, d: float) -> np.ndarray:
@@ -177,15 +191,16 @@ class ReferenceModelController(DiscreteController):
     """U_s = M*~(q) r0 + b*~(q, qd) with a PT2 / PT1 reference model, seed 000 §5.1.
 
     model:   the controller's `RobotModel`.
-    kind:    "PT2" (eq. 5.4, 5.9) or "PT1" (eq. 5.6, 5.10).
+    kind:    "PT2" (eq. 5.4, 5.9), "PT1" (eq. 5.6, 5.10) or "general" (5.2, 5.3).
     T:       time constant(s) T_i [s], scalar or (n,).
-    d:       damping d_i (PT2), scalar or (n,).
+    d:       damping d_i (PT2, general), scalar or (n,).
+    b1, b2:  the general model's b_1,i [1/s] and b_2,i (>= 0), scalar or (n,).
     pt1_qd:  "difference" | "setpoint": where PT1 takes qd_d from (module docstring).
     dt:      sampling period h [s].
     """
 
-    def __init__(self, model: RobotModel, *, kind: str = "PT2", T=0.1, d=1.0,
-                 pt1_qd: str = "difference", dt: float = 1e-3) -> None:
+    def __init__(self, model: RobotModel, *, kind: str = "PT2", T=0.1, d=1.0, b1=0.0,
+                 b2=0.0, pt1_qd: str = "difference", dt: float = 1e-3) -> None:
         if pt1_qd not in ("difference", "setpoint"):
             raise ValueError(f"pt1_qd must be 'difference' or 'setpoint', got {pt1_qd!r}")
         self.model = model
@@ -195,20 +210,25 @@ class ReferenceModelController(DiscreteController):
         self.kind = self._kind(kind)
         self.T = self._vec("T", T)
         self.d = self._vec("d", d)
+        self.b1 = self._vec("b1", b1, zero=True)
+        self.b2 = self._vec("b2", b2, zero=True)
         self._start_at_rest()
 
     # -- tuning ---------------------------------------------------------------
     @staticmethod
     def _kind(kind: str) -> str:
-        k = str(kind).upper()
+        k = "general" if str(kind).lower() == "general" else str(kind).upper()
         if k not in _KINDS:
             raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
         return k
 
-    def _vec(self, name: str, v) -> np.ndarray:
-        a = np.array(np.broadcast_to(np.asarray(v, dtype=float), (self.n,)))
-        if not np.all(np.isfinite(a)) or np.any(a <= 0):
-            raise ValueError(f"{name} must be finite and > 0, got {v}")
+    def _vec(self, name: str, v, zero: bool = False) -> np.ndarray:
+        try:
+            a = np.array(np.broadcast_to(np.asarray(v, dtype=float), (self.n,)))
+        except ValueError:
+            raise ValueError(f"{name} must be a scalar or ({self.n},), got {v}") from None
+        if not np.all(np.isfinite(a)) or np.any(a < 0 if zero else a <= 0):
+            raise ValueError(f"{name} must be finite and {'>= 0' if zero else '> 0'}, got {v}")
         return a
 
     def _derive(self) -> None:
@@ -234,10 +254,11 @@ class ReferenceModelController(DiscreteController):
         T, h = self.T, self.dt
         self.A0 = 1.0 / T**2
         self.B0 = self.A0.copy()
-        self.B2 = np.zeros(self.n)
-        if self.kind == "PT2":
+        general = self.kind == "general"  # (5.2) with b1, b2; its PT2 part is the PT2's F
+        self.B2 = self.b2.copy() if general else np.zeros(self.n)
+        if self.kind in ("PT2", "general"):
             self.A1 = 2.0 * self.d / T
-            self.B1 = np.zeros(self.n)
+            self.B1 = self.b1.copy() if general else np.zeros(self.n)
             self._Phi, self._Gam = pt2_zoh(self.A0, self.A1, h)
             P, G = self._Phi, self._Gam
             # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 q_ref, 5 qd_ref
@@ -275,11 +296,13 @@ class ReferenceModelController(DiscreteController):
         return {k: getattr(self, k).copy() for k in ("A0", "A1", "B0", "B1", "B2")}
 
     def set_gains(self, **gains) -> None:
-        """Change T, d (scalar shared or (n,)) and/or kind live, without a reset."""
+        """Change T, d, b1, b2 (scalar shared or (n,)) and/or kind live, without a reset."""
         new = {}
         for k, v in gains.items():
             if k in ("T", "d"):
                 new[k] = self._vec(k, v)
+            elif k in ("b1", "b2"):
+                new[k] = self._vec(k, v, zero=True)
             elif k == "kind":
                 new[k] = self._kind(v)
             else:
@@ -288,11 +311,12 @@ class ReferenceModelController(DiscreteController):
         for k, v in new.items():
             setattr(self, k, v)
         self._derive()
-        if self.kind != old_kind and self.kind == "PT2":
+        if (old_kind == "PT1") != (self.kind == "PT1") and old_kind == "PT1":
             # the ghost arm keeps its place and the PT1 velocity it last showed
             self._x = np.concatenate((self._qR, self.signals()["qd_ref"]))
-        elif self.kind != old_kind:
+        elif (old_kind == "PT1") != (self.kind == "PT1"):
             self._qR = self._x[:self.n]  # PT1 goes on from the PT2's q_ref
+        # PT2 <-> general: the PT2 part z = (z, z') goes on as it is
 
     # -- the loop ---------------------------------------------------------------
     def reset(self, meas: Measurement) -> None:
@@ -319,6 +343,8 @@ class ReferenceModelController(DiscreteController):
         if q.shape != (n,) or qd.shape != (n,) or u.shape != (n,):
             return None
         self._u = u
+        if self.kind == "general":
+            return partial(self._sample_general, q, qd, u)
         if self.kind != "PT2":
             return partial(self._sample, q, qd, u)
         # PT2, the same arithmetic as `_sample` with everything but the state looked up
@@ -344,6 +370,9 @@ class ReferenceModelController(DiscreteController):
     def _sample(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray, t: float,
                 ref: Setpoint) -> None:
         """One sample: u (n,) = M*~ r0 + b*~ (eq. 5.14) at (q, qd); q_ref one sample on."""
+        if self.kind == "general":
+            self._sample_general(q, qd, u, t, ref)
+            return
         q_d = ref.q_d
         n, ns = self.n, self._ns
         y = np.empty(self._F.shape[0])
@@ -366,11 +395,36 @@ class ReferenceModelController(DiscreteController):
         self.model.inverse_into(q, qd, y[:n], y[4 * n:] if ns else None, u)
         self._u = u
 
+    def _sample_general(self, q: np.ndarray, qd: np.ndarray, u: np.ndarray, t: float,
+                        ref: Setpoint) -> None:
+        """One sample of the general model (5.2)/(5.3): u (n,) = M*~ r0 + b*~ (5.14)."""
+        q_d, qd_d, qdd_d = ref.q_d, ref.qd_d, ref.qdd_d
+        n, x = self.n, self._x
+        z, zd = x[:n], x[n:]
+        # (5.11), B0 = A0 (the error as the difference q_d - q)
+        r0 = self.B2 * qdd_d + self.B1 * qd_d + self.B0 * (q_d - q) - self.A1 * qd
+        # the reference model's response: its PT2 part z (z'' + A1 z' + A0 z = A0 q_d) and
+        # the numerator (b0 + b1 s + b2 s^2) on top (module docstring)
+        zdd = self.A0 * (q_d - z) - self.A1 * zd
+        c = (self.B1 - self.A1 * self.B2) / self.A0
+        q_ref = self.B2 * q_d + c * zd + (1.0 - self.B2) * z
+        qd_ref = self.B2 * qd_d + c * zdd + (1.0 - self.B2) * zd
+        e = q_ref - q
+        self._shown = ("general", np.concatenate((q_ref, qd_ref)), np.concatenate((r0, e)))
+        # z one sample on: the exact ZOH of the PT2 part, q_d held
+        P, G = self._Phi, self._Gam
+        self._x = np.concatenate((P[:, 0, 0] * z + P[:, 0, 1] * zd + G[:, 0] * q_d,
+                                  P[:, 1, 0] * z + P[:, 1, 1] * zd + G[:, 1] * q_d))
+        self._q_d_prev = q_d.copy()
+        sigma = np.sign(self.model.input_map.T_G_inv @ qd) if self._coulomb else None
+        self.model.inverse_into(q, qd, r0, sigma, u)
+        self._u = u
+
     def signals(self) -> dict[str, np.ndarray | float]:
         # views, valid until the next sample (`Controller.signals`): bound to a loop the
         # controller writes its two product buffers in turn, and _u is the plant's input
         kind, x, y = self._shown
         n = self.n
-        q_ref, qd_ref = (x[:n], x[n:]) if kind == "PT2" else (x, y[3 * n:4 * n])
+        q_ref, qd_ref = (x[:n], x[n:]) if kind != "PT1" else (x, y[3 * n:4 * n])
         return {"q_ref": q_ref, "qd_ref": qd_ref, "e": y[n:2 * n],
                 "r0": y[:n], "U_s": self._u, "u": self._u}

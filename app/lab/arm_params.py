@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -26,10 +27,12 @@ from app.arm.robot import Robot
 from app.lab.spec import Param, Params, Shape
 from app.robots import shared
 
-__all__ = ["dh_params", "joint_params", "joints_from_sliders", "robot_from_sliders",
-           "robot_param", "robot_sliders"]
+__all__ = ["PLANT_GROUP", "dh_params", "joint_params", "joints_from_sliders", "per_joint_params",
+           "plant_params",
+           "per_joint_values", "robot_from_sliders", "robot_param", "robot_sliders"]
 
 KEYS = ("q", "theta", "d", "a", "alpha")
+PLANT_GROUP = "Plant (unknown to the controller)"
 
 
 def robot_sliders(name: str, n_max: int = 6, dh: bool = True) -> dict[str, float]:
@@ -77,6 +80,53 @@ def dh_params(default: str, n_max: int = 6) -> tuple[Param, ...]:
                 Param(f"alpha{i}", f"α{i}", "deg", -180.0, 180.0, 1.0, d0[f"alpha{i}"],
                       f"twist about x_{i}, (3.1)", **kw)]
     return tuple(out)
+
+
+def per_joint_params(name: str, label: str, unit: str, lo: float, hi: float, step: float,
+                     default: float | Sequence[float], doc: str, n_max: int = 6,
+                     **kw) -> tuple[Param, ...]:
+    """``name``1 .. ``name``n_max: one slider per joint (``joint=i``: a joint the robot lacks
+    has none), e.g. the diagonal entries T_i of seed 000 (5.9); ``default`` one value for
+    all or one per joint.
+
+    >>> [(p.name, p.label, p.joint, p.default) for p in per_joint_params(
+    ...     "T", "T", "s", 0.01, 1, 0.01, (0.05, 0.1), "time constant", 2)]
+    [('T1', 'T1', 1, 0.05), ('T2', 'T2', 2, 0.1)]
+    """
+    values = [default] * n_max if np.isscalar(default) else list(default)
+    if len(values) != n_max:
+        raise ValueError(f"{name}: need {n_max} defaults, got {len(values)}")
+    return tuple(Param(f"{name}{i}", f"{label}{i}", unit, lo, hi, step, values[i - 1],
+                       f"{doc}, joint {i}", joint=i, **kw) for i in range(1, n_max + 1))
+
+
+def per_joint_values(params: Params, name: str, n: int, switch: str = "per_joint") -> Any:
+    """params[name] (shared by all joints) or, with ``params[switch]`` on, the (n,) values
+    of ``name``1 .. ``name``n (`per_joint_params`).
+
+    >>> per_joint_values({"T": 0.1, "per_joint": False}, "T", 2)
+    0.1
+    >>> per_joint_values({"T": 0.1, "T1": 0.2, "T2": 0.3, "per_joint": True}, "T", 2).tolist()
+    [0.2, 0.3]
+    """
+    if not params.get(switch, False):
+        return params[name]
+    return np.array([params[f"{name}{i}"] for i in range(1, n + 1)], dtype=float)
+
+
+def plant_params(payload: float = 0.0, model_error: bool = True,
+                 payload_doc: str = "point mass at the flange, added to the plant only",
+                 group: str = PLANT_GROUP) -> tuple[Param, ...]:
+    """What the plant has and its controller does not know (route "plant"): the payload
+    m_L [kg] at the flange and, with ``model_error``, the factor M / M~ on the plant's link
+    masses and inertias (`app.lab.sim_runtime.ArmSimRuntime.plant_robot`)."""
+    out = (Param("payload", "m_L", "kg", 0.0, 20.0, 0.1, payload, payload_doc, route="plant",
+                 group=group),)
+    if model_error:
+        out += (Param("model_error", "M / M̃", "", 0.5, 2.0, 0.05, 1.0, "plant link masses and "
+                      "inertias scaled by this factor; the controller keeps its nominal model",
+                      route="plant", group=group),)
+    return out
 
 
 def robot_from_sliders(params: Params) -> Robot:

@@ -5,13 +5,15 @@
 [('line', 'locus', (None, 0, 0)), ('marker', 'poles', (0, 0))]
 >>> [s.label for s in joints_plot("e", "Error", "rad", "e", 2).series]
 ['e1', 'e2']
+>>> [(s.x.index, s.y.index) for s in progress_plot("path", "Path", "s", 3).series]
+[((0,), (1,)), ((0,), (2,)), ((0,), (0,))]
 """
 
 from __future__ import annotations
 
 from app.lab.spec import Pick, Plot, Series, XYPlot, XYSeries
 
-__all__ = ["joints_plot", "root_locus_plot"]
+__all__ = ["joints_plot", "progress_plot", "root_locus_plot"]
 
 
 def joints_plot(signal: str, title: str, unit: str, label: str, joints: int = 6,
@@ -37,3 +39,17 @@ def root_locus_plot(id: str, title: str, locus: str = "locus", poles: str = "pol
 
     return XYPlot(id, title, "Re", unit, "Im", unit,
                   (*map(branch, range(branches)), *map(pole, range(branches))), equal=True)
+
+
+def progress_plot(id: str, title: str, progress: str, joints: int = 6,
+                  window_s: float | None = 4.0) -> XYPlot:
+    """s_j against s_1 from the history of a per-joint progress signal (`app.lab.paths`),
+    j = 2 .. ``joints``, over the last ``window_s`` seconds, and s_1 against itself: the
+    diagonal, on which they lie while the joints move in step; equal axes. The page's
+    shape drops the joints the robot lacks."""
+    def joint(j: int) -> XYSeries:
+        return XYSeries(Pick(progress, (0,)), Pick(progress, (j,)), f"s{j + 1}", "points")
+
+    line = XYSeries(Pick(progress, (0,)), Pick(progress, (0,)), "s_j = s_1", dashed=True)
+    return XYPlot(id, title, "s_1", "", "s_j", "", (*map(joint, range(1, joints)), line),
+                  equal=True, window_s=window_s)

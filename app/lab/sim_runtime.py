@@ -41,6 +41,7 @@ from app.arm.dh import world_frames
 from app.arm.robot import Robot
 from app.control.base import Controller, Measurement, Setpoint
 from app.control.model import RobotModel
+from app.lab.paths import Trail
 from app.lab.runtime import LabRuntime
 from app.lab.scene import ArmScene
 from app.lab.spec import ParamError, Route, SceneNode, Shape
@@ -54,6 +55,9 @@ __all__ = ["ArmSimRuntime", "SimRuntime", "same_geometry", "same_robot"]
 GHOST_COLOR = (30, 150, 80)
 GHOST_OPACITY = 0.45
 PAYLOAD_COLOR = (200, 60, 60)
+TRAIL_COLOR = (220, 120, 20)
+PATH_COLOR = (40, 40, 40)
+TRAIL_EVERY = 5  # records per trail point (50 Hz at the default 4 ms)
 
 
 class SimRuntime(LabRuntime):
@@ -260,10 +264,17 @@ class ArmSimRuntime(SimRuntime):
     The spec declares units for the RV6 drive (U_s [V]); on a robot without a drive the
     page shows torque units (`app.lab.spec.direct_drive_unit`), or ``drive_units``
     (signal -> unit) where that rule does not fit.
+
+    Paths (`app.lab.paths`): with ``trail_seconds`` > 0 the scene has the polyline
+    "tcp_trail", the TCP's last ``trail_seconds`` (a point every ``TRAIL_EVERY`` records);
+    with ``path_node`` the polyline "tcp_path", the world points `reference_path` gives
+    (the path the TCP should follow). Both are dynamic nodes (`scene_data`).
     """
 
     ghost_signal: str | None = None
     drive_units: Mapping[str, str] = {}
+    trail_seconds: float = 0.0
+    path_node: bool = False
 
     # -- the three small builders ----------------------------------------------------
     def robot_of(self, params: Mapping[str, Any]) -> Robot:
@@ -283,6 +294,11 @@ class ArmSimRuntime(SimRuntime):
     def hidden(self, params: Mapping[str, Any]) -> set[str]:
         """Parameters without effect for ``params`` (default: none)."""
         return set()
+
+    def reference_path(self) -> np.ndarray:
+        """(M, 3) world points [m] of the path the TCP should follow, drawn as "tcp_path"
+        when ``path_node`` is set (a lab that sets it overrides this)."""
+        raise NotImplementedError(f"{type(self).__name__} sets path_node but gives no path")
 
     # -- SimRuntime builders from them -------------------------------------------------
     @property
@@ -320,8 +336,15 @@ class ArmSimRuntime(SimRuntime):
     def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
               q0: np.ndarray) -> None:
         self._truth: tuple[Any, float, RobotModel] | None = None
+        self.trail = Trail(max(2, round(self.trail_seconds / (TRAIL_EVERY * self.record_period))),
+                           TRAIL_EVERY) if self.trail_seconds > 0 else None
         super().start(plant, controller, scenario, q0)
         self._scene()
+
+    def _record(self, t: float, meas: Measurement, ref: Setpoint, u: np.ndarray) -> None:
+        if self.trail is not None:
+            self.trail.add(self.plant.tcp()[:3, 3])
+        super()._record(t, meas, ref, u)
 
     def _scene(self) -> None:
         self.arm = ArmScene(self.plant.robot)
@@ -340,6 +363,8 @@ class ArmSimRuntime(SimRuntime):
         if self.plant.payload_mass != mass:
             self.set_payload(mass)
         super().restart()
+        if self.trail is not None:
+            self.trail.clear()
 
     def set_payload(self, mass: float) -> None:
         """Change the plant's payload [kg] now (the controller is not told)."""
@@ -375,7 +400,23 @@ class ArmSimRuntime(SimRuntime):
         if self.plant.payload_mass > 0.0:
             nodes.append(SceneNode("payload", "sphere", (1.8 * self.arm.radius,),
                                    PAYLOAD_COLOR, label="payload"))
+        if self.trail is not None:
+            nodes.append(SceneNode("tcp_trail", "polyline", (0.004,), TRAIL_COLOR))
+        if self.path_node:
+            nodes.append(SceneNode("tcp_path", "polyline", (0.002,), PATH_COLOR, style="dashed"))
         return nodes
+
+    def scene_data(self) -> dict[str, np.ndarray | str]:
+        """The TCP trail (at least two points: the TCP now, twice, before any record) and
+        the reference path, (M, 3) world points [m]."""
+        out: dict[str, np.ndarray | str] = {}
+        if self.trail is not None:
+            pts = self.trail.points()
+            out["tcp_trail"] = pts if len(pts) >= 2 else np.repeat(
+                self.plant.tcp()[None, :3, 3], 2, axis=0)
+        if self.path_node:
+            out["tcp_path"] = self.reference_path()
+        return out
 
     def scene_poses(self) -> dict[str, np.ndarray]:
         names = [n.name for n in self.scene_nodes()]
@@ -392,4 +433,7 @@ class ArmSimRuntime(SimRuntime):
             parts.append(self.ghost.pose_array(F))
         if self.plant.payload_mass > 0.0:
             parts.append(self.plant.payload_pose()[None])
+        paths = (self.trail is not None) + self.path_node  # polylines in world coordinates
+        if paths:
+            parts.append(np.broadcast_to(np.eye(4), (paths, 4, 4)))
         return np.concatenate(parts) if len(parts) > 1 else parts[0]

@@ -150,11 +150,13 @@ class Param:
              (`LabSpec.shaped`) while the robot has fewer joints; None: not per joint.
     per_joint: how the joint's kind shapes unit and range (`PerJoint`); "index" needs no
              ``joint``.
-    implies: per option of a choice, the values other parameters take when this one is
-             switched to it, unless the same change names them (a controller switch
-             brings gains that suit it: link-PD comes with K_P below k).
-    hides:   per option of a choice, the parameters without effect while it is chosen
-             (feedback linearization hides the PD gains): `LabSpec.hidden`.
+    implies: per option of a choice (or True / False of a bool), the values other
+             parameters take when this one is switched to it, unless the same change
+             names them (a controller switch brings gains that suit it: link-PD comes
+             with K_P below k).
+    hides:   per option of a choice (or True / False of a bool), the parameters without
+             effect while it is chosen (feedback linearization hides the PD gains; a
+             "per joint" switch the shared T): `LabSpec.hidden`.
     """
 
     name: str
@@ -178,8 +180,9 @@ class Param:
     def __post_init__(self) -> None:
         if self.scale == "log" and not (self.kind in ("float", "int") and self.min > 0):
             raise ValueError(f"{self.name}: a log-scale slider needs a number range above 0")
+        allowed = (True, False) if self.kind == "bool" else self.options
         for option in (*self.implies, *self.hides):
-            if option not in self.options:
+            if option not in allowed or (self.kind == "bool") != isinstance(option, bool):
                 raise ValueError(f"{self.name}: implies or hides names {option!r}, not an option")
 
     @property
@@ -731,6 +734,11 @@ class LabSpec:
         ...     Param("K", "K", "", 0, 1, 0.1, 0.5)), ())
         >>> sorted(spec.hidden({"law": "FL"})), sorted(spec.hidden({"law": "PD"}))
         (['K'], [])
+        >>> switch = Param("each", "per joint", "", 0, 1, 1, False, kind="bool",
+        ...                hides={False: ("K1",), True: ("K",)})
+        >>> ks = (Param("K", "K", "", 0, 1, 0.1, 0.5), Param("K1", "K1", "", 0, 1, 0.1, 0.5))
+        >>> sorted(LabSpec("y", "", "", "", "", (switch, *ks), ()).hidden({"each": True}))
+        ['K']
         """
         return frozenset(x for p in self.params if p.hides
                          for x in p.hides.get(params.get(p.name), ()))

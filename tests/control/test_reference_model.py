@@ -170,3 +170,68 @@ def test_switching_pt2_to_pt1_live_gives_no_kick():
     ctrl.set_gains(kind="PT1")
     ctrl.update(Measurement(1e-3, q, np.zeros(2)), Setpoint.hold(q_d))
     np.testing.assert_allclose(ctrl.signals()["r0"], (q_d - q) / 0.1**2, atol=1e-9)
+
+
+def quintic_setpoint(q0: np.ndarray, delta: np.ndarray, tf: float):
+    """q_d(t) = q0 + delta s(t/tf), s = 10 x^3 - 15 x^4 + 6 x^5 (seed 001 §4.3.2), written out."""
+    def setpoint(t: float) -> Setpoint:
+        x = min(max(t / tf, 0.0), 1.0)
+        s = 10 * x**3 - 15 * x**4 + 6 * x**5
+        sd = (30 * x**2 - 60 * x**3 + 30 * x**4) / tf if t < tf else 0.0
+        sdd = (60 * x - 180 * x**2 + 120 * x**3) / tf**2 if t < tf else 0.0
+        return Setpoint(q0 + delta * s, delta * sd, delta * sdd)
+    return setpoint
+
+
+def test_general_model_with_b_zero_is_the_pt2():
+    """(5.2) with b1 = b2 = 0 is (5.4): the same U_s and q_ref sample by sample."""
+    m = RobotModel(load("planar-2r"))
+    pt2 = ReferenceModelController(m, kind="PT2", T=[0.1, 0.2], d=[0.7, 1.0])
+    gen = ReferenceModelController(m, kind="general", T=[0.1, 0.2], d=[0.7, 1.0])
+    sp = quintic_setpoint(np.zeros(2), np.array([0.4, -0.3]), 0.5)
+    rng = np.random.default_rng(1)
+    for c in (pt2, gen):
+        c.reset(Measurement(0.0, np.zeros(2), np.zeros(2)))
+    for k in range(50):
+        meas = Measurement(k * 1e-3, 0.01 * rng.standard_normal(2), rng.standard_normal(2))
+        u1, u2 = pt2.update(meas, sp(k * 1e-3)), gen.update(meas, sp(k * 1e-3))
+        np.testing.assert_allclose(u2, u1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(gen.signals()["q_ref"], pt2.signals()["q_ref"], atol=1e-14)
+
+
+def test_b2_one_b1_a1_tracks_a_quintic_exactly_while_the_pt2_lags_by_2dT_qd(sim):
+    """Seed 000 §5.1 (5.2)/(5.3), §5.2 (5.16): B2 = I, B1 = A1, B0 = A0 gives
+    e'' + A1 e' + A0 e = 0 for e = q_d - q: from rest on q_d the error stays at the
+    sampling floor (the zero-order hold delays r0 by h/2: an acceleration error of about
+    jerk h/2, which the error dynamics turn into at most jerk h/(2 A0)); the PT2 with the same T, d lags by 2 d T qd_d at constant speed
+    (the ramp error of 1/(1 + 2 d T s + T^2 s^2)), here near the quintic's mid-move
+    where qdd_d = 0."""
+    robot = load("planar-2r")
+    T, d, tf = 0.05, 1.0, 1.0
+    q0, delta = robot.pose("home"), np.array([0.6, -0.4])
+    sp = quintic_setpoint(q0, delta, tf)
+    gen = ReferenceModelController(RobotModel(robot), kind="general", T=T, d=d,
+                                   b1=2 * d / T, b2=1.0)
+    res = sim.run_loop(sim.rigid_rhs(robot), gen, q0, sp, 1.2, signals=("q_ref",))
+    q_d = np.array([sp(t).q_d for t in res["t"]])
+    jerk = 60.0 * np.abs(delta).max() / tf**3  # the quintic's largest third derivative
+    assert np.max(np.abs(q_d - res["q"])) < jerk * gen.dt / (2 * gen.A0[0]) < 1e-4
+    np.testing.assert_allclose(res["q_ref"], q_d, atol=1e-12)  # Q/Q_d = 1: q_ref = q_d
+    pt2 = ReferenceModelController(RobotModel(robot), kind="PT2", T=T, d=d)
+    res = sim.run_loop(sim.rigid_rhs(robot), pt2, q0, sp, 1.2)
+    mid = np.argmin(np.abs(res["t"] - tf / 2))
+    lag = q_d[mid] - res["q"][mid]
+    # for a polynomial q_d the PT2's error (after its transient) is the finite series
+    # E/Q_d = 1 - 1/(1 + b s + a s^2) = sum_k c_k s^k (b = 2 d T, a = T^2): c_1 = b,
+    # c_2 = a - b^2, c_3 = b^3 - 2 a b, ...; at mid-move qdd_d = 0, the jerk -30 delta/tf^3
+    a, b = T * T, 2 * d * T
+    g = [1.0, -b]
+    for _ in range(4):
+        g.append(-b * g[-1] - a * g[-2])
+    x = 0.5  # q_d^(k) at mid-move, k = 1..5, of q0 + delta s(t/tf)
+    derivs = [30 * x**2 - 60 * x**3 + 30 * x**4, 60 * x - 180 * x**2 + 120 * x**3,
+              60 - 360 * x + 360 * x**2, -360 + 720 * x, 720.0]
+    series = sum(-g[k] * derivs[k - 1] / tf**k for k in range(1, 6)) * delta
+    np.testing.assert_allclose(lag, series, rtol=2e-3)
+    qd_mid = sp(res["t"][mid]).qd_d
+    np.testing.assert_allclose(lag, 2 * d * T * qd_mid, rtol=0.08)  # its leading term

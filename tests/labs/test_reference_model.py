@@ -7,13 +7,14 @@ step responses of the PT2 (5.5) and the PT1 (5.7), and their rise times.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
 from app.arm.dh import world_frames
 from app.robots import load
-from app.session import Session
+from app.session import Session, lab_spec
 
 STEP_DEG = 10.0
 
@@ -134,8 +135,8 @@ def test_a_payload_is_drawn_at_the_flange():
     s.set(payload=5.0)
     s.run(0.2)
     _, nodes = s.scene_nodes()
-    assert nodes[-1].name == "payload"
-    tip = s.scene_pose_array()[-1]
+    names = [n.name for n in nodes]
+    tip = s.scene_pose_array()[names.index("payload")]
     K6 = world_frames(load("articulated-6r"), s.state()["q"])[-1]
     np.testing.assert_allclose(tip[:3, 3], K6[:3, 3], atol=1e-9)
 
@@ -158,9 +159,170 @@ def test_planar_2r_pages_show_two_joints_with_data_and_torques_in_newton_metres(
     s = Session.open("reference-model", robot="planar-2r")
     s.run(0.5)
     plots = {p.id: p for p in s.spec.plots}
-    assert set(plots) == {"q1", "q2", "e", "U_s"}
+    assert set(plots) == {"q1", "q2", "e", "U_s", "path"}
+    assert [(x.x.index, x.y.index) for x in plots["path"].series] == [((0,), (1,)), ((0,), (0,))]
     assert [x.index for x in plots["e"].series] == [0, 1] == [x.index for x in plots["U_s"].series]
     assert plots["U_s"].unit == "N m" and plots["q1"].unit == plots["e"].unit == "deg"
     h = s.history_arrays(["e", "U_s"])
     assert h["e"].shape[1] == 2 and np.all(np.isfinite(h["U_s"]))
     assert plots["e"].scale == pytest.approx(180.0 / math.pi)
+
+
+# -- the §5 gaps: per-joint T_i, d_i; the general model; path tracking; Fig. 5.2/5.3 ----------
+
+def test_per_joint_time_constants_give_each_joint_its_own_pt2():
+    """(5.9)/(5.10) are diagonal: with "per joint" each joint answers like its own
+    1/(1 + 2 d_i T_i s + T_i^2 s^2); the shared T, d are hidden then (and the T_i while the
+    switch is off), and a hidden slider is refused."""
+    s = Session.open("reference-model", robot="planar-2r")
+    shown = {p.name for p in s.spec.params}
+    assert {"T", "d"} <= shown and not {"T1", "d1", "T2"} & shown
+    with pytest.raises(ValueError):
+        s.set(T1=0.05)
+    t, q, _ = step_response("planar-2r", kind="PT2", per_joint=True, T1=0.05, T2=0.2, d1=0.6,
+                            d2=1.0)
+    D = math.radians(STEP_DEG)
+    for i, (T, d) in enumerate(((0.05, 0.6), (0.2, 1.0))):
+        assert np.abs(q[:, i] - q[0, i] - D * pt2_step(t, T, d)).max() / D < 0.01, i
+    s.set(per_joint=True)
+    shown = {p.name for p in s.spec.params}
+    assert {"T1", "T2", "d1", "d2"} <= shown and not {"T", "d", "T3"} & shown
+
+
+def quintic(t: np.ndarray, D: float, tf: float, k: int) -> np.ndarray:
+    """k-th derivative of the scenario's first move q0 -> q0 + D (rest to rest in tf, seed 001
+    §4.3.2: s = 10 x^3 - 15 x^4 + 6 x^5), written out here; 0 after the move."""
+    x = np.clip(t / tf, 0.0, 1.0)
+    s = [10 * x**3 - 15 * x**4 + 6 * x**5, 30 * x**2 - 60 * x**3 + 30 * x**4,
+         60 * x - 180 * x**2 + 120 * x**3, 60 - 360 * x + 360 * x**2][k]
+    return np.where(t < tf, D * s / tf**k, D * (k == 0))
+
+
+def quintic_run(robot: str, kind: str, **params) -> tuple[np.ndarray, np.ndarray]:
+    """(t, q_d - q) over the first quintic move and its dwell (P = 4 s: a 2 s move)."""
+    s = Session.open("reference-model", robot=robot, kind=kind, trajectory="quintic",
+                     period=4.0, **params)
+    s.run(3.9)
+    assert not s.paused
+    h = s.history_arrays(["q", "q_d"])
+    return h["t"], h["q_d"] - h["q"]
+
+
+def test_general_model_b2_one_b1_a1_tracks_a_quintic_at_the_integration_floor():
+    """Seed 000 (5.2)/(5.3) with B2 = I, B1 = A1 (b1/a1 = b2 = 1), B0 = A0: q_ref = q_d and
+    e'' + A1 e' + A0 e = 0 ((5.16)), so e = q_d - q stays at the integration floor, < 1e-4
+    rad on a 20° move in 2 s at T = 0.1 s. The floor is MuJoCo's semi-implicit Euler
+    (positions advanced with the new velocity, h^2/2 q'' too far per step h): in the
+    sampled loop it drives the error dynamics as e'' + A1 e' + A0 e = -(h/2) A1 q_d''
+    (derived from the discrete loop), integrated here with scipy; they agree to 0.2 %."""
+    from scipy.integrate import solve_ivp
+
+    t, e = quintic_run("planar-2r", "general")
+    D, tf, h, T, d = math.radians(20.0), 2.0, 1e-3, 0.1, 1.0
+    A0, A1 = 1 / T**2, 2 * d / T
+    floor = solve_ivp(lambda x, y: [y[1], -h / 2 * A1 * quintic(np.array([x]), D, tf, 2)[0]
+                                    - A1 * y[1] - A0 * y[0]],
+                      (0.0, t[-1]), [0.0, 0.0], t_eval=t, max_step=1e-3, rtol=1e-10,
+                      atol=1e-14).y[0]
+    assert 2e-5 < np.abs(e).max() < 1e-4
+    np.testing.assert_allclose(e, np.repeat(floor[:, None], 2, 1),
+                               atol=2e-3 * np.abs(floor).max())
+
+
+def test_the_pt2_with_the_same_T_d_lags_a_quintic_by_about_2dT_qd():
+    """The PT2 (5.5) behind the same quintic: at mid-move (q_d'' = 0) the lag is
+    2 d T q_d' + (b^3 - 2 a b) q_d''' + ... (a = T^2, b = 2 d T: the series of
+    1 - 1/(1 + b s + a s^2), exact for a polynomial q_d once the transient has gone),
+    7 % below its leading term 2 d T q_d' here, and 1000 times the general model's error."""
+    t, e = quintic_run("planar-2r", "PT2")
+    D, tf, T, d = math.radians(20.0), 2.0, 0.1, 1.0
+    a, b = T * T, 2 * d * T
+    g = [1.0, -b]
+    for _ in range(4):
+        g.append(-b * g[-1] - a * g[-2])
+    k = int(np.argmin(np.abs(t - tf / 2)))
+    tk = t[k:k + 1]
+    series = sum(-g[j] * quintic(tk, D, tf, j)[0] for j in range(1, 4))
+    series += -g[4] * (-360 + 720 * 0.5) * D / tf**4 - g[5] * 720 * D / tf**5
+    lag = e[k]
+    np.testing.assert_allclose(lag, series, rtol=2e-3)
+    leading = 2 * d * T * quintic(tk, D, tf, 1)[0]
+    assert lag == pytest.approx([0.93 * leading] * 2, rel=0.02)
+    _, e_general = quintic_run("planar-2r", "general")
+    assert np.abs(lag).min() > 1000 * np.abs(e_general).max()
+
+
+def test_exact_tracking_on_the_geared_arm_holds_for_the_main_axes_the_wrist_sticks_first():
+    """articulated-6r, the same move on every joint: joints 1-3 track at the floor (< 1e-4
+    rad while moving, as planar-2r); the wrist joints 4-6 stick at the start of the move,
+    held by their motors' Coulomb friction (M_R of (4.7)) that b*'s sign(Omega) term cannot
+    cancel while Omega = 0: up to about 11 mrad in the first 0.6 s, below 0.2 mrad from 1 s
+    on — still five times less than the PT2's 61 mrad lag at mid-move."""
+    t, e = quintic_run("articulated-6r", "general")
+    _, e_pt2 = quintic_run("articulated-6r", "PT2")
+    moving = t < 2.0
+    assert np.abs(e[moving, :3]).max() < 1e-4
+    wrist = np.abs(e[:, 3:])
+    assert 5e-3 < wrist.max() < 0.2 * np.abs(e_pt2[np.argmin(np.abs(t - 1.0))]).min()
+    assert t[np.unravel_index(np.argmax(wrist), wrist.shape)[0]] < 0.6
+    assert wrist[(t > 1.0) & moving].max() < 2e-4
+
+
+def segment_distance(P: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """(M,) distance of each point P (M, 3) to the polyline L (K, 3)."""
+    A, AB = L[:-1], np.diff(L, axis=0)
+    x = np.clip(np.einsum("mkj,kj->mk", P[:, None] - A, AB) / np.einsum("kj,kj->k", AB, AB),
+                0.0, 1.0)
+    return np.linalg.norm(P[:, None] - (A + x[..., None] * AB), axis=2).min(axis=1)
+
+
+@pytest.mark.parametrize("robot,own", [("articulated-6r", {"T1": 0.05, "T3": 0.3}),
+                                       ("planar-2r", {"T1": 0.05, "T2": 0.3})])
+def test_the_same_dynamics_for_all_joints_keeps_the_arm_on_the_joint_space_line(robot, own):
+    """Seed 000 §5.1: "For all joint motions the same dynamic can be chosen. This improves
+    the tracking quality of a path." With shared T, d the normalised step responses
+    s_i = (q_i - q_0,i)/Δq_i of all joints coincide (spread < 1e-3: the joint-space
+    straight line) and the TCP trail lies on that line's image (within 0.5 mm, forward
+    kinematics of app.arm here); with different T_i they part (spread > 0.5) and the trail
+    leaves the image by centimetres."""
+    robot_model = load(robot)
+    for per_joint, values in ((False, {}), (True, own)):
+        s = Session.open("reference-model", robot=robot, per_joint=per_joint, **values)
+        s.run(3.0)
+        h = s.history_arrays(["s", "q", "spread"])
+        q0 = h["q"][0]
+        D = np.radians(STEP_DEG * 2)  # default amplitude 20°, every joint
+        s_ref = (h["q"] - q0) / D
+        np.testing.assert_allclose(h["s"], s_ref, atol=1e-12)
+        spread = np.ptp(s_ref, axis=1).max()
+        assert h["spread"].max() == pytest.approx(spread, abs=1e-12)
+        line = np.array([world_frames(robot_model, q0 + x * D * np.ones(q0.size))[-1][:3, 3]
+                         for x in np.linspace(0.0, 1.0, 201)])
+        _, nodes = s.scene_nodes()
+        assert {"tcp_trail", "tcp_path"} <= {n.name for n in nodes if n.dynamic}
+        trail = np.asarray(s.scene_data()["tcp_trail"])
+        off = segment_distance(trail, line).max()
+        if per_joint:
+            assert spread > 0.5 and off > 0.03, (spread, off)
+        else:
+            assert spread < 1e-3 and off < 5e-4, (spread, off)
+            assert segment_distance(np.asarray(s.scene_data()["tcp_path"]), line).max() < 1e-9
+
+
+def test_the_page_shows_figures_5_2_and_5_3_and_points_to_cascade():
+    """The structure of the model-based controller is a figure served from static/ (an SVG,
+    offline: nothing fetched), and the missing I-term points to the cascade lab."""
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+
+    import labs
+
+    text = lab_spec("reference-model").text
+    src = re.search(r"!\[[^\]]*\]\((/static/[^)]+\.svg)\)", text).group(1)
+    path = Path(labs.__file__).resolve().parents[1] / src.lstrip("/")
+    root = ET.parse(path).getroot()
+    assert root.tag.endswith("svg")
+    body = path.read_text()
+    assert "Fig. 5.2" in body and "(5.11)" in body and "(5.14)" in body
+    assert not re.search(r"(href|src)=\"https?:", body)
+    assert "/labs/cascade/" in text and "cascade" in labs.ORDER
