@@ -1,6 +1,7 @@
 """``armlab bench labs``: how fast each lab's loop runs, and what a live session costs.
 
-For every lab (and both robots of the arm labs), one row:
+For every lab (and both robots of the arm labs; mrac also with its frozen-gain twin,
+"articulated-6r+shadow"), one row:
 - sim/wall:  simulated seconds per wall second of ``Session.run`` headless at the
              lab's physics step (1 kHz), best of ``--repeat`` runs of ``--seconds``;
 - sim/cpu:   the same per CPU second of this process (less sensitive to a busy machine);
@@ -31,6 +32,7 @@ ROWS: list[tuple[str, dict]] = [
     ("reference-model", {"robot": "articulated-6r"}),
     ("reference-model", {"robot": "planar-2r"}),
     ("mrac", {"robot": "articulated-6r"}),
+    ("mrac", {"robot": "articulated-6r", "shadow": True}),  # with the frozen-gain twin
     ("mrac", {"robot": "planar-2r"}),
     ("flexible-joint", {}),
 ]
@@ -129,7 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     for lab, params in rows:
         wall, cpu = _headless(lab, params, args.seconds, args.repeat)
         rt = _realtime(lab, params, args.repeat)
-        robot = params.get("robot", "-")
+        robot = "+".join([params.get("robot", "-"), *(k for k, v in params.items()
+                                                      if k != "robot" and v is True)])
         print(f"{lab:17s} {robot:15s} {wall:8.1f}x {cpu:7.1f}x {1e3 / wall:8.1f} "
               f"{rt:8.1f} {1e3 / rt:9.1f}")
     print("sim/wall >= 50x is the target for reference-model on articulated-6r; "

@@ -11,7 +11,8 @@ joints). For the robot in use (`app.lab.spec.Shape`):
   (rad / m, N m / N: `app.lab.spec.prismatic_unit`) and the robot's own unit where
   the spec names one for it (``shape.units``: U_s in V or τ in N m);
 - time-plot series of joints it does not have go (a chart with a series of
-  nothing but NaN draws nothing at all in uPlot: its auto range is NaN), a plot
+  nothing but NaN draws nothing at all in uPlot: its auto range is NaN), and so do
+  series of a signal named in ``hidden`` (a comparison loop switched off); a plot
   with none left goes; a plot in its signals' unit takes their shaped unit, a plot
   in degrees shows a prismatic joint in cm, and series in different units are split
   into sibling plots (one unit per plot); XY series picking a missing joint go;
@@ -107,11 +108,13 @@ def _plot(plot: Plot | XYPlot, signals: dict[str, Signal], declared: dict[str, S
     if isinstance(plot, XYPlot):
         def keeps(pick: Pick) -> bool:
             s = signals.get(pick.signal)
-            return not pick.index or s is None or not s.per_joint or s.joint_axis != 0 \
-                or _kept(pick.index[0], s)
+            return pick.signal not in shape.hidden and (
+                not pick.index or s is None or not s.per_joint or s.joint_axis != 0
+                or _kept(pick.index[0], s))
         series = tuple(x for x in plot.series if keeps(x.x) and keeps(x.y))
         return [replace(plot, series=series)] if series else []
-    series = tuple(x for x in plot.series if _kept(x.index, signals.get(x.signal)))
+    series = tuple(x for x in plot.series if _kept(x.index, signals.get(x.signal))
+                   and x.signal not in shape.hidden)
     if not series:
         return []
     follows = plot.scale == 1.0 and all(

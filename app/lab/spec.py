@@ -558,7 +558,9 @@ class Shape:
     kinds:  "R"/"P" per joint.
     lower, upper: joint limits (n,) [rad or m].
     hidden: parameters that have no effect in the current situation (the FL poles while
-            a PD runs): the page hides them and `app.session.Session.set` refuses them.
+            a PD runs): the page hides them and `app.session.Session.set` refuses them;
+            and signals without data in it (a comparison loop switched off): their plot
+            series go.
     robot:  the robot's name (refusals name it).
     drive:  False for a robot without a drive: units declared for the RV6 drive (V, V/rad,
             V s²/rad) become the torque units (`direct_drive_unit`); None: not an arm.

@@ -13,7 +13,9 @@ def test_bench_labs_prints_a_row_per_lab_with_positive_figures(capsys):
                                                     "reference-model", "mrac",
                                                     "flexible-joint")]
     assert [r[0] for r in rows] == ["euler-angles", "dh-kinematics", "reference-model",
-                                    "reference-model", "mrac", "mrac", "flexible-joint"]
+                                    "reference-model", "mrac", "mrac", "mrac", "flexible-joint"]
+    assert [r[1] for r in rows if r[0] == "mrac"] == ["articulated-6r", "articulated-6r+shadow",
+                                                      "planar-2r"]
     for r in rows:
         speed, cpu_speed, us, rt_ms, sessions = r[2:7]
         assert float(speed.rstrip("x")) > 0 and float(cpu_speed.rstrip("x")) > 0

@@ -203,9 +203,9 @@ def test_b2_one_b1_a1_tracks_a_quintic_exactly_while_the_pt2_lags_by_2dT_qd(sim)
     """Seed 000 §5.1 (5.2)/(5.3), §5.2 (5.16): B2 = I, B1 = A1, B0 = A0 gives
     e'' + A1 e' + A0 e = 0 for e = q_d - q: from rest on q_d the error stays at the
     sampling floor (the zero-order hold delays r0 by h/2: an acceleration error of about
-    jerk h/2, which the error dynamics turn into at most jerk h/(2 A0)); the PT2 with the same T, d lags by 2 d T qd_d at constant speed
-    (the ramp error of 1/(1 + 2 d T s + T^2 s^2)), here near the quintic's mid-move
-    where qdd_d = 0."""
+    jerk h/2, which the error dynamics turn into at most jerk h/(2 A0)); the PT2 with the
+    same T, d lags by the series of 1 - 1/(1 + 2 d T s + T^2 s^2), led by 2 d T qd_d (at
+    mid-move, where qdd_d = 0)."""
     robot = load("planar-2r")
     T, d, tf = 0.05, 1.0, 1.0
     q0, delta = robot.pose("home"), np.array([0.6, -0.4])

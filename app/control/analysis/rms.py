@@ -13,11 +13,14 @@ Public API
 window W [s].
 ``RunningRMS(samples, shape=())``: ``update(x) -> rms`` per sample at a fixed rate (a
 ring buffer of squares and a running sum, re-summed once per window so rounding
-cannot drift); ``RunningRMS.for_duration(window, dt)``; ``value``; ``reset()``.
+cannot drift), ``add(x)`` the same without the RMS; ``RunningRMS.for_duration(window,
+dt)``; ``value``; ``reset()``.
 Both agree sample by sample on a uniformly sampled record with W = samples * dt.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -93,18 +96,28 @@ class RunningRMS:
 
     def update(self, x) -> np.ndarray | float:
         """Add one sample (shape ``shape``) and return the RMS of the window."""
+        self.add(x)
+        return self.value
+
+    def add(self, x) -> None:
+        """Add one sample (shape ``shape``) without computing the RMS: the per-sample part of
+        `update`, for a runtime that reads `value` less often than it adds (in place, a few
+        numpy calls). Raises ValueError for a wrong shape or a non-finite entry (an entry
+        whose square overflows counts as one), and then keeps nothing."""
         x = np.asarray(x, dtype=float)
         if x.shape != self.shape:
             raise ValueError(f"x must have shape {self.shape}, got {x.shape}")
-        if not np.all(np.isfinite(x)):
-            raise ValueError("x must be finite")
         sq = x * x
-        self._sum = self._sum - self._buf[self._i] + sq
-        self._buf[self._i] = sq
-        self._i = (self._i + 1) % self.samples
-        self._count = min(self._count + 1, self.samples)
+        if not math.isfinite(sq.sum()):  # NaN / inf anywhere makes the sum so
+            raise ValueError("x must be finite")
+        i = self._i
+        self._sum += sq
+        self._sum -= self._buf[i]
+        self._buf[i] = sq
+        self._i = i + 1 if i + 1 < self.samples else 0
+        if self._count < self.samples:
+            self._count += 1
         self._since += 1
         if self._since >= self.samples:  # exact re-sum: rounding of +/- cannot accumulate
             self._sum = self._buf.sum(axis=0)
             self._since = 0
-        return self.value
