@@ -1,8 +1,8 @@
 """Flexible joint: a link driven through a torsional spring — which angle should the PD see?
 
-Seed 001 §7.7 (motor-PD stable for all gains, link-PD unstable from K_P = k) and §8.3.3
-(feedback linearization): MuJoCo's rotor and link coupled by the spring k, the PD's root
-locus over its K_P range as a state value ``locus`` (N, 4, 2), drawn with the poles.
+Seed 001 §7.7 (transfer functions, resonance; motor-PD stable for all gains, link-PD
+unstable from K_P = k), §8.1-8.3 (ad_f^k g, Frobenius, feedback linearization), §5.2 (the
+geared link): MuJoCo's rotor and link coupled by the spring k, swept by sines.
 
 >>> rt = SPEC.build(SPEC.defaults())
 >>> rt.run(0.05); rt.paused
@@ -12,47 +12,45 @@ False
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
 
 from app.control import flexible as fx
 from app.control.base import Controller, Measurement, Setpoint
+from app.lab import flexible_runtime as fr
 from app.lab.charts import root_locus_plot
-from app.lab.flexible_runtime import FlexibleSimRuntime
-from app.lab.spec import LabSpec, Param, Plot, Preset, Series, Signal
+from app.lab.spec import Action, LabSpec, Param, Plot, Preset, Series, Signal
 from app.robots.flexible_link import FLEX, FlexibleJointParams
 from app.sim.scenario import Steps
 
-TEXT = r"""### A flexible joint (seed 001 §7.7, §8.3.3)
+TEXT = r"""### A flexible joint (seed 001 §7.7, §8)
 
-Link angle $q_1$, motor angle $q_2$ (reflected through the gear), spring $k$ between them:
+Link angle $q_1$, motor angle $q_2$, spring $k$ (§5.2's geared link reflected: $\theta_m
+\leftarrow \theta_m/r$, $J_m \leftarrow r^2 J_m = J$; as $k \to \infty$ the rigid
+$(r^2J_m + J_l)\ddot\theta + Mgl\sin\theta = r\,u$):
 $$I\ddot q_1 + B_l\dot q_1 + Mgl\sin q_1 + k(q_1 - q_2) = 0, \qquad
 J\ddot q_2 + B_m\dot q_2 + k(q_2 - q_1) = u$$
-**PD on the motor angle**, $u = K_P(q_{2,d} - q_2) - K_D\dot q_2$ (plus the holding torque
-$Mgl\sin q_d$): the root locus stays in the left half plane — stable for *all* gains.
-
-**PD on the link angle**, $u = K_P(q_d - q_1) - K_D\dot q_1$: sensor and actuator sit on
-opposite sides of the spring (non-collocated). Without friction it is never asymptotically
-stable; with motor friction $B_m$ and $K_D = 0$ it loses stability when **$K_P$ reaches
-$k$** (§7.7): the locus crosses the imaginary axis there.
-
-**Feedback linearization** (§8.3.3): with $y_1 = q_1$, $y_2 = \dot q_1$,
+With $p_l = Is^2 + B_ls + k$, $p_m = Js^2 + B_ms + k$ (§7.7, $Mgl = 0$):
+$$\frac{\Theta_l}{U} = \frac{k}{p_l p_m - k^2}, \qquad
+\frac{\Theta_m}{U} = \frac{p_l}{p_l p_m - k^2}$$
+without friction: resonance $\omega_r = \sqrt{k(J+I)/(JI)}$, in $\Theta_m/U$ antiresonance
+$\omega_a = \sqrt{k/I}$ (the Bode plot; **Sine sweep** measures both). **Motor-PD**,
+$u = K_P(q_{2,d} - q_2) - K_D\dot q_2$ (+ $Mgl\sin q_d$): stable for all gains. **Link-PD**
+(sensor and actuator on opposite sides of the spring): with $B_m$, $K_D = 0$ unstable from
+**$K_P = k$**. **Feedback linearization** (§8.1-8.3): $\dot x = f(x) + g u$, $g = (0, 0, 0,
+1/J)$; $X_{k+1} = \mathrm{ad}_f^k g = [f, X_k]$, $[f, g] = \frac{\partial g}{\partial x}f -
+\frac{\partial f}{\partial x}g$, are constant: $[X_1\,X_2\,X_3\,X_4]$ (the panel) has
+$\det = k^2/(J^4I^2)$, rank 4 iff $k \ne 0$, and $[X_i, X_j] = 0$ (involutive, Frobenius).
+$L_{X_1}T_1 = L_{X_2}T_1 = L_{X_3}T_1 = 0$ gives $y_1 = T_1 = q_1$, $y_2 = \dot q_1$,
 $$y_3 = -\frac{Mgl\sin q_1 + k(q_1 - q_2)}{I}, \qquad
 y_4 = -\frac{Mgl\cos q_1 + k}{I}\,\dot q_1 + \frac{k}{I}\,\dot q_2$$
-and $u = \alpha(x) + \beta(x)\,v$, $\beta = IJ/k$, the plant becomes $y_1^{(4)} = v$; then
-$v = -c_0(y_1 - q_d) - c_1 y_2 - c_2 y_3 - c_3 y_4$ puts the error poles at $p_1 \ldots p_4$:
-$s^4 + c_3 s^3 + c_2 s^2 + c_1 s + c_0 = \prod_i (s - p_i)$. Seed 001 prints
-$\frac{Mgl}{I}\cos(x_1)\,x_2^2$ in $\alpha$; the derivative gives $\frac{Mgl}{I}\sin(x_1)\,x_2^2$.
+and $u = \alpha(x) + \beta(x)\,v$, $\beta = IJ/k$, makes $\dot y_4 = y_1^{(4)} = v$;
+$v = -c_0(y_1 - q_d) - c_1 y_2 - c_2 y_3 - c_3 y_4$ puts the error poles at $p_1 \ldots p_4$.
+Seed 001 prints $\frac{Mgl}{I}\cos(x_1)\,x_2^2$ in $\alpha$; the derivative gives $\sin(x_1)$.
 """
 
-KP_RANGE, LOCUS_POINTS = (1.0, 200.0), 60
-LOCUS_KP = np.linspace(*KP_RANGE, LOCUS_POINTS)
 _KIND = {"motor-PD": "motor_pd", "link-PD": "link_pd", "FL": "fl"}
 POLES = ("p1", "p2", "p3", "p4")
-
-
 PARAMS = (
     Param("controller", "controller", "", 0, 0, 0, "motor-PD", kind="choice",
           options=tuple(_KIND), route="controller", group="Controller",
@@ -62,7 +60,7 @@ PARAMS = (
               "< k, K_D = 0), or feedback linearization with pole placement (§8.3.3)"),
     *(Param(name, label, unit, lo, hi, step, default, doc, route=route, group=group)
       for name, label, unit, lo, hi, step, default, route, group, doc in (
-          ("Kp", "K_P", "N m/rad", *KP_RANGE, 1.0, 30.0, "gains", "Controller", "PD gain"),
+          ("Kp", "K_P", "N m/rad", *fr.KP_RANGE, 1.0, 30.0, "gains", "Controller", "PD gain"),
           ("Kd", "K_D", "N m s/rad", 0.0, 10.0, 0.05, 1.0, "gains", "Controller", "PD damping"),
           *((name, name, "1/s", -40.0, -0.5, 0.5, -4.0 * (i + 1), "gains", "FL poles",
              "error pole, FL (§8.3.3)") for i, name in enumerate(POLES)),
@@ -77,62 +75,62 @@ PARAMS = (
           ("period", "P", "s", 0.5, 20.0, 0.5, 4.0, "scenario", "Desired motion", "step period"))),
 )
 SIGNALS = (
-    Signal("q1", "rad", (), "link angle", "q1"), Signal("q2", "rad", (), "motor angle", "q2"),
-    Signal("q_d", "rad", (), "link set point", "q_d"), Signal("u", "N m", (), "motor torque", "u"),
-    Signal("tau_s", "N m", (), "spring torque k (q2 − q1) on the link", "τ_s"),
+    *(Signal(name, unit, (), doc, label) for name, unit, doc, label in (
+        ("q1", "rad", "link angle", "q1"), ("q2", "rad", "motor angle", "q2"),
+        ("q_d", "rad", "link set point", "q_d"), ("u", "N m", "motor torque", "u"),
+        ("tau_s", "N m", "spring torque k (q2 − q1) on the link", "τ_s"),
+        ("energy", "J", "½Iq̇1² + ½Jq̇2² + Mgl(1 − cos q1) + ½k(q1 − q2)²", "E"),
+        ("v", "rad/s⁴", "input of the chain ẏ4 = v: the FL law's, else (u − α)/β", "v"))),
     Signal("poles", "1/s", (4, 2), "closed-loop poles (Re, Im), linearised at q_d", "poles"),
-    Signal("energy", "J", (), "½Iq̇1² + ½Jq̇2² + Mgl(1 − cos q1) + ½k(q1 − q2)²", "E"),
-    Signal("locus", "1/s", (LOCUS_POINTS, 4, 2), "root locus (Re, Im) over the K_P range",
-           "locus", record=False),
-    Signal("locus_Kp", "N m/rad", (LOCUS_POINTS,), "the gains of the locus", record=False),
-    Signal("link_pd_limit", "N m/rad", (), "link-PD's K_P limit (Routh-Hurwitz)", record=False),
+    Signal("y", "rad", (4,), "linearising coordinates y = T(x) (§8.3.3 Step 4)", "y",
+           units=("rad", "rad/s", "rad/s²", "rad/s³")),
+    *fr.locus_signals(), *fr.analysis_signals(),
 )
 PLOTS = (
-    Plot("angles", "Link and motor", "deg", (Series("q1", None, "q1"), Series("q2", None, "q2"),
-                                            Series("q_d", None, "q_d", True)), math.degrees(1)),
+    Plot("angles", "Link and motor", "deg", tuple(Series(x, None, x, x == "q_d")
+                                                  for x in ("q1", "q2", "q_d")), math.degrees(1)),
     Plot("torques", "Torques", "N m", (Series("u", None, "u"), Series("tau_s", None, "τ_s"))),
-    root_locus_plot("locus", "Root locus over K_P (markers: the poles now)"),
+    root_locus_plot("locus", "Root locus over K_P (markers: the poles now)"), fr.bode_plot(),
 )
 
 
-class FlexibleJointRuntime(FlexibleSimRuntime):
+class FlexibleJointRuntime(fr.FlexibleSimRuntime):
     """FlexiblePlant (MuJoCo) + MotorPD / LinkPD / FeedbackLinearization + steps."""
 
-    signal_names = ("q1", "q2", "q_d", "tau_s", "u", "poles", "energy")
+    signal_names = ("q1", "q2", "q_d", "tau_s", "u", "poles", "energy", "y", "v")
 
-    def gains(self, params: Mapping[str, Any]) -> dict[str, Any]:
+    def gains(self, params: dict) -> dict:
         if params["controller"] == "FL":
             return {"poles": [params[name] for name in POLES]}
         return {"Kp": params["Kp"], "Kd": params["Kd"]}
 
-    def build_controller(self, params: Mapping[str, Any], p: FlexibleJointParams) -> Controller:
+    def build_controller(self, params: dict, p: FlexibleJointParams) -> Controller:
         laws = {"motor-PD": fx.MotorPD, "link-PD": fx.LinkPD, "FL": fx.FeedbackLinearization}
         return laws[params["controller"]](p, **self.gains(params))
 
-    def build_scenario(self, params: Mapping[str, Any], p: FlexibleJointParams) -> Steps:
+    def build_scenario(self, params: dict, p: FlexibleJointParams) -> Steps:
         """Link set point: Δq_d at t = 0, back to hanging after P, and so on."""
         return Steps([[math.radians(params["amplitude"]), 0.0], [0.0, 0.0]],
                      period=params["period"])
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
-        (q1, q2), q_d = meas.q, float(ref.q_d[0])
-        poles = self.poles_at(_KIND[self.params["controller"]], self.gains(self.params), q_d)
-        return q1, q2, q_d, self.model.k * (q2 - q1), float(u[0]), poles, self.plant.energy()
+        (q1, q2), q_d, kind = meas.q, float(ref.q_d[0]), _KIND[self.params["controller"]]
+        poles = self.poles_at(kind, self.gains(self.params), q_d)
+        return (q1, q2, q_d, self.model.k * (q2 - q1), float(u[0]), poles, self.plant.energy(),
+                *self.fl_signals(meas, float(u[0])))
 
-    def values(self) -> dict[str, Any]:
-        out, kind, gains = super().values(), _KIND[self.params["controller"]], LOCUS_KP
-        out["locus"] = (np.broadcast_to(out["poles"], (LOCUS_POINTS, 4, 2)).copy()
-                        if kind == "fl" else self.locus(kind, self.params["Kd"], gains, out["q_d"]))
-        out["locus_Kp"] = gains
-        out["link_pd_limit"] = fx.link_pd_stability_limit(self.model, Kd=self.params["Kd"])
-        return out
+    def values(self) -> dict:
+        out, kind = super().values(), _KIND[self.params["controller"]]
+        return {**out, **self.locus_values(kind, self.params["Kd"], out["poles"], out["q_d"])}
 
 
 SPEC = LabSpec(
-    id="flexible-joint", title="Flexible joint", section="Seed 001 §7.7, §8.3.3",
-    summary="PD on the motor is always stable, PD on the link is not; feedback linearization "
-            "puts the poles where you want.",
+    id="flexible-joint", title="Flexible joint", section="Seed 001 §5.2, §7.7, §8.1-8.3",
+    summary="PD on the motor is always stable, PD on the link is not; a sine sweep finds the "
+            "resonances; feedback linearization puts the poles where you want.",
     text=TEXT, params=PARAMS, signals=SIGNALS, plots=PLOTS, build=FlexibleJointRuntime,
+    panels=fr.analysis_panels(),
+    actions=(Action("sweep", "Sine sweep", "measure Θ_l/U, Θ_m/U of the plant now (a copy)"),),
     presets=(
         Preset("motor-PD, high gains (still stable)", {"Kp": 200.0, "Kd": 10.0}, "Every "
                "branch of the locus stays left of the imaginary axis: the step settles."),
@@ -142,9 +140,11 @@ SPEC = LabSpec(
                "> k: two poles right of the axis; it grows until the spring winds past 180°."),
         Preset("feedback linearization", {"controller": "FL", "B_m": 0.0}, "The error decays "
                "as the four chosen poles say, slowest p1 = −4 1/s, whatever Mgl."),
+        Preset("sine sweep: no gravity, no friction", {"Mgl": 0.0, "B_m": 0.0}, "Press Sine "
+               "sweep: the points find ω_r = 17.9 and ω_a = 10.9 rad/s on the model curves."),
     ),
     tasks=("Motor-PD: push K_P and K_D to their maxima — does any pole cross the axis?",
            "Link-PD with K_D = 0: raise K_P past k and watch the marked poles cross.",
-           "Halve k: where does link-PD's limit move (link_pd_limit)?",
+           "Sine sweep with Mgl = 0, B_m = 0: where are the peak and the dip? Halve k.",
            "FL: move p1 towards 0 — the step response gets slower, never oscillates."),
 )

@@ -248,6 +248,7 @@ class Signal:
                 ("rad", "m", "m", "rad")).
     record:     False for a value of the state only (a root locus over the gains, an
                 image): read by state picks and panels, not kept in the history or CSV.
+    made_by:    the action whose result the value is (a sine sweep): NaN until it ran.
     """
 
     name: str
@@ -260,6 +261,7 @@ class Signal:
     col_units: tuple[str, ...] = ()
     joint_axis: int = 0
     record: bool = True
+    made_by: str = ""
 
     def unit_of(self, i: int) -> str:
         """The unit of element ``i`` along the first axis."""
@@ -287,7 +289,7 @@ class Signal:
                 "doc": self.doc, "label": self.label or self.name,
                 "per_joint": self.per_joint, "units": list(self.units),
                 "col_units": list(self.col_units), "joint_axis": self.joint_axis,
-                "record": self.record}
+                "record": self.record, "made_by": self.made_by}
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,8 @@ import numpy as np
 
 from app.arm.robot import Link, Robot
 
-__all__ = ["FlexibleJointParams", "FLEX", "LENGTH", "MASS", "L_COM", "RADIUS", "make"]
+__all__ = ["FlexibleJointParams", "FLEX", "HOUSING_Z", "LENGTH", "MASS", "L_COM", "PIVOT_HEIGHT",
+           "RADIUS", "ROTOR_Z", "SPRING_RADIUS", "SPRING_Z", "STAND_Z", "make"]
 
 LENGTH = 0.5    # link length L, pivot to K_1 [m]
 MASS = 2.0      # link mass M [kg]
@@ -54,6 +55,15 @@ L_COM = 0.25    # pivot to centre of mass l [m]
 RADIUS = 0.02   # rod radius [m]
 G = 9.81        # [m/s^2]
 PIVOT_HEIGHT = 1.0  # [m]
+
+# How the joint is drawn, along its axis z_0 from the link (z = 0) backwards [m]: the spring
+# (link end, rotor end), the rotor disc, the motor housing and the stand behind it (the
+# chain motor - gear - spring - link of seed 001 §7.7; only the drawing, not the model).
+SPRING_Z = (-0.03, -0.12)
+SPRING_RADIUS = 0.035
+ROTOR_Z = -0.13
+HOUSING_Z = (-0.29, -0.145)
+STAND_Z = -0.315
 
 _I_COM_ZZ = MASS * (3.0 * RADIUS**2 + LENGTH**2) / 12.0   # about the COM, joint-parallel
 

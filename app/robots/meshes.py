@@ -15,6 +15,8 @@ per part. The shapes follow the DH geometry of the catalogue table (seed 000
 - planar-2r: two tapered links with their joint housings (direct drive).
 - cylindrical-3, rrt, tr-robot: columns, carriages and rails for their prismatic
   joints, motor housings on the revolute axes.
+- flexible-link: the motor housing on the joint axis behind the rotor and a stand (the
+  link, rotor and spring move: `app.lab.flexible_runtime.FlexibleJointScene` draws them).
 
 A robot edited live (dh-kinematics changes its table) no longer matches its
 meshes; `app.lab.scene.ArmScene` then draws capsules.
@@ -235,7 +237,30 @@ def _planar_3r() -> list[Part]:
     ]
 
 
+def _flexible_link() -> list[Part]:
+    from app.robots.flexible_link import HOUSING_Z, PIVOT_HEIGHT, STAND_Z
+
+    # K_0 at the pivot, z_0 the joint axis (horizontal), x_0 down: the motor housing behind
+    # the rotor disc on z_0 (a can, a flange towards the rotor, the shaft stub), and the
+    # stand from the housing down to the floor (x_0 = PIVOT_HEIGHT).
+    z0, z1 = HOUSING_Z
+    return [
+        Part("motor_housing", 0, DARK, trimesh.util.concatenate([
+            cylinder("z", 0.065, z0, z1 - 0.012),
+            cylinder("z", 0.075, z1 - 0.014, z1),
+            cylinder("z", 0.012, z1, z1 + 0.02),
+        ])),
+        Part("stand", 0, GREY, trimesh.util.concatenate([
+            trimesh.creation.box(extents=(PIVOT_HEIGHT, 0.06, 0.05)).apply_translation(
+                (PIVOT_HEIGHT / 2, 0.0, STAND_Z)),
+            trimesh.creation.box(extents=(0.03, 0.3, 0.3)).apply_translation(
+                (PIVOT_HEIGHT - 0.015, 0.0, STAND_Z + 0.08)),
+        ])),
+    ]
+
+
 _BUILDERS = {"articulated-6r": _articulated_6r, "planar-2r": _planar_2r,
+             "flexible-link": _flexible_link,
              "rr-sphere": _rr_sphere, "planar-3r": _planar_3r,
              "cylindrical-3": _cylindrical_3, "rrt": _rrt, "tr-robot": _tr_robot}
 

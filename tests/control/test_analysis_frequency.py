@@ -112,3 +112,18 @@ def test_hann_taper_cuts_the_leakage_of_an_undamped_free_oscillation():
     rect = frequency_point(t, u, y, w, taper="none")
     assert abs(hann / G - 1) < 1e-4
     assert abs(rect / G - 1) > 10 * abs(hann / G - 1)
+
+
+def test_an_undamped_antiresonance_counts_whichever_way_the_phase_unwraps():
+    """Zeros on the imaginary axis (a frictionless two-mass motor response, seed 001 §7.7):
+    the phase jumps by pi at the dip, down or up as np.unwrap rounds; both are a dip, while
+    a valley with a flat phase is not."""
+    w = np.geomspace(0.5, 5.0, 41)
+    mag = np.abs((4.0 - w**2) / (w**2 * (9.0 - w**2)))       # zeros at 2, poles at 0, 3
+    for sign in (-1.0, 1.0):
+        phase = np.where(w < 2.0, -np.pi, -np.pi + sign * np.pi)
+        phase = np.where(w < 3.0, phase, phase - np.pi)
+        (dip,) = antiresonance_dips(w, mag, phase=phase)
+        assert dip == pytest.approx(2.0, rel=0.02)
+    flat = np.full_like(w, -np.pi)
+    assert antiresonance_dips(w, mag, phase=flat).size == 0

@@ -4,7 +4,8 @@ For each (lab, robot) the shaped spec of the session (`Session.spec`) is checked
 against what the session really does after a short run:
 - every series of every plot has finite data in ``Session.history`` (a series of a joint
   the robot lacks would be all NaN: uPlot then draws nothing of the whole chart), every
-  XY series' state picks are finite, every matrix panel's signal has the panel's size;
+  XY series' state picks are finite (but an action's result, `Signal.made_by`, before the
+  action), every matrix panel's signal has the panel's size;
 - no parameter of the shaped spec is dead: moving it to either end of its range (or
   to another option) changes some recorded signal, the state or the scene, compared
   with the same run without the change; only "view" parameters may leave the physics
@@ -58,6 +59,8 @@ def test_every_plot_series_of_the_shaped_spec_has_finite_data(lab, robot):
             assert isinstance(plot, XYPlot)
             for x in plot.series:
                 for pick in (x.x, x.y):
+                    if spec.signal(pick.signal).made_by:
+                        continue  # an action's result: NaN until it ran (tested with it)
                     source = h[pick.signal] if pick.source == "history" else state[pick.signal]
                     values = pick.take(np.asarray(source, dtype=float))
                     assert values.size and np.all(np.isfinite(values)), (plot.id, pick)

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from app.lab.flexible_runtime import SWEEP_POINTS
 from app.session import Session, lab_spec
 
 SPEC = lab_spec("flexible-joint")
@@ -161,3 +162,167 @@ def test_switching_to_link_pd_brings_a_stable_gain_and_back_again():
     assert (s.params["Kp"], s.params["Kd"]) == (30.0, 1.0)
     s.set(controller="link-PD", Kp=15.0)  # a value named in the change wins
     assert s.params["Kp"] == 15.0
+
+
+# -- the §5 gaps: §7.7 transfer functions and a sine sweep, §8.1-8.3 displayed, the scene ------
+
+def test_the_transfer_functions_and_the_live_resonance_and_antiresonance():
+    """Seed 001 §7.7, Mgl = 0, no friction: ω_r = sqrt(k (J + I)/(J I)) = 17.9 rad/s and
+    ω_a = sqrt(k/I) = 10.9 rad/s at the defaults (LABS.md's (computed) numbers), live as k
+    changes; the Bode curves are 20 log10 |k/(p_l p_m - k^2)| and |p_l/(p_l p_m - k^2)| with
+    p_l = I s^2 + B_l s + k, p_m = J s^2 + B_m s + k (written out here)."""
+    s = Session.open("flexible-joint", **SPEC.preset("sine sweep: no gravity, no friction").values)
+    P, st = s.params, s.state()
+    k, J, I = P["k"], P["J"], P["I"]
+    assert st["omega_r"] == pytest.approx(math.sqrt(k * (J + I) / (J * I)), rel=1e-12)
+    assert st["omega_a"] == pytest.approx(math.sqrt(k / I), rel=1e-12)
+    assert round(st["omega_r"], 1) == 17.9 and round(st["omega_a"], 1) == 10.9
+    s.set(k=40.0, B_m=0.3, B_l=0.1)
+    st = s.state()
+    assert st["omega_r"] == pytest.approx(math.sqrt(40.0 * (J + I) / (J * I)), rel=1e-12)
+    w = np.array(st["bode_omega"])
+    sj = 1j * w
+    p_l, p_m = I * sj**2 + 0.1 * sj + 40.0, J * sj**2 + 0.3 * sj + 40.0
+    den = p_l * p_m - 40.0**2
+    np.testing.assert_allclose(st["bode_link_db"], 20 * np.log10(np.abs(40.0 / den)), atol=1e-9)
+    np.testing.assert_allclose(st["bode_motor_db"], 20 * np.log10(np.abs(p_l / den)), atol=1e-9)
+    assert w.min() < st["omega_a"] < st["omega_r"] < w.max()
+
+
+def sweep(s: Session) -> dict:
+    """Press "Sine sweep" and keep the session running until it is done (one batch of the
+    sweep per run call: bounded, at most SWEEP_POINTS + 2 calls)."""
+    s.act("sweep")
+    for _ in range(SWEEP_POINTS + 2):
+        st = s.run(0.02)
+        if st["sweep_progress"] == 1.0:
+            return st
+    raise AssertionError("the sweep did not finish")
+
+
+def test_a_sine_sweep_of_the_mujoco_plant_finds_both_within_2_percent():
+    """Seed 001 §7.7 (LABS.md §5 flexible-joint item 2): with Mgl = 0 and no friction the
+    sweep (open-loop sines on a copy of the MuJoCo plant, off the real-time loop) finds the
+    resonance of Θ_l/U and the antiresonance of Θ_m/U within 2 % of the closed forms
+    (measured: 0.15 % and 0.26 %), its points lie on the model's curves away from them, and
+    the lab's own loop runs on undisturbed meanwhile."""
+    values = SPEC.preset("sine sweep: no gravity, no friction").values
+    s = Session.open("flexible-joint", **values)
+    st = sweep(s)
+    P = s.params
+    w_r = math.sqrt(P["k"] * (P["J"] + P["I"]) / (P["J"] * P["I"]))
+    w_a = math.sqrt(P["k"] / P["I"])
+    assert st["sweep_resonance"] == pytest.approx(w_r, rel=0.02)
+    assert st["sweep_antiresonance"] == pytest.approx(w_a, rel=0.02)
+    w = np.array([x for x in st["sweep_omega"] if x is not None])
+    link = np.array(st["sweep_link_db"][:w.size], dtype=float)
+    motor = np.array(st["sweep_motor_db"][:w.size], dtype=float)
+    sj = 1j * w
+    p_l, p_m = P["I"] * sj**2 + P["k"], P["J"] * sj**2 + P["k"]
+    den = p_l * p_m - P["k"] ** 2
+    away = (np.abs(w / w_r - 1) > 0.15) & (np.abs(w / w_a - 1) > 0.15)
+    assert away.sum() > 20
+    np.testing.assert_allclose(link[away], 20 * np.log10(np.abs(P["k"] / den[away])), atol=0.3)
+    np.testing.assert_allclose(motor[away], 20 * np.log10(np.abs(p_l[away] / den[away])),
+                               atol=0.3)
+    assert [e for e in s.events() if "sine sweep done" in e["message"]]
+    plain = Session.open("flexible-joint", **values)  # the same time without a sweep
+    plain.run(st["t"])
+    np.testing.assert_allclose(s.history_arrays(["q1"])["q1"],
+                               plain.history_arrays(["q1"])["q1"], atol=1e-12)
+
+
+def test_a_changed_plant_clears_the_sweep():
+    s = Session.open("flexible-joint", Mgl=0.0, B_m=0.0)
+    assert all(x is None for x in s.state()["sweep_omega"])  # NaN before the action
+    sweep(s)
+    s.set(k=30.0)
+    st = s.state()
+    assert st["sweep_progress"] == 0.0 and st["sweep_resonance"] is None
+    assert [e for e in s.events() if "sweep cleared" in e["message"]]
+
+
+def seed_fields(P: dict) -> np.ndarray:
+    """[X1 X2 X3 X4] of seed 001 §8.3.3 Step 2 (B_l = B_m = 0), written out: X1 = (0, 0, 0,
+    1/J), X2 = -(1/J)(0, 0, 1, 0), X3 = (1/J)(0, k/I, 0, -k/J), X4 = (-k/(J I), 0, k/J^2, 0)."""
+    k, J, I = P["k"], P["J"], P["I"]
+    return np.array([[0, 0, 0, 1 / J], [0, 0, -1 / J, 0], [0, k / (J * I), 0, -k / J**2],
+                     [-k / (J * I), 0, k / J**2, 0]]).T
+
+
+def test_the_frobenius_matrix_its_rank_and_involutivity_are_displayed():
+    """§8.1-8.3: the panel's [X1 X2 X3 X4] is the seed's Step 2 (frictionless) and what the
+    bracket recursion X_k+1 = [f, X_k] gives at a state of the run (finite differences,
+    app.control.flexible_geometry); det = k^2/(J^4 I^2) (1.434e8 at the page's I = 0.167; the
+    catalogue's I = 0.16687 gives 1.437e8), rank 4,
+    and every bracket [X_i, X_j] of the recursion's fields vanishes (involutive)."""
+    from app.control.flexible_geometry import ad_fields_numeric, field_brackets
+    from app.lab.flexible_runtime import flexible_params
+
+    s = Session.open("flexible-joint", controller="FL", B_m=0.0)
+    s.run(0.3)
+    st, P = s.state(), s.params
+    X = np.array(st["ad_matrix"])
+    np.testing.assert_allclose(X, seed_fields(P), rtol=1e-12, atol=1e-12)
+    x = np.array([st["q"][0], st["qd"][0], st["q"][1], st["qd"][1]])
+    p = flexible_params(P)
+    np.testing.assert_allclose(ad_fields_numeric(p, x), X, rtol=1e-6, atol=1e-6 * np.abs(X).max())
+    det, closed, rank, bracket = st["frobenius"][0]
+    k, J, I = P["k"], P["J"], P["I"]
+    assert det == pytest.approx(k**2 / (J**4 * I**2), rel=1e-9) == pytest.approx(closed)
+    assert f"{closed:.4g}" == "1.434e+08" and rank == 4 and bracket == 0.0
+    assert np.abs(field_brackets(p, x)).max() < 1e-6 * np.abs(X).max()
+    assert [pl.signal for pl in s.spec.panels] == ["ad_matrix", "frobenius"]
+
+
+@pytest.mark.parametrize("controller", ["FL", "motor-PD"])
+def test_the_linearising_coordinates_obey_ydot4_equals_v(controller):
+    """§8.3.3: y1 = q1, y3 = -(Mgl sin q1 + k (q1 - q2))/I (B_l = 0; from the recorded angles)
+    and y4' = v, the input of the chain (the FL law's v; for a PD, (u - alpha)/beta): the
+    numerical derivative of the recorded y4 (a five-point stencil) against the recorded v
+    delayed by half a controller sample h/2 (the zero-order hold: the held u acts, on
+    average, half a sample late), relative residual < 1e-3 (measured 3e-5 for FL); without
+    the delay the residual is 1e-2 after the step."""
+    s = Session.open("flexible-joint", controller=controller, B_m=0.0, period=4.0)
+    s.run(3.9)
+    h = s.history_arrays(["y", "v", "q1", "q2"])
+    t, y, v, P = h["t"], h["y"], h["v"], s.params
+    np.testing.assert_allclose(y[:, 0], h["q1"], atol=0)
+    y3 = -(P["Mgl"] * np.sin(h["q1"]) + P["k"] * (h["q1"] - h["q2"])) / P["I"]
+    np.testing.assert_allclose(y[:, 2], y3, rtol=1e-12, atol=1e-12 * np.abs(y3).max())
+    dt, f = t[1] - t[0], y[:, 3]
+    dy4 = (-f[4:] + 8 * f[3:-1] - 8 * f[1:-3] + f[:-4]) / (12 * dt)
+    late = (v - 0.5e-3 * np.gradient(v, t))[2:-2]
+    keep = t[2:-2] > 0.02  # the stencil reaches over the step at t = 0
+    scale = np.abs(v[2:-2][keep]).max()
+    assert np.abs(dy4 - late)[keep].max() < 1e-3 * scale
+    if controller == "FL":
+        assert np.abs(dy4 - v[2:-2])[keep].max() > 5e-3 * scale
+
+
+def test_the_scene_has_a_spring_that_twists_with_q2_minus_q1_and_a_motor_housing():
+    """A helix polyline from the link hub to the rotor (in K_0): its ends at the link angle
+    q1 and the motor angle q2, its total winding 2π·turns + (q2 - q1) (unwrapped here); the
+    motor housing and stand are meshes from assets/."""
+    from pathlib import Path
+
+    from app.lab.flexible_scene import TURNS
+    from app.robots.visuals import mesh_path
+
+    s = Session.open("flexible-joint", controller="link-PD", Kp=15.0)
+    s.run(0.7)
+    st, (_, nodes) = s.state(), s.scene_nodes()
+    q1, q2 = st["q1"], st["q2"]
+    assert abs(q2 - q1) > 0.05
+    byname = {n.name: n for n in nodes}
+    assert byname["spring"].kind == "polyline" and byname["spring"].dynamic
+    P = np.asarray(s.scene_data()["spring"])
+    phi = np.unwrap(np.arctan2(P[:, 1], P[:, 0]))
+    assert phi[0] == pytest.approx(q1, abs=1e-9) and phi[-1] - phi[0] == pytest.approx(
+        2 * np.pi * TURNS + q2 - q1, abs=1e-9)
+    K0 = s.scene_poses()["spring"]
+    link_dir = s.scene_poses()["K1"][:3, 3] - K0[:3, 3]
+    end = K0[:3, :3] @ np.r_[P[0, :2], 0.0]
+    assert np.dot(end, link_dir) / (np.linalg.norm(end) * np.linalg.norm(link_dir)) > 0.999
+    for name in ("housing", "stand"):
+        assert byname[name].kind == "mesh" and Path(mesh_path(byname[name].mesh)).is_file()

@@ -19,7 +19,10 @@ lowest (highest) point between it and the next higher (lower) one (its bases), a
 when the phase is given, when the phase falls (peak: a pole pair) or rises (dip: a
 zero pair) by at least ``min_phase_step`` between the points half way to its bases.
 The phase test tells an antiresonance from a mere valley of |G| — e.g. between a
-rigid-body roll-off and a resonance, where the phase stays flat. Each is located by a
+rigid-body roll-off and a resonance, where the phase stays flat. An undamped pair (a
+frictionless plant: poles or zeros on the imaginary axis) makes the phase jump by pi,
+whose direction the unwrapping cannot tell: a step of at least pi - min_phase_step
+either way counts for a peak or a dip. Each is located by a
 parabola through the three neighbouring samples in (ln omega, ln |G|).
 Seed 001 §7.7's flexible transmission (resonance of Theta_l/U, antiresonance of
 Theta_m/U) is what the sweep is for; the method itself is textbook system
@@ -155,7 +158,8 @@ def _prominent_extrema(omega: np.ndarray, mag: np.ndarray, min_prominence: float
             continue
         if phase is not None:
             step = phase[(i + base_r + 1) // 2] - phase[(i + base_l) // 2]
-            if phase_sign * step < min_phase_step:
+            # an undamped pair jumps by pi, up or down as the unwrapping happens to choose
+            if phase_sign * step < min_phase_step and abs(step) < np.pi - min_phase_step:
                 continue
         x, z = np.log(omega[i - 1:i + 2]), np.log(mag[i - 1:i + 2])
         c2, c1, _ = np.polyfit(x - x[1], z, 2)
