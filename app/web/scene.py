@@ -30,6 +30,9 @@ from app.web.fastpath import update_scene_node
 __all__ = ["Frame", "Group", "SceneLayout", "SceneView", "wxyz_from_R"]
 
 ROOT = "/lab"
+#: scene kinds that are not instanced geometry (`app.lab.spec.SceneKind`): this layout
+#: leaves them out
+UNBATCHED = ("polyline", "points", "plane", "frustum", "label", "arrow", "gizmo")
 _MOVE_TOL = 1e-7  # [m] / [-]: smaller changes are not worth a message
 
 
@@ -185,6 +188,8 @@ class SceneLayout:
                 add(group(f"mesh:{n.mesh}", ghost), "body", (size[0],) * 3)
             elif n.kind == "ellipsoid":
                 add(group("sphere", True if n.opacity < 1.0 else ghost), "ellipsoid", (1.0,) * 3)
+            elif n.kind in UNBATCHED:
+                pass  # one viser node each, not an instanced group (not drawn here yet)
             else:
                 raise ValueError(f"scene node {n.name!r}: unknown kind {n.kind!r}")
             if n.label:

@@ -39,7 +39,8 @@ def sid_of(path: str) -> str:
 
 
 def test_landing_page_and_static_files_load_nothing_from_outside(live):
-    for path in ("/", "/static/about.html", "/static/app.js", "/static/style.css", "/docs"):
+    for path in ("/", "/static/about.html", "/static/app.js", "/static/style.css", "/docs",
+                 "/static/figures/model_based_control.svg"):
         r = live.http.get(path)
         assert r.status_code == 200, path
         # every script, style or font reference is a path on this server

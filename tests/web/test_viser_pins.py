@@ -420,7 +420,9 @@ def test_a_tab_s_plots_numbers_and_status_arrive_as_one_direct_message_per_refre
     assert len(refreshes) >= 4, f"{len(refreshes)} direct refreshes in 2 s (4 Hz plots)"
     last = refreshes[-1]
     data = [m for m in last if "data" in m["updates"]]
-    assert {m["uuid"] for m in data} == uuids and len(uuids) == len(h.spec.plots)
+    from app.web.plots import time_plots
+
+    assert {m["uuid"] for m in data} == uuids and len(uuids) == len(time_plots(h.spec.plots))
     t = np.asarray(data[0]["updates"]["data"][0])
     assert t.size > 10 and np.all(np.diff(t) > 0)  # simulated time, recorded and growing
     status = [m["updates"]["content"] for m in last if "content" in m["updates"]]
