@@ -43,8 +43,6 @@ exact tracking of a smooth $q_d$, where the PT2 lags by about $2dT\,\dot q_d$.
 3. Ask the controller's own inverse model for the voltages that make $\ddot q = r_0$:
 $$U_s = \tilde M^*(q)\,r_0 + \tilde b^*(q, \dot q) \tag{5.14}$$
 
-![Fig. 5.2/5.3: reference model, r0, inverse model, robot](/static/figures/model_based_control.svg)
-
 The ghost arm is $q_{ref}$, $e = q_{ref} - q$. **The same dynamics for all joints improves
 path tracking**: each joint keeps the same fraction $s_i = (q_i - q_{0,i})/\Delta q_i$ of its
 move (the path plot on its diagonal, the TCP trail on the dashed image of the joint-space
@@ -52,6 +50,8 @@ line); different $T_i$ bend both. **Payload** and **model error** change only th
 $r_0$ has no I-term, so an unknown load leaves an error — [cascade](/labs/cascade/) (§5.2)
 adds I-terms. With $d < 1$ on articulated-6r the motors' Coulomb friction ($M_R$, (4.7))
 sticks where a joint reverses.
+
+![Fig. 5.2/5.3: reference model, r0, inverse model, robot](/static/figures/model_based_control.svg)
 """
 
 START_POSE = {"articulated-6r": "ready", "planar-2r": "home"}

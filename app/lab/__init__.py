@@ -5,10 +5,13 @@ the lecture's symbols and routes, signals, plots, panels, scene nodes, presets,
 tasks, text), sized for the robot in use by `app.lab.shape`; `app.lab.runtime`
 turns it into a running lab: `KinematicRuntime`, `app.lab.timed`'s
 time-stepped kinematic runtime, or `app.lab.sim_runtime`'s plant in the loop
-built from a lab's small builders (`app.lab.flexible_runtime` for the flexible
-joint). `app.lab.recorder` keeps the history of the whole run, `app.lab.scene`
-and `app.lab.ghosts` draw arms, arrows and ghosts, `app.lab.arm_params` and
-`app.lab.charts` are the sliders and plots several labs declare alike. It sits
+built from a lab's small builders (`app.lab.flexible_runtime` and
+`app.lab.flexible_scene` for the flexible joint, `app.lab.shadow` for a comparison
+loop run in step, `app.lab.model_based` for the reference-model sliders and the
+joint-space line). `app.lab.recorder` keeps the history of the whole run,
+`app.lab.scene`, `app.lab.ghosts` and `app.lab.paths` draw arms, arrows, ghosts and
+TCP trails, `app.lab.arm_params` and `app.lab.charts` are the sliders and plots
+several labs declare alike. It sits
 between the simulation (`app.sim`) and the Session API (`app.session`); it
 knows nothing of the web.
 """

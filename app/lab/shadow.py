@@ -174,9 +174,13 @@ class ShadowedArmRuntime(ArmSimRuntime):
 
     def _record(self, t: float, meas: Measurement, ref: Setpoint, u: np.ndarray) -> None:
         self._rms.add(self.controller.signals()[self.rms_signal])
-        if self.twin is not None:
-            self.twin.through(t)
-            self._twin_rms.add(self.twin.controller.signals()[self.rms_signal])
+        twin = self.twin
+        if twin is not None and twin.loop.diverged is None:
+            twin.through(t)
+            if twin.loop.diverged is not None:  # its RMS reads NaN from now on
+                self.log.emit(t, "info", f"frozen twin diverged: {twin.loop.diverged}")
+            else:
+                self._twin_rms.add(twin.controller.signals()[self.rms_signal])
         super()._record(t, meas, ref, u)
 
     def rms(self) -> np.ndarray:
@@ -184,8 +188,9 @@ class ShadowedArmRuntime(ArmSimRuntime):
         return self._rms.value
 
     def twin_rms(self) -> np.ndarray:
-        """(n,) the same for the twin; NaN while it is off."""
-        return self._twin_rms.value if self.twin is not None else self._nan
+        """(n,) the same for the twin; NaN while it is off (or after it diverged)."""
+        on = self.twin is not None and self.twin.loop.diverged is None
+        return self._twin_rms.value if on else self._nan
 
     def twin_state(self) -> dict[str, np.ndarray]:
         """The twin controller's signals now ({} while it is off)."""

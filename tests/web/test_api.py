@@ -72,7 +72,9 @@ def test_open_session_starts_at_t0_with_the_spec_defaults(api, sid):
     body = api.get(f"/api/sessions/{sid}").json()
     assert body["lab"] == LAB and body["id"] == sid
     assert len(sid) >= 20  # secrets.token_urlsafe(16): 128 random bits
-    assert body["params"] == lab_spec(LAB).defaults()
+    defaults = lab_spec(LAB).defaults()  # the page shows those the defaults do not hide
+    hidden = lab_spec(LAB).hidden(defaults)
+    assert body["params"] == {k: v for k, v in defaults.items() if k not in hidden}
     assert body["state"]["t"] == 0.0 and body["paused"] is False
     assert body["page"] == f"/labs/{LAB}/s/{sid}/"
 
