@@ -118,7 +118,7 @@ class MRACRuntime(ShadowedArmRuntime):
         s, c = self.controller.signals(), self.controller
         M_true = np.diag(self.true_model().inertia(meas.q))
         return (meas.q, ref.q_d, s["q_R"], s["eps"], s["K_P"], s["K_V"], M_true,
-                M_true / (s["K_P"] * c.a), u, s["beta"] / c.b, np.array([[c.a[0], c.b[0]]]))
+                M_true / (s["K_P"] * c.a), u, s["beta"] / c.b, np.stack((c.a[:1], c.b[:1]), 1))
 
 
 SPEC = LabSpec(

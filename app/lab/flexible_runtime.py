@@ -63,6 +63,9 @@ PLANT_KEYS = ("k", "J", "I", "Mgl", "B_m", "B_l")
 BODE_POINTS = 200
 #: The PD gain range [N m/rad] of the root locus, and its number of gains.
 KP_RANGE, LOCUS_POINTS = (1.0, 200.0), 60
+LOCUS_KP = np.linspace(*KP_RANGE, LOCUS_POINTS)
+LOCUS_KP.setflags(write=False)
+_LOCUS_GAINS = tuple(LOCUS_KP.tolist())
 SWEEP = {"points": 40, "refine": 9, "t_start": 1.0, "amplitude": 0.1, "batch": 1}
 SWEEP_POINTS = SWEEP["points"] + 2 * SWEEP["refine"]
 
@@ -81,7 +84,18 @@ def flexible_params(params: Mapping[str, Any]) -> FlexibleJointParams:
 def _locus(kind: str, Kd: float, gains: tuple[float, ...], p: FlexibleJointParams,
            q1_eq: float) -> np.ndarray:
     L = fx.root_locus(kind, np.array(gains), Kd, p, q1_eq)
-    return np.stack((L.real, L.imag), axis=-1)
+    return _frozen(np.stack((L.real, L.imag), axis=-1))
+
+
+@lru_cache(maxsize=64)
+def _link_pd_limit(p: FlexibleJointParams, Kd: float) -> float:
+    return fx.link_pd_stability_limit(p, Kd=Kd)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only: a kept value that `LabRuntime.state` converts once."""
+    a.setflags(write=False)
+    return a
 
 
 def sweep_band(p: FlexibleJointParams) -> tuple[float, float]:
@@ -100,13 +114,30 @@ def _analysis(p: FlexibleJointParams) -> dict[str, Any]:
     brackets = max(float(np.linalg.norm(fg.lie_bracket(fields[i], fields[j], np.zeros(4))))
                    for i in range(4) for j in range(i + 1, 4))
     return {
-        "omega_r": ft.resonance(p), "omega_a": ft.antiresonance(p), "bode_omega": w,
-        "bode_link_db": 20.0 * np.log10(np.abs(tf_response(*ft.link_tf(p), w))),
-        "bode_motor_db": 20.0 * np.log10(np.abs(tf_response(*ft.motor_tf(p), w))),
-        "ad_matrix": X,
-        "frobenius": np.array([[np.linalg.det(X), fg.frobenius_det(p),
-                                np.linalg.matrix_rank(X, tol=1e-9 * scale), brackets / scale]]),
+        "omega_r": ft.resonance(p), "omega_a": ft.antiresonance(p), "bode_omega": _frozen(w),
+        "bode_link_db": _frozen(20.0 * np.log10(np.abs(tf_response(*ft.link_tf(p), w)))),
+        "bode_motor_db": _frozen(20.0 * np.log10(np.abs(tf_response(*ft.motor_tf(p), w)))),
+        "ad_matrix": _frozen(X),
+        "frobenius": _frozen(np.array([[np.linalg.det(X), fg.frobenius_det(p),
+                                        np.linalg.matrix_rank(X, tol=1e-9 * scale),
+                                        brackets / scale]])),
     }
+
+
+def _sweep_values(job: SweepJob | None) -> dict[str, Any]:
+    """The sweep's state values (NaN-padded to SWEEP_POINTS; read-only arrays)."""
+    nan = np.full(SWEEP_POINTS, np.nan)
+    w, lk, mo = nan, nan, nan
+    if job is not None and job.link.omega.size:
+        k = job.link.omega.size
+        w, lk, mo = (np.concatenate((x, nan[:SWEEP_POINTS - k])) for x in (
+            job.link.omega, 20 * np.log10(job.link.magnitude),
+            20 * np.log10(job.motor.magnitude)))
+    done = job is not None and job.done
+    return {"sweep_omega": _frozen(w), "sweep_link_db": _frozen(lk), "sweep_motor_db": _frozen(mo),
+            "sweep_resonance": job.resonance if done else math.nan,
+            "sweep_antiresonance": job.antiresonance if done else math.nan,
+            "sweep_progress": 0.0 if job is None else job.progress}
 
 
 def analysis_signals() -> tuple[Signal, ...]:
@@ -221,11 +252,10 @@ class FlexibleSimRuntime(SimRuntime):
         """The root locus of PD ``kind`` over KP_RANGE at K_D = Kd, linearised at the set
         point q_d (for "fl", which has no gain to sweep: the current ``poles`` (4, 2) at
         every point), its gains and link-PD's stability limit (`locus_signals`)."""
-        gains = np.linspace(*KP_RANGE, LOCUS_POINTS)
         locus = (np.broadcast_to(poles, (LOCUS_POINTS, 4, 2)).copy() if kind == "fl"
-                 else self.locus(kind, Kd, gains, q_d))
-        return {"locus": locus, "locus_Kp": gains,
-                "link_pd_limit": fx.link_pd_stability_limit(self.model, Kd=Kd)}
+                 else _locus(kind, float(Kd), _LOCUS_GAINS, self.model, float(q_d)))
+        return {"locus": locus, "locus_Kp": LOCUS_KP,
+                "link_pd_limit": _link_pd_limit(self.model, float(Kd))}
 
     # -- §8.3.3: the linearising coordinates --------------------------------------------
     def fl_signals(self, meas: Measurement, u: float) -> tuple[np.ndarray, float]:
@@ -259,21 +289,12 @@ class FlexibleSimRuntime(SimRuntime):
         return {**super().values(), **self.analysis_values()}
 
     def analysis_values(self) -> dict[str, Any]:
-        out = dict(_analysis(self.model))
-        nan = np.full(SWEEP_POINTS, np.nan)
         job = self.sweep
-        w, lk, mo = nan, nan, nan
-        if job is not None and job.link.omega.size:
-            k = job.link.omega.size
-            w, lk, mo = (np.concatenate((x, nan[:SWEEP_POINTS - k])) for x in (
-                job.link.omega, 20 * np.log10(job.link.magnitude),
-                20 * np.log10(job.motor.magnitude)))
-        done = job is not None and job.done
-        out.update(sweep_omega=w, sweep_link_db=lk, sweep_motor_db=mo,
-                   sweep_resonance=job.resonance if done else math.nan,
-                   sweep_antiresonance=job.antiresonance if done else math.nan,
-                   sweep_progress=0.0 if job is None else job.progress)
-        return out
+        key = (job, None if job is None else job.progress)
+        kept = getattr(self, "_sweep_kept", None)
+        if kept is None or kept[0] != key or kept[1] is not job:
+            kept = self._sweep_kept = (key, job, _sweep_values(job))
+        return {**_analysis(self.model), **kept[2]}
 
     # -- scene ---------------------------------------------------------------------------
     def scene_nodes(self) -> list[SceneNode]:

@@ -11,8 +11,9 @@ tracking, §5.2's (5.16)) stays exact whatever T and d are.
 
 `JointLine` (a mixin for `app.lab.sim_runtime.ArmSimRuntime`): a lab that names the two
 poses of its move (``ends(params, model)``) gets the progress s_i of every joint along
-it, their spread and the TCP image of the line as the reference path
-(`app.lab.paths`), kept per parameter set.
+it, their spread (`app.lab.paths.progress`, `progress_spread`, evaluated with the line's
+constants kept per parameter set: a record's share is two numpy operations) and the
+TCP image of the line as the reference path.
 
 >>> g = reference_gains({"kind": "general", "T": 0.1, "d": 1.0, "b1": 1.0, "b2": 1.0,
 ...                      "per_joint": False}, 2)
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from app.lab.arm_params import per_joint_params, per_joint_values
-from app.lab.paths import line_image, progress, progress_spread
+from app.lab.paths import line_image
 from app.lab.spec import Param, Params
 
 __all__ = ["EACH_T", "JointLine", "reference_gains", "reference_model_params"]
@@ -82,19 +83,31 @@ class JointLine:
 
     def line(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(q_a, q_b, moving (n,) bool, TCP points (41, 3)) for the current parameters."""
+        return self._line_now()[2:6]
+
+    def _line_now(self) -> tuple:
         kept = getattr(self, "_line", None)
         if kept is None or kept[0] is not self.params or kept[1] is not self.model:
             q_a, q_b = self.ends(self.params, self.model)
-            kept = self._line = (self.params, self.model, q_a, q_b, q_b != q_a,
-                                 line_image(self.nominal, q_a, q_b))
-        return kept[2:]
+            moving = q_b != q_a
+            inv = np.where(moving, 1.0 / np.where(moving, q_b - q_a, 1.0), 0.0)
+            kept = self._line = (self.params, self.model, q_a, q_b, moving,
+                                 line_image(self.nominal, q_a, q_b), inv,
+                                 np.flatnonzero(moving).tolist())
+        return kept
 
     def reference_path(self) -> np.ndarray:
         """(41, 3) the TCP along the joint-space line, world [m] (the "tcp_path" node)."""
         return self.line()[3]
 
     def line_progress(self, q: np.ndarray) -> tuple[np.ndarray, float]:
-        """(s (n,), spread) of the joint values q (n,) along the line (`app.lab.paths`)."""
-        q_a, q_b, moving, _ = self.line()
-        s = progress(q, q_a, q_b)
-        return s, progress_spread(s, moving)
+        """(s (n,), spread) of the joint values q (n,) along the line: `app.lab.paths`'
+        `progress` and `progress_spread`, with 1/(q_b - q_a) kept (once per record)."""
+        kept = self._line_now()
+        s = (q - kept[2]) * kept[6]
+        moving = kept[7]
+        if len(moving) < 2:
+            return s, 0.0
+        values = s.tolist()
+        x = [values[i] for i in moving]
+        return s, max(x) - min(x)

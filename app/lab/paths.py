@@ -21,6 +21,8 @@ how far, and the TCP trail leaves the line's image (`line_image`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from app.arm.dh import world_frames
@@ -82,10 +84,15 @@ class Trail:
 
     def add(self, p: np.ndarray) -> None:
         """Offer a point; every ``every``-th is kept."""
+        self.offer(lambda: p)
+
+    def offer(self, point: Callable[[], np.ndarray]) -> None:
+        """`add` the point ``point()``, called only when it is kept (a TCP pose costs a
+        forward-kinematics pass: offered at every record, computed at every ``every``-th)."""
         self._calls += 1
         if (self._calls - 1) % self.every:
             return
-        self._buf[self._count % self.length] = p
+        self._buf[self._count % self.length] = point()
         self._count += 1
 
     def points(self) -> np.ndarray:

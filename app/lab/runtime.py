@@ -241,9 +241,22 @@ class LabRuntime(ABC):
         action()
 
     def state(self) -> dict[str, Any]:
-        """{"t", "paused", "q", "qd", ...signals} as JSON-able values."""
-        out = {"t": self.t, "paused": self.paused}
-        out.update(jsonable(self.values()))
+        """{"t", "paused", "q", "qd", ...signals} as JSON-able values.
+
+        A value given as a read-only array (a root locus, a Bode curve: recomputed only
+        when the parameters change) is converted once and its lists reused while
+        ``values`` returns the same array object: don't change what state() returns.
+        """
+        out: dict[str, Any] = {"t": self.t, "paused": self.paused}
+        cache = self.__dict__.setdefault("_json_kept", {})
+        for name, v in self.values().items():
+            if type(v) is np.ndarray and not v.flags.writeable:
+                kept = cache.get(name)
+                if kept is None or kept[0] is not v:
+                    kept = cache[name] = (v, jsonable(v))
+                out[name] = kept[1]
+            else:
+                out[name] = jsonable(v)
         return out
 
     def history(self, names: Sequence[str] | None = None, *, since: float | None = None,

@@ -137,6 +137,7 @@ class ShadowedArmRuntime(ArmSimRuntime):
         self._rms = RunningRMS.for_duration(self.rms_window, self.record_period, (n,))
         self._twin_rms = RunningRMS.for_duration(self.rms_window, self.record_period, (n,))
         self._nan = np.full(n, np.nan)
+        self._nan.setflags(write=False)  # the twin's values while it is off, kept
         super().start(plant, controller, scenario, q0)
         if self.params.get(self.shadow_switch):
             twin = self.twin_params(self.params)
@@ -157,7 +158,8 @@ class ShadowedArmRuntime(ArmSimRuntime):
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
         rms, frozen = self.rms(), self.twin_rms()
-        return (*self.own_sample(meas, ref, u), rms, frozen, frozen / np.maximum(rms, 1e-300))
+        ratio = frozen if frozen is self._nan else frozen / np.maximum(rms, 1e-300)
+        return (*self.own_sample(meas, ref, u), rms, frozen, ratio)
 
     # -- running -----------------------------------------------------------------------
     def restart(self) -> None:

@@ -206,8 +206,9 @@ class SimRuntime(LabRuntime):
 
     def values(self) -> dict[str, Any]:
         out = {"q": self.plant.q, "qd": self.plant.qd}
-        # copies: a sample's values may be views the controller writes again (its signals)
-        out.update((name, v.copy() if isinstance(v, np.ndarray) else v)
+        # copies: a sample's values may be views the controller writes again (its signals);
+        # a read-only array is a kept value nobody writes (`LabRuntime.state` reuses its lists)
+        out.update((name, v.copy() if isinstance(v, np.ndarray) and v.flags.writeable else v)
                    for name, v in zip(self.signal_names, self._now(), strict=True))
         return out
 
@@ -343,8 +344,11 @@ class ArmSimRuntime(SimRuntime):
 
     def _record(self, t: float, meas: Measurement, ref: Setpoint, u: np.ndarray) -> None:
         if self.trail is not None:
-            self.trail.add(self.plant.tcp()[:3, 3])
+            self.trail.offer(self._tcp_position)
         super()._record(t, meas, ref, u)
+
+    def _tcp_position(self) -> np.ndarray:
+        return self.plant.tcp()[:3, 3]
 
     def _scene(self) -> None:
         self.arm = ArmScene(self.plant.robot)
