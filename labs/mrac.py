@@ -19,7 +19,7 @@ from app.control.model import RobotModel
 from app.control.mrac import MRAC
 from app.lab.arm_params import plant_params
 from app.lab.charts import joints_plot
-from app.lab.shadow import RMS_SIGNALS, ShadowedArmRuntime, rms_plots, rms_signals
+from app.lab.shadow import ShadowedArmRuntime, rms_plots, rms_signals
 from app.lab.spec import DEG, Action, LabSpec, MatrixPanel, Param, Plot, Preset, Series, Signal
 from app.sim.scenario import Scenario, back_and_forth
 
@@ -98,8 +98,8 @@ PLOTS = (
 class MRACRuntime(ShadowedArmRuntime):
     """Plant + MRAC (nominal start gains) + swing or steps; the frozen twin with ``shadow``."""
 
-    signal_names = ("q", "q_d", "q_R", "eps", "K_P", "K_V", "M_star", "alpha_ratio", "u",
-                    "beta_ratio", "ab", *RMS_SIGNALS)
+    own_signals = ("q", "q_d", "q_R", "eps", "K_P", "K_V", "M_star", "alpha_ratio", "u",
+                   "beta_ratio", "ab")
     ghost_signal, twin_overrides = "q_R", {"adapt": False}
     gain_names = ("T", "d", "gamma_P", "gamma_V", "mu", "adapt", "gravity")
 
@@ -118,7 +118,7 @@ class MRACRuntime(ShadowedArmRuntime):
         s, c = self.controller.signals(), self.controller
         M_true = np.diag(self.true_model().inertia(meas.q))
         return (meas.q, ref.q_d, s["q_R"], s["eps"], s["K_P"], s["K_V"], M_true,
-                M_true / (s["K_P"] * c.a), u, s["beta"] / c.b, np.stack((c.a[:1], c.b[:1]), 1))
+                M_true / (s["K_P"] * c.a), u, s["beta"] / c.b, np.array([[c.a[0], c.b[0]]]))
 
 
 SPEC = LabSpec(

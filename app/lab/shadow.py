@@ -17,8 +17,8 @@ give (route "gains"), the desired motion (route "scenario"; a "step now" trigger
 scenario at the lab's time, at most one record period ahead of the twin); it keeps its
 own controller on a "controller" change (a frozen comparison does not restart its
 gains). Switching it on or off (route "rebuild" for the switch) starts both loops at
-t = 0. While it is off the twin's signals are hidden from the page
-(`app.lab.spec.Shape.hidden`) and read NaN.
+t = 0. While it is off the twin's signals are neither recorded nor shown
+(`app.lab.spec.Shape.hidden`); before the twin's first sample they read NaN.
 The twin costs about as much as the lab's own loop.
 """
 
@@ -110,9 +110,11 @@ class ShadowLoop:
 
 class ShadowedArmRuntime(ArmSimRuntime):
     """An `ArmSimRuntime` with a running RMS of ``rms_signal`` and an optional twin loop
-    (see the module docstring). A lab gives its own recorded values in ``own_sample``;
-    `sample` appends RMS_SIGNALS (the twin's NaN while it is off), which end the lab's
-    ``signal_names``."""
+    (see the module docstring). A lab names its own recorded values in ``own_signals``
+    and gives them in ``own_sample``; `signal_names` and `sample` append RMS_SIGNALS,
+    the twin's two only while it runs (they are neither recorded nor shown without it)."""
+
+    own_signals: tuple[str, ...] = ()
 
     shadow_switch = "shadow"
     rms_signal = "eps"
@@ -130,16 +132,21 @@ class ShadowedArmRuntime(ArmSimRuntime):
         return {**params, **self.twin_overrides}
 
     # -- building ----------------------------------------------------------------------
+    @property
+    def signal_names(self) -> tuple[str, ...]:  # type: ignore[override]
+        return (*self.own_signals, *(RMS_SIGNALS if self._twin_on else RMS_SIGNALS[:1]))
+
     def start(self, plant: PlantLike, controller: Controller, scenario: Scenario,
               q0: np.ndarray) -> None:
         self.twin: ShadowLoop | None = None
+        self._twin_on = bool(self.params.get(self.shadow_switch))
         n = self.model.n
         self._rms = RunningRMS.for_duration(self.rms_window, self.record_period, (n,))
         self._twin_rms = RunningRMS.for_duration(self.rms_window, self.record_period, (n,))
         self._nan = np.full(n, np.nan)
         self._nan.setflags(write=False)  # the twin's values while it is off, kept
         super().start(plant, controller, scenario, q0)
-        if self.params.get(self.shadow_switch):
+        if self._twin_on:
             twin = self.twin_params(self.params)
             plant = self.build_plant(self.params, self.model)  # same robot, same payload
             self.twin = ShadowLoop(plant, self.build_controller(twin, self.model),
@@ -157,9 +164,11 @@ class ShadowedArmRuntime(ArmSimRuntime):
         raise NotImplementedError
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
-        rms, frozen = self.rms(), self.twin_rms()
-        ratio = frozen if frozen is self._nan else frozen / np.maximum(rms, 1e-300)
-        return (*self.own_sample(meas, ref, u), rms, frozen, ratio)
+        rms = self.rms()
+        if not self._twin_on:
+            return (*self.own_sample(meas, ref, u), rms)
+        frozen = self.twin_rms()
+        return (*self.own_sample(meas, ref, u), rms, frozen, frozen / np.maximum(rms, 1e-300))
 
     # -- running -----------------------------------------------------------------------
     def restart(self) -> None:
@@ -190,7 +199,7 @@ class ShadowedArmRuntime(ArmSimRuntime):
         return self._rms.value
 
     def twin_rms(self) -> np.ndarray:
-        """(n,) the same for the twin; NaN while it is off (or after it diverged)."""
+        """(n,) the same for the twin; NaN before its first sample or after it diverged."""
         on = self.twin is not None and self.twin.loop.diverged is None
         return self._twin_rms.value if on else self._nan
 

@@ -12,10 +12,11 @@ joints). For the robot in use (`app.lab.spec.Shape`):
   the spec names one for it (``shape.units``: U_s in V or τ in N m);
 - time-plot series of joints it does not have go (a chart with a series of
   nothing but NaN draws nothing at all in uPlot: its auto range is NaN), and so do
-  series of a signal named in ``hidden`` (a comparison loop switched off); a plot
-  with none left goes; a plot in its signals' unit takes their shaped unit, a plot
-  in degrees shows a prismatic joint in cm, and series in different units are split
-  into sibling plots (one unit per plot); XY series picking a missing joint go;
+  series of a signal named in ``hidden`` (a comparison loop switched off: the signal
+  itself goes too); a plot with none left goes; a plot in its signals' unit takes
+  their shaped unit, a plot in degrees shows a prismatic joint in cm, and series in
+  different units are split into sibling plots (one unit per plot); XY series picking
+  a missing joint go;
 - a matrix panel of a per-joint signal keeps the row (or column) headers of the
   joints the robot has.
 
@@ -54,7 +55,8 @@ DEG = math.degrees(1.0)
 def shape_spec(spec: LabSpec, shape: Shape) -> LabSpec:
     """``spec`` sized for ``shape`` (see the module docstring); ``spec`` is a full spec."""
     params = tuple(p for p in (_param(p, shape) for p in spec.params) if p is not None)
-    signals = tuple(_signal(s, shape, spec.n_max) for s in spec.signals)
+    signals = tuple(_signal(s, shape, spec.n_max) for s in spec.signals
+                    if s.name not in shape.hidden)
     by_name = {s.name: s for s in signals}
     declared = {s.name: s for s in spec.signals}
     plots: list[Plot | XYPlot] = []

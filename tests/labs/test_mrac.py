@@ -180,13 +180,17 @@ def test_the_frozen_shadow_is_the_frozen_gain_loop_run_in_step_and_several_times
     assert {"rms", "rms_ratio"} <= {p.id for p in s.spec.plots}
 
 
-def test_without_the_shadow_its_series_are_hidden_and_read_nan():
+def test_without_the_shadow_its_signals_are_neither_recorded_nor_shown():
     s = Session.open("mrac")
     s.run(0.5)
     plot = next(p for p in s.spec.plots if p.id == "rms")
     assert {x.signal for x in plot.series} == {"rms"}
     assert "rms_ratio" not in {p.id for p in s.spec.plots}
-    assert all(v is None for v in s.state()["rms_frozen"])  # NaN in JSON
+    names = {x.name for x in s.spec.signals}
+    assert "rms" in names and not {"rms_frozen", "rms_ratio"} & names
+    assert not {"rms_frozen", "rms_ratio"} & (set(s.state()) | set(s.history_arrays()))
+    s.set(shadow=True)
+    assert {"rms_frozen", "rms_ratio"} <= {x.name for x in s.spec.signals} & set(s.state())
 
 
 def test_the_shadow_follows_a_load_drop_a_gain_change_and_a_reset():
