@@ -365,10 +365,20 @@ def test_an_idle_session_does_not_grow_with_the_length_of_its_run():
     assert grown < 50_000, f"{grown} bytes more after 300 s"
 
 
-def test_scene_data_gives_exactly_the_dynamic_nodes_geometry():
-    """Empty for a lab without dynamic nodes; dh-kinematics' workspace cloud is one."""
+def test_scene_data_gives_the_geometry_of_exactly_the_dynamic_nodes():
+    """A polyline / point cloud without fixed points gets (M, 3) points (M >= 2 for a
+    polyline), a label without text a string; a lab without dynamic nodes gives {}."""
     for lab in FIRST_FIVE:
         s = Session.open(lab)
+        s.run(0.1)
         _, nodes = s.scene_nodes()
-        assert {n.name for n in nodes if n.dynamic} == set(s.scene_data())
-    assert set(Session.open("dh-kinematics").scene_data()) == {"workspace"}
+        dynamic = {n.name: n for n in nodes if n.dynamic}
+        data = s.scene_data()
+        assert set(data) == set(dynamic), lab
+        for name, value in data.items():
+            if dynamic[name].kind == "label":
+                assert isinstance(value, str)
+            else:
+                pts = np.asarray(value, dtype=float)
+                assert pts.ndim == 2 and pts.shape[1] == 3 and np.all(np.isfinite(pts))
+                assert dynamic[name].kind != "polyline" or len(pts) >= 2, (lab, name)

@@ -1,7 +1,8 @@
 """``armlab bench labs``: how fast each lab's loop runs, and what a live session costs.
 
-For every lab (and both robots of the arm labs, and the moving situation of a kinematic lab
-that can stand still: frames animated, jacobian-statics jogging), one row:
+For every lab (and both robots of the arm labs; mrac also with its frozen-gain twin,
+shadow=True; the moving situation of a kinematic lab that can stand still: frames
+animated, jacobian-statics jogging), one row:
 - sim/wall:  simulated seconds per wall second of ``Session.run`` headless at the
              lab's physics step (1 kHz), best of ``--repeat`` runs of ``--seconds``;
 - sim/cpu:   the same per CPU second of this process (less sensitive to a busy machine);
@@ -34,16 +35,17 @@ ROWS: list[tuple[str, dict]] = [
     ("jacobian-statics", {}),
     ("jacobian-statics", {"robot": "articulated-6r"}),
     ("jacobian-statics", {"robot": "articulated-6r", "mode": "jog"}),
-    ("reference-model", {"robot": "articulated-6r"}),
-    ("reference-model", {"robot": "planar-2r"}),
-    ("mrac", {"robot": "articulated-6r"}),
-    ("mrac", {"robot": "planar-2r"}),
-    ("flexible-joint", {}),
-    ("path-planning", {}),
     ("inverse-kinematics", {"robot": "articulated-6r"}),
     ("inverse-kinematics", {"robot": "articulated-6r", "method": "CLIK"}),
     ("inverse-kinematics", {"robot": "articulated-6r", "method": "CLIK", "path": "circle",
                             "integrator": "midpoint"}),
+    ("path-planning", {}),
+    ("reference-model", {"robot": "articulated-6r"}),
+    ("reference-model", {"robot": "planar-2r"}),
+    ("mrac", {"robot": "articulated-6r"}),
+    ("mrac", {"robot": "articulated-6r", "shadow": True}),  # with the frozen-gain twin
+    ("mrac", {"robot": "planar-2r"}),
+    ("flexible-joint", {}),
 ]
 
 

@@ -8,6 +8,11 @@ Per joint i a linear reference behaviour between q_d and q is chosen (5.2):
   a0 = b0 = 1/T^2, a1 = 2 d/T, b1 = b2 = 0; Q/Q_d = 1/(1 + 2 d T s + T^2 s^2) (5.5).
 - PT1 (time constant T_i), eq. (5.6)/(5.10):
   a0 = b0 = 1/T^2, a1 = 2/T, b1 = 1/T, b2 = 0; Q/Q_d = 1/(1 + T s) (5.7).
+- general (5.2)/(5.3) ("general"): a0 = b0 = 1/T^2, a1 = 2 d/T as the PT2, with b1_i
+  [1/s] and b2_i chosen: Q/Q_d = (b0 + b1 s + b2 s^2)/(a0 + a1 s + s^2). B2 = I, B1 = A1
+  (B0 = A0 always) makes the numerator the denominator, Q/Q_d = 1: with e = q_d - q,
+  (5.11) in (5.15) gives e'' + A1 e' + A0 e = 0 (the form (5.16) of §5.2, K_v = A1,
+  K_p = A0): exact tracking of a smooth q_d; b1 = b2 = 0 is the PT2.
 
 Solved for qdd this is the control vector (5.11)
 
@@ -35,18 +40,25 @@ counts as a step at t = 0). ``pt1_qd="setpoint"`` takes qd_d from the setpoint
 
 The reference model's OWN response q_ref (the ghost arm, e = q_ref - q) is
 integrated exactly for a zero-order-held q_d (both B1 = B2 = 0 for PT2, and for
-PT1 the transfer function is first order):
+PT1 the transfer function is first order; the general model's numerator is applied to
+the PT2 part, below):
 - PT2: x = (q_ref, qd_ref), x' = [[0, 1], [-a0, -a1]] x + [0, a0]^T q_d,
   x[k+1] = Phi x[k] + Gamma q_d[k], Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B
   (matrix exponential of the augmented matrix, per joint, on each gain change);
 - PT1: q_ref[k+1] = q_d[k] + (q_ref[k] - q_d[k]) e^{-h/T}, qd_ref = (q_d - q_ref)/T;
-state initialised at the measured q (and qd for PT2) on reset.
+- general: with z the PT2 response (z'' + A1 z' + A0 z = A0 q_d, the same exact ZOH),
+  (b0 + b1 s + b2 s^2)/(a0 + a1 s + s^2) = b2 + ((b1 - a1 b2) s + a0 (1 - b2))/(...), so
+  q_ref = B2 q_d + (B1 - A1 B2) A0^-1 z' + (I - B2) z (q_ref = q_d for B2 = I, B1 = A1),
+  qd_ref = B2 qd_d + (B1 - A1 B2) A0^-1 z'' + (I - B2) z';
+state initialised at the measured q (and qd for PT2 and general) on reset.
 
 Public API
 ----------
-``ReferenceModelController(model, *, kind="PT2", T=0.1, d=1.0, pt1_qd="difference",
-dt=1e-3)`` (model: `RobotModel`; T [s] and d scalar or (n,)).
-    ``set_gains(T=..., d=..., kind=...)`` live (kind "PT1" | "PT2"); ``coefficients()``
+``ReferenceModelController(model, *, kind="PT2", T=0.1, d=1.0, b1=0.0, b2=0.0,
+pt1_qd="difference", dt=1e-3)`` (model: `RobotModel`; T [s], d, b1 [1/s], b2 scalar or
+(n,); b1, b2 act in kind "general" only).
+    ``set_gains(T=..., d=..., b1=..., b2=..., kind=...)`` live (kind "PT1" | "PT2" |
+    "general"); ``coefficients()``
     -> dict A0, A1, B0, B1, B2 (each (n,), the diagonals of (5.9)/(5.10)).
     Signals: q_ref, qd_ref, e (= q_ref - q), r0, U_s (= u, the plant input).
 ``pt2_step(t, T, d) / pt1_step(t, T)``: the closed-form unit step responses of
@@ -67,7 +79,9 @@ speeds Omega = T_G^-1 qd that the inverse model's Coulomb term needs. Its sums r
 the order `update` writes them, so the two agree bit for bit
 (tests/control/test_bound_forms.py; tests/sim/test_loop.py for a whole closed-loop run),
 but for the sign of an exact zero and for sign(Omega) of a motor speed within rounding
-of zero (summed by numpy's dot in `update`, in index order when compiled).
+of zero (summed by numpy's dot in `update`, in index order when compiled). The general
+model has no compiled form (it needs qd_d and qdd_d, which the fused product has no
+room for): `bind` offers none and the loop calls `update`.
 """
 
 from __future__ import annotations
@@ -85,7 +99,7 @@ from app.control.model import RobotModel
 __all__ = ["ReferenceModelController", "diag_blocks", "pt2_step", "pt1_step", "pt2_zoh",
            "zoh_step"]
 
-_KINDS = ("PT1", "PT2")
+_KINDS = ("PT1", "PT2", "general")
 
 
 def pt2_step(t: np.ndarray | float, T: float, d: float) -> np.ndarray:
@@ -198,15 +212,16 @@ class ReferenceModelController(DiscreteController):
     """U_s = M*~(q) r0 + b*~(q, qd) with a PT2 / PT1 reference model, seed 000 §5.1.
 
     model:   the controller's `RobotModel`.
-    kind:    "PT2" (eq. 5.4, 5.9) or "PT1" (eq. 5.6, 5.10).
+    kind:    "PT2" (eq. 5.4, 5.9), "PT1" (eq. 5.6, 5.10) or "general" (5.2, 5.3).
     T:       time constant(s) T_i [s], scalar or (n,).
-    d:       damping d_i (PT2), scalar or (n,).
+    d:       damping d_i (PT2, general), scalar or (n,).
+    b1, b2:  the general model's b_1,i [1/s] and b_2,i (>= 0), scalar or (n,).
     pt1_qd:  "difference" | "setpoint": where PT1 takes qd_d from (module docstring).
     dt:      sampling period h [s].
     """
 
-    def __init__(self, model: RobotModel, *, kind: str = "PT2", T=0.1, d=1.0,
-                 pt1_qd: str = "difference", dt: float = 1e-3) -> None:
+    def __init__(self, model: RobotModel, *, kind: str = "PT2", T=0.1, d=1.0, b1=0.0,
+                 b2=0.0, pt1_qd: str = "difference", dt: float = 1e-3) -> None:
         if pt1_qd not in ("difference", "setpoint"):
             raise ValueError(f"pt1_qd must be 'difference' or 'setpoint', got {pt1_qd!r}")
         self.model = model
@@ -216,20 +231,25 @@ class ReferenceModelController(DiscreteController):
         self.kind = self._kind(kind)
         self.T = self._vec("T", T)
         self.d = self._vec("d", d)
+        self.b1 = self._vec("b1", b1, zero=True)
+        self.b2 = self._vec("b2", b2, zero=True)
         self._start_at_rest()
 
     # -- tuning ---------------------------------------------------------------
     @staticmethod
     def _kind(kind: str) -> str:
-        k = str(kind).upper()
+        k = "general" if str(kind).lower() == "general" else str(kind).upper()
         if k not in _KINDS:
             raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}")
         return k
 
-    def _vec(self, name: str, v) -> np.ndarray:
-        a = np.array(np.broadcast_to(np.asarray(v, dtype=float), (self.n,)))
-        if not np.all(np.isfinite(a)) or np.any(a <= 0):
-            raise ValueError(f"{name} must be finite and > 0, got {v}")
+    def _vec(self, name: str, v, zero: bool = False) -> np.ndarray:
+        try:
+            a = np.array(np.broadcast_to(np.asarray(v, dtype=float), (self.n,)))
+        except ValueError:
+            raise ValueError(f"{name} must be a scalar or ({self.n},), got {v}") from None
+        if not np.all(np.isfinite(a)) or np.any(a < 0 if zero else a <= 0):
+            raise ValueError(f"{name} must be finite and {'>= 0' if zero else '> 0'}, got {v}")
         return a
 
     def _derive(self) -> None:
@@ -254,10 +274,11 @@ class ReferenceModelController(DiscreteController):
         T, h = self.T, self.dt
         self.A0 = 1.0 / T**2
         self.B0 = self.A0.copy()
-        self.B2 = np.zeros(n)
-        if self.kind == "PT2":
+        general = self.kind == "general"  # (5.2) with b1, b2; its PT2 part is the PT2's F
+        self.B2 = self.b2.copy() if general else np.zeros(n)
+        if self.kind in ("PT2", "general"):
             self.A1 = 2.0 * self.d / T
-            self.B1 = np.zeros(n)
+            self.B1 = self.b1.copy() if general else np.zeros(n)
             self._Phi, self._Gam = pt2_zoh(self.A0, self.A1, h)
             P, G = self._Phi, self._Gam
             # z blocks: 0 q_d - q, 1 qd, 2 q_d, 3 q, 4 q_ref, 5 qd_ref
@@ -290,11 +311,13 @@ class ReferenceModelController(DiscreteController):
         return {k: getattr(self, k).copy() for k in ("A0", "A1", "B0", "B1", "B2")}
 
     def set_gains(self, **gains) -> None:
-        """Change T, d (scalar shared or (n,)) and/or kind live, without a reset."""
+        """Change T, d, b1, b2 (scalar shared or (n,)) and/or kind live, without a reset."""
         new = {}
         for k, v in gains.items():
             if k in ("T", "d"):
                 new[k] = self._vec(k, v)
+            elif k in ("b1", "b2"):
+                new[k] = self._vec(k, v, zero=True)
             elif k == "kind":
                 new[k] = self._kind(v)
             else:
@@ -303,18 +326,19 @@ class ReferenceModelController(DiscreteController):
         for k, v in new.items():
             setattr(self, k, v)
         self._derive()
-        if self.kind != old_kind and self.kind == "PT2":
+        if old_kind == "PT1" and self.kind != "PT1":
             # the ghost arm keeps its place and the PT1 velocity it last showed
             self._x = np.concatenate((self._x, shown["qd_ref"]))
-        elif self.kind != old_kind:
+        elif self.kind == "PT1" and old_kind != "PT1":
             self._x = self._x[:self.n]  # PT1 goes on from the PT2's q_ref
+        # PT2 <-> general: the PT2 part (z, z') goes on as it is
 
     # -- the loop ---------------------------------------------------------------
     def reset(self, meas: Measurement) -> None:
         # the reference model's state starts at the measurement: x = (q_ref, qd_ref) for
-        # PT2, x = q_ref for PT1 (its qd_ref follows from q_d)
+        # PT2, x = (z, z') for general, x = q_ref for PT1 (its qd_ref follows from q_d)
         q, qd = np.array(meas.q, dtype=float), np.array(meas.qd, dtype=float)
-        self._x = np.concatenate((q, qd)) if self.kind == "PT2" else q.copy()
+        self._x = np.concatenate((q, qd)) if self.kind != "PT1" else q.copy()
         self._q_d_prev = q  # q_d[-1]: an initial offset counts as a step at t = 0
         zero = np.zeros(self.n)
         # what the signals show (`signals`): the last sample's kind, (q_ref, qd_ref), r0,
@@ -336,14 +360,24 @@ class ReferenceModelController(DiscreteController):
         r0 = self.B0 * (q_d - q) - self.A1 * qd + self.B1 * qd_d + self.B2 * qdd_d
         U_s = self.model.inverse(q, qd, r0)      # (5.14) U_s = M*~(q) r0 + b*~(q, qd)
         # the reference model's own response (the ghost arm), exact for q_d held
+        shown = self._x
         if self.kind == "PT2":
             q_ref, qd_ref = self._x[:n], self._x[n:]
             x_next = np.concatenate(zoh_step(self._Phi, self._Gam, q_ref, qd_ref, q_d))
+        elif self.kind == "general":
+            # the PT2 part z (z'' + A1 z' + A0 z = A0 q_d), the numerator on top (docstring)
+            z, zd = self._x[:n], self._x[n:]
+            zdd = self.A0 * (q_d - z) - self.A1 * zd
+            c = (self.B1 - self.A1 * self.B2) / self.A0
+            q_ref = self.B2 * q_d + c * zd + (1.0 - self.B2) * z
+            qd_ref = self.B2 * qd_d + c * zdd + (1.0 - self.B2) * zd
+            shown = np.concatenate((q_ref, qd_ref))
+            x_next = np.concatenate(zoh_step(self._Phi, self._Gam, z, zd, q_d))
         else:
             q_ref = self._x
             x_next = (1.0 - self._decay) * q_d + self._decay * q_ref
         e = q_ref - q
-        self._shown = (self.kind, self._x, r0, e, U_s)
+        self._shown = (self.kind, shown, r0, e, U_s)
         self._x, self._q_d_prev = x_next, q_d.copy()
         return U_s
 
@@ -357,7 +391,7 @@ class ReferenceModelController(DiscreteController):
         `RobotModel.inverse`).
         """
         n, ns = self.n, self._ns
-        if q.shape != (n,) or qd.shape != (n,) or u.shape != (n,):
+        if q.shape != (n,) or qd.shape != (n,) or u.shape != (n,) or self.kind == "general":
             return None
         # the product y alternates between two buffers (the next sample reads its state x
         # from the one the last sample wrote), each with its views
@@ -393,7 +427,7 @@ class ReferenceModelController(DiscreteController):
         # controller writes its two product buffers in turn, and U_s is the plant's input
         kind, x, r0, e, U_s = self._shown
         n = self.n
-        if kind == "PT2":
+        if kind != "PT1":
             q_ref, qd_ref = x[:n], x[n:]
         else:  # the PT1's rate at the sample, from the q_d it was given
             q_ref, qd_ref = x, (self._q_d_prev - x) / self.T

@@ -8,13 +8,15 @@
 >>> [s.kind for s in curve_marker_plot("law", "λ(σ)", ("σ", ""), ("λ", ""), "law",
 ...                                    ("sigma", "lam")).series]
 ['line', 'marker']
+>>> [(s.x.index, s.y.index) for s in progress_plot("path", "Path", "s", 3).series]
+[((0,), (1,)), ((0,), (2,)), ((0,), (0,))]
 """
 
 from __future__ import annotations
 
 from app.lab.spec import Pick, Plot, Series, XYPlot, XYSeries
 
-__all__ = ["curve_marker_plot", "joints_plot", "root_locus_plot"]
+__all__ = ["curve_marker_plot", "joints_plot", "progress_plot", "root_locus_plot"]
 
 
 def joints_plot(signal: str, title: str, unit: str, label: str, joints: int = 6,
@@ -51,3 +53,15 @@ def curve_marker_plot(id: str, title: str, x: tuple[str, str], y: tuple[str, str
         XYSeries(Pick(curve, (None, 0), "state"), Pick(curve, (None, 1), "state"), y[0]),
         XYSeries(Pick(marker[0], (), "state"), Pick(marker[1], (), "state"), "now", "marker")),
         equal=equal)
+def progress_plot(id: str, title: str, progress: str, joints: int = 6,
+                  window_s: float | None = 4.0) -> XYPlot:
+    """s_j against s_1 from the history of a per-joint progress signal (`app.lab.paths`),
+    j = 2 .. ``joints``, over the last ``window_s`` seconds, and s_1 against itself: the
+    diagonal, on which they lie while the joints move in step; equal axes. The page's
+    shape drops the joints the robot lacks."""
+    def joint(j: int) -> XYSeries:
+        return XYSeries(Pick(progress, (0,)), Pick(progress, (j,)), f"s{j + 1}", "points")
+
+    line = XYSeries(Pick(progress, (0,)), Pick(progress, (0,)), "s_j = s_1", dashed=True)
+    return XYPlot(id, title, "s_1", "", "s_j", "", (*map(joint, range(1, joints)), line),
+                  equal=True, window_s=window_s)

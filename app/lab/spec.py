@@ -150,11 +150,13 @@ class Param:
              (`LabSpec.shaped`) while the robot has fewer joints; None: not per joint.
     per_joint: how the joint's kind shapes unit and range (`PerJoint`); "index" needs no
              ``joint``.
-    implies: per option of a choice, the values other parameters take when this one is
-             switched to it, unless the same change names them (a controller switch
-             brings gains that suit it: link-PD comes with K_P below k).
-    hides:   per option of a choice, the parameters without effect while it is chosen
-             (feedback linearization hides the PD gains): `LabSpec.hidden`.
+    implies: per option of a choice (or True / False of a bool), the values other
+             parameters take when this one is switched to it, unless the same change
+             names them (a controller switch brings gains that suit it: link-PD comes
+             with K_P below k).
+    hides:   per option of a choice (or True / False of a bool), the parameters without
+             effect while it is chosen (feedback linearization hides the PD gains; a
+             "per joint" switch the shared T): `LabSpec.hidden`.
     """
 
     name: str
@@ -178,8 +180,9 @@ class Param:
     def __post_init__(self) -> None:
         if self.scale == "log" and not (self.kind in ("float", "int") and self.min > 0):
             raise ValueError(f"{self.name}: a log-scale slider needs a number range above 0")
+        allowed = (True, False) if self.kind == "bool" else self.options
         for option in (*self.implies, *self.hides):
-            if option not in self.options:
+            if option not in allowed or (self.kind == "bool") != isinstance(option, bool):
                 raise ValueError(f"{self.name}: implies or hides names {option!r}, not an option")
 
     @property
@@ -245,6 +248,7 @@ class Signal:
                 ("rad", "m", "m", "rad")).
     record:     False for a value of the state only (a root locus over the gains, an
                 image): read by state picks and panels, not kept in the history or CSV.
+    made_by:    the action whose result the value is (a sine sweep): NaN until it ran.
     """
 
     name: str
@@ -257,6 +261,7 @@ class Signal:
     col_units: tuple[str, ...] = ()
     joint_axis: int = 0
     record: bool = True
+    made_by: str = ""
 
     def unit_of(self, i: int) -> str:
         """The unit of element ``i`` along the first axis."""
@@ -284,7 +289,7 @@ class Signal:
                 "doc": self.doc, "label": self.label or self.name,
                 "per_joint": self.per_joint, "units": list(self.units),
                 "col_units": list(self.col_units), "joint_axis": self.joint_axis,
-                "record": self.record}
+                "record": self.record, "made_by": self.made_by}
 
 
 @dataclass(frozen=True)
@@ -563,8 +568,9 @@ class Shape:
     lower, upper: joint limits (n,) [rad or m].
     hidden: parameters that have no effect in the current situation (the FL poles while
             a PD runs): the page hides them and `app.session.Session.set` refuses them;
-            signals named here have no meaning now (det J of a non-square Jacobian):
-            they leave the shaped spec with their plot series and panels.
+            signals named here have no meaning now (det J of a non-square Jacobian) or no
+            data (a comparison loop switched off): they leave the shaped spec with their
+            plot series and panels.
     robot:  the robot's name (refusals name it).
     drive:  False for a robot without a drive: units declared for the RV6 drive (V, V/rad,
             V s²/rad) become the torque units (`direct_drive_unit`); None: not an arm.
@@ -740,6 +746,11 @@ class LabSpec:
         ...     Param("K", "K", "", 0, 1, 0.1, 0.5)), ())
         >>> sorted(spec.hidden({"law": "FL"})), sorted(spec.hidden({"law": "PD"}))
         (['K'], [])
+        >>> switch = Param("each", "per joint", "", 0, 1, 1, False, kind="bool",
+        ...                hides={False: ("K1",), True: ("K",)})
+        >>> ks = (Param("K", "K", "", 0, 1, 0.1, 0.5), Param("K1", "K1", "", 0, 1, 0.1, 0.5))
+        >>> sorted(LabSpec("y", "", "", "", "", (switch, *ks), ()).hidden({"each": True}))
+        ['K']
         """
         return frozenset(x for p in self.params if p.hides
                          for x in p.hides.get(params.get(p.name), ()))
