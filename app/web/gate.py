@@ -199,11 +199,17 @@ class Gate:
                 await self._release(old[0], "no tab came, and the server is full")
 
     # ------------------------------------------------------------ owning
-    def check(self, sid: str, creds: Credentials) -> None:
-        """Nothing if ``creds`` own session ``sid``; `NotOwnerError` (403) if they do not.
-        An unknown or lost session raises what `WorkerPool.route` raises (404 / 503)."""
+    def check(self, sid: str, creds: Credentials, address: str | None = None) -> None:
+        """Nothing if ``creds`` own session ``sid``, or if they are empty and the API
+        session was opened from ``address`` (``Settings.script_address``: a script without
+        its token, on the machine or address it opened the session from); `NotOwnerError`
+        (403) if not. An unknown or lost session raises what `WorkerPool.route` raises
+        (404 / 503 first)."""
         self.pool.route(sid)
         owner = self.owners.get(sid)
+        if owner is not None and self.settings.script_address and owner.kind == "api" \
+                and creds == Credentials() and address is not None and address == owner.address:
+            return
         if owner is None or not owner.allows(creds):
             raise NotOwnerError(
                 f"session {sid[:8]}... belongs to the client that opened it: send its token "

@@ -5,7 +5,8 @@ answer carries (sent back as ``Authorization: Bearer <token>``); one opened by a
 page belongs to the browser that opened it, known by the HttpOnly cookie `COOKIE`
 that the page route sets (``SameSite=Lax``: a form on another site cannot send it
 along). The session id is in the page URL and may be shared: it lets anyone read
-the session (GET), not change it. Tokens and cookies are kept and compared as
+the session (GET), not change it (but for a credential-less script at the address that
+opened an API session: `app.web.gate.Gate.check`). Tokens and cookies are kept and compared as
 SHA-256 digests, in constant time (`hmac.compare_digest`).
 
 `Owners` also answers how many sessions a browser or an address holds, and which

@@ -62,6 +62,10 @@ class Settings:
                      the session limit, at least 4); opening one more releases the oldest.
     runs_per_worker: headless ``run`` calls a worker computes at once; run_queue more
                      wait (in the front) for their turn, past that 429.
+    script_address:  a request that carries no credentials at all (no token, no cookie: a
+                     ``curl`` one-liner) may change an API session opened from its own
+                     address (`app.web.gate.Gate.check`); off (``ARMLAB_SCRIPT_ADDRESS=0``,
+                     for a server whose students share one NAT address): the token always.
     """
 
     host: str = "127.0.0.1"
@@ -87,6 +91,7 @@ class Settings:
     max_pending: int = 0
     runs_per_worker: int = 2
     run_queue: int = 6
+    script_address: bool = True
 
     @staticmethod
     def cpus() -> float:

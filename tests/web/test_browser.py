@@ -22,7 +22,7 @@ import httpx
 import numpy as np
 import pytest
 
-from app.session import lab_ids, lab_spec
+from app.session import Session, lab_ids, lab_spec
 from app.web.panel import param_label
 from tests.web.conftest import SCREENSHOTS, chromium_or_skip
 
@@ -249,7 +249,9 @@ def test_the_scene_the_controls_and_the_plots_are_on_screen_together(page, serve
 def test_no_plot_series_stays_blank(page, server, lab):
     page.goto(f"{server.url}/labs/{lab}/")
     wait_for_panel(page, lab)
-    want = len(lab_spec(lab).plots)
+    fresh = Session.open(lab)  # the page's plots: the spec shaped for its defaults
+    want = len(fresh.spec.plots)
+    fresh.close()
 
     def filled():
         got = charts(page)

@@ -94,6 +94,27 @@ def test_only_the_opener_s_token_or_cookie_may_change_a_session():
         gate.check("nope", Credentials(token=token))
 
 
+def test_a_script_without_credentials_changes_only_the_api_sessions_of_its_own_address():
+    """``Settings.script_address``: an empty request from the opening address may change an
+    API session (a curl one-liner); another address, a wrong token, a page session, or the
+    setting off: 403."""
+    gate, _ = make()
+    sid = run(gate.open_api("euler-angles", None, "10.0.0.1", Credentials()))["id"]
+    gate.check(sid, Credentials(), "10.0.0.1")
+    for creds, address in ((Credentials(), "10.0.0.9"), (Credentials(), None),
+                           (Credentials(token=new_secret()), "10.0.0.1"),
+                           (Credentials(browser=new_secret()), "10.0.0.1")):
+        with pytest.raises(NotOwnerError):
+            gate.check(sid, creds, address)
+    page = run(gate.open_page("euler-angles", "10.0.0.1", new_secret()))["id"]
+    with pytest.raises(NotOwnerError):  # a browser's session: its cookie or nothing
+        gate.check(page, Credentials(), "10.0.0.1")
+    strict, _ = make(script_address=False)
+    sid = run(strict.open_api("euler-angles", None, "10.0.0.1", Credentials()))["id"]
+    with pytest.raises(NotOwnerError):
+        strict.check(sid, Credentials(), "10.0.0.1")
+
+
 def test_pending_page_sessions_are_bounded_and_the_oldest_goes_first():
     gate, pool = make(limit=8)  # pending_limit: max(4, 8 // 4) = 4
     sids = [run(gate.open_page("euler-angles", "10.0.0.2", new_secret()))["id"]

@@ -126,7 +126,10 @@ def test_only_the_token_holder_changes_an_api_session_and_anyone_may_read_it(liv
     live.http.post(f"/api/sessions/{sid}/run", json={"seconds": 0.05})
     before = _state(live, sid)
     kw = {"json": body} if body is not None else {}
-    with httpx.Client(base_url=live.url, timeout=30) as stranger:
+    # another machine: a client from another address (127.0.0.2 is loopback too); from the
+    # opening address only an empty request may (a curl script, `test_gate`)
+    elsewhere = httpx.HTTPTransport(local_address="127.0.0.2")
+    with httpx.Client(base_url=live.url, timeout=30, transport=elsewhere) as stranger:
         for headers in ({}, {"Authorization": "Bearer " + "A" * 32},
                         {"Authorization": f"Basic {token}"}, {"Cookie": f"armlab_browser={token}"}):
             r = stranger.request(method, f"/api/sessions/{sid}{path}", headers=headers, **kw)
@@ -151,27 +154,53 @@ def test_a_page_session_is_its_browser_s_and_another_browser_gets_its_own(live):
     sid = page.rstrip("/").rsplit("/", 1)[-1]
     assert owner.get(page).status_code == 200  # the owner's reload
     assert owner.patch(f"/api/sessions/{sid}/params", json={"A": 20.0}).status_code == 200
+    stranger_cookie = {"Cookie": f"armlab_browser={'B' * 32}"}
     with httpx.Client(base_url=live.url, timeout=30) as other:
-        r = other.get(page, follow_redirects=False)
+        r = other.get(page, follow_redirects=False, headers=stranger_cookie)
         assert r.status_code == 303 and r.headers["location"] == "/labs/euler-angles/"
         assert other.patch(f"/api/sessions/{sid}/params", json={"A": 0.0}).status_code == 403
+        # a client that keeps no cookies gets the page, not a redirect to loop round
+        assert other.get(page, follow_redirects=False).status_code == 200
     assert owner.get(f"/api/sessions/{sid}").json()["params"]["A"] == 20.0
 
-    async def tabs() -> tuple[Exception | None, int]:
-        try:
-            stranger = await ViserProbe().open(live.ws + page.rstrip("/"))
-            await stranger.recv(timeout=5)
-            refused = None
-        except Exception as exc:  # closed with a reason
-            refused = exc
+    async def tabs() -> tuple[list[Exception | None], int]:
+        refused: list[Exception | None] = []
+        for headers in (stranger_cookie, None):
+            try:
+                stranger = await ViserProbe().open(live.ws + page.rstrip("/"), headers=headers)
+                await stranger.recv(timeout=5)
+                refused.append(None)
+            except Exception as exc:  # closed with a reason
+                refused.append(exc)
         mine = await ViserProbe().open(live.ws + page.rstrip("/"), headers=live.owner_headers())
         await mine.drain(1.5)
         await mine.close()
         return refused, mine.pose_updates + len(mine.gui)
 
-    refused, got = asyncio.run(tabs())
-    assert refused is not None and "belongs to another browser" in str(refused)
+    (other_browser, no_cookie), got = asyncio.run(tabs())
+    assert other_browser is not None and "belongs to another browser" in str(other_browser)
+    assert no_cookie is not None and "keeps no cookies" in str(no_cookie)
     assert got > 0  # the owner's tab was served
+
+
+def test_a_client_without_cookies_gets_a_lab_page_after_one_redirect(live):
+    """curl -L (no cookie jar): /labs/<id>/ -> its session page, 200, no redirect loop;
+    a credential-less script from the opening address may run its own API session."""
+    def curl(method: str, path: str, **kw) -> httpx.Response:  # no cookie jar at all
+        return httpx.request(method, live.url + path, timeout=30, **kw)
+
+    url, hops = "/labs/euler-angles/", []
+    for _ in range(5):
+        r = curl("GET", url)
+        if r.status_code != 303:
+            break
+        hops.append(url)
+        url = r.headers["location"]
+    assert r.status_code == 200 and len(hops) == 1, hops
+    assert "<title>" in r.text
+    sid = curl("POST", "/api/sessions", json={"lab": LAB}).json()["id"]
+    assert curl("POST", f"/api/sessions/{sid}/run", json={"seconds": 0.05}).status_code == 200
+    assert curl("DELETE", f"/api/sessions/{sid}").status_code == 200
 
 
 # ------------------------------------------------------------------ websocket garbage

@@ -57,11 +57,14 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
         await _refuse(ws, proto, CLOSE_DOWN, "session lost: reload the page")
         return
     gate = ws.app.state.gate
-    if not gate.owns(sid, Credentials.of(ws)):
+    creds = Credentials.of(ws)
+    if not gate.owns(sid, creds):
         log.warning("refused %s websocket of session %.8s: 403 not its owner",
                     client_address(ws), sid)
         await _refuse(ws, proto, CLOSE_NOT_OWNER,
-                      "this session belongs to another browser: reload for your own")
+                      "this session belongs to another browser: reload for your own"
+                      if creds.browser is not None else "this browser keeps no cookies for "
+                      "this site: armlab needs one to know which session is yours")
         return
     gate.attached(sid)
     if worker.handoff is not None and await hand_over(ws, worker.handoff, f"/s/{sid}"):

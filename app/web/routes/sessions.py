@@ -7,7 +7,10 @@ message naming the parameter and its range.
 A session belongs to the client that opened it (`app.web.owners`): the routes that
 change it (params, run, reset, act, DELETE) need its token (``Authorization: Bearer``,
 from the answer of ``POST /api/sessions``) or the cookie of the browser that opened
-its page, else 403. Reading (GET: info, history, CSV) is open to anyone with the id.
+its page, else 403; a request with neither, from the address that opened an API
+session, may change it too (a ``curl`` script: `app.web.gate.Gate.check`,
+``Settings.script_address``). Reading (GET: info, history, CSV) is open to anyone with
+the id.
 """
 
 from __future__ import annotations
@@ -47,7 +50,7 @@ def owned(sid: str, request: Request, gate: GateDep,
           _browser: Annotated[Any, Depends(_cookie)] = None) -> str:
     """The session id, if the request carries its owner's token or browser cookie
     (404 / 503 first if there is no such session, else 403)."""
-    gate.check(sid, Credentials.of(request))
+    gate.check(sid, Credentials.of(request), client_address(request))
     return sid
 
 
