@@ -64,6 +64,7 @@ COPY pyproject.toml constraints.txt README.md ./
 COPY app ./app
 COPY labs ./labs
 COPY static ./static
+COPY assets ./assets
 RUN pip install --no-deps -e . \
     && pip check \
     && rm -rf armlab.egg-info build \
