@@ -157,6 +157,31 @@ def test_theta1_is_atan2_of_y_c_x_c_not_the_seeds_printed_atan2_of_x_c_y_c():
     assert np.linalg.norm(fkine(ARM, printed)[:3, 3] - (0.3, 0.4, 0.7 + d6)) > 0.1
 
 
+def test_theta2_is_atan2_of_s_r_not_the_seeds_printed_atan2_of_r_s():
+    """Seed 001 §2.3.2 prints θ2 = atan2(r, s) − atan2(a2 + a3 c3, a3 s3) (Spong's order);
+    in the atan2(y, x) order θ2 = atan2(s, r) − atan2(a3 s3, a2 + a3 c3). Wrist centre
+    (0.3, 0.4, 0.7) m: r = 0.5, s = 0.2, c3 = −0.2840, θ2 = 75.05° (elbow up), −31.45°
+    (down); read literally the print gives −75.05° and +31.45°, off the wrist centre."""
+    d6, (d1, a2, a3) = ARM.links[5].d, (ARM.links[0].d, ARM.links[1].a, ARM.links[3].d)
+    s = Session.open(LAB, x=0.3, y=0.4, z=0.7 + d6, A=0.0, B=0.0, C=0.0)
+    r, h = math.hypot(0.3, 0.4), 0.7 - d1
+    for qi, b in zip(solutions(s), s.state()["branches"].split("; "), strict=True):
+        if not b.startswith("front"):
+            continue
+        c3, s3 = math.cos(qi[2]), math.sin(qi[2])
+        assert c3 == pytest.approx((r * r + h * h - a2 * a2 - a3 * a3) / (2 * a2 * a3),
+                                   abs=1e-12)
+        modern = math.atan2(h, r) - math.atan2(a3 * s3, a2 + a3 * c3)
+        printed = math.atan2(r, h) - math.atan2(a2 + a3 * c3, a3 * s3)
+        assert qi[1] == pytest.approx(modern, abs=1e-12)
+        assert math.degrees(qi[1]) == pytest.approx(75.05 if "up" in b else -31.45, abs=0.005)
+        assert math.degrees(printed) == pytest.approx(-75.05 if "up" in b else 31.45, abs=0.005)
+        wrong = qi.copy()
+        wrong[1] = printed
+        centre = fkine(ARM, wrong) @ [0.0, 0.0, -d6, 1.0]
+        assert np.linalg.norm(centre[:3] - (0.3, 0.4, 0.7)) > 0.3
+
+
 # -- claim 3: the wrist singularity, seed 000 Fig. 3.11 --------------------------------------
 
 

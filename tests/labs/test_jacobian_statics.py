@@ -20,7 +20,7 @@ from app.arm.dh import fkine
 from app.arm.jacobian import manipulability, velocity_ellipsoid
 from app.arm.rotations import vee
 from app.arm.statics import force_ellipsoid, singular_directions
-from app.lab.velocity_runtime import F_SCALE, JOG_DT, V_SCALE
+from app.lab.velocity_runtime import F_SCALE, JOG_DT, N_SCALE, V_SCALE, W_SCALE
 from app.robots import shared
 from app.session import Session, lab_spec
 
@@ -267,6 +267,26 @@ def test_the_6r_at_home_with_zyz_has_a_representation_not_a_kinematic_singularit
     assert s.state()["rep_singular"] == 0.0 and s.state()["detB"] == pytest.approx(1.0)
 
 
+def test_the_tool_z_axis_parallel_to_z0_is_the_zyz_theta_0_representation_singularity():
+    """LABS.md §4.2 claim 4 as printed: tool z parallel to z_0 (ZYZ θ = 0, not the 180° of
+    home), J of rank 6 (σ_min by numpy's SVD of the finite-difference J), J_a absent."""
+    s = opened(robot="articulated-6r", angles="ZYZ", q5=90.0)
+    state, robot = s.state(), shared("articulated-6r")
+    R = fkine(robot, np.array(state["q"]))[:3, :3]
+    assert R[2, 2] == pytest.approx(1.0, abs=1e-12)          # z_6 = z_0: θ = 0
+    J = fd_jacobian(robot, np.array(state["q"]))
+    sigma = np.linalg.svd(J, compute_uv=False)
+    assert np.linalg.matrix_rank(J, tol=1e-6) == 6 and sigma.min() > 0.2
+    assert state["rank"] == 6.0 and state["singular"] == 0.0
+    assert state["sigma_min"] == pytest.approx(sigma.min(), abs=1e-6)
+    assert state["rep_singular"] == 1.0 and state["detB"] == pytest.approx(0.0, abs=1e-12)
+    assert all(x is None for row in state["Ja"] for x in row)
+    s.set(q5=80.0)                                            # θ = 10°: J_a exists again
+    state = s.state()
+    assert state["rep_singular"] == 0.0
+    assert state["detB"] == pytest.approx(-math.sin(math.radians(10.0)), abs=1e-9)
+
+
 @pytest.mark.parametrize("name", ["6R wrist singularity q5 = 0",
                                   "6R shoulder singularity (wrist centre on z_0)"])
 def test_the_6r_singular_presets_lose_one_tool_direction(name):
@@ -315,6 +335,11 @@ def test_the_scene_draws_twist_axes_wrench_ellipsoids_and_the_lost_direction():
     tcp = (robot.T_w_0 @ fkine(robot, q))[:3, 3]
     np.testing.assert_allclose(poses["v"][:3, 3], tcp, atol=1e-12)
     np.testing.assert_allclose(poses["v"][:3, 2], V_SCALE * Rw @ state["xi"][:3], atol=1e-12)
+    # the planar elbow turns at ω_z = q̇1 + q̇2 (seed 001 §3.1.4: relative rates add)
+    np.testing.assert_allclose(state["xi"][3:], [0.0, 0.0, math.radians(20.0 - 15.0)],
+                               atol=1e-12)
+    np.testing.assert_allclose(poses["w"][:3, 3], tcp, atol=1e-12)
+    np.testing.assert_allclose(poses["w"][:3, 2], W_SCALE * Rw @ state["xi"][3:], atol=1e-12)
     z0 = Rw @ [0.0, 0.0, 1.0]
     np.testing.assert_allclose(poses["axis1"][:3, 2], z0 * math.radians(20.0) * 0.15, atol=1e-12)
     np.testing.assert_allclose(poses["axis2"][:3, 2], z0 * math.radians(-15.0) * 0.15, atol=1e-12)
@@ -323,9 +348,11 @@ def test_the_scene_draws_twist_axes_wrench_ellipsoids_and_the_lost_direction():
     np.testing.assert_allclose(semi[:2], 0.25 * lengths, atol=1e-12)
     assert np.linalg.norm(poses["lost_v"][:3, 2]) == 0.0  # far from a singularity
     assert s.scene_data()["tau1"] == "q̇1 = 20.0 °/s"
-    s.set(mode="statics", ellipsoid="force")
+    s.set(mode="statics", ellipsoid="force", nz=2.0)
     poses = s.scene_poses()
     np.testing.assert_allclose(poses["f"][:3, 2], F_SCALE * Rw @ [0.0, -10.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(poses["n"][:3, 2], N_SCALE * Rw @ [0.0, 0.0, 2.0], atol=1e-12)
+    np.testing.assert_allclose(poses["n"][:3, 3], tcp, atol=1e-12)
     f_lengths, _ = force_ellipsoid(robot, q)
     semi = np.sort(np.linalg.norm(poses["ellipsoid"][:3, :3], axis=0))
     np.testing.assert_allclose(semi[1:], np.minimum(0.1 * f_lengths, 0.6), atol=1e-12)
