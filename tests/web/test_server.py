@@ -13,9 +13,11 @@ import signal
 import time
 
 import httpx
+import numpy as np
 import pytest
 
-from app.session import Session, lab_spec
+from app.lab.spec import Param
+from app.session import Session, lab_ids, lab_spec
 from app.web.panel import param_label
 from app.web.probe import ViserProbe
 
@@ -230,3 +232,45 @@ def test_a_killed_worker_loses_only_its_sessions_and_is_restarted(live_factory):
     for sid in kept:
         assert server.http.get(f"/api/sessions/{sid}").status_code == 200
     assert httpx.get(f"{server.url}/api/health", timeout=5).json()["ok"]
+
+
+def _slider_to_move(lab: str) -> tuple[Param, float]:
+    """The lab's first plain float slider and a value at 80 % of its range (on its step)."""
+    p = next(p for p in Session.open(lab).spec.params if p.kind == "float" and not p.rebuild)
+    value = p.min + 0.8 * (p.max - p.min)
+    return p, round(round(value / p.step) * p.step, 9) if p.step > 0 else value
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_every_lab_page_serves_its_panel_scene_and_state_and_follows_a_slider(live, lab):
+    """Each lab through the real server: its URL opens a session page titled after the lab,
+    a tab gets one widget per shown parameter and the scene, a slider moved in the tab
+    reaches the session, and the state over REST has every shown signal, finite."""
+    spec = Session.open(lab).spec
+    path = open_page(live, lab)
+    sid = sid_of(path)
+    page = live.http.get(path)
+    assert page.status_code == 200 and f"<title>{spec.title} · armlab</title>" in page.text
+    p, value = _slider_to_move(lab)
+
+    async def run():
+        probe, messages = await _attach(live, path)
+        await probe.move(param_label(p), value)
+        await probe.drain(1.0)
+        await probe.close()
+        return probe, messages
+
+    probe, messages = asyncio.run(run())
+    try:
+        assert [x for x in spec.params if param_label(x) not in probe.gui] == []
+        assert {"BatchedMeshesMessage", "GuiUplotMessage"} & {m["type"] for m in messages}
+        info = live.http.get(f"/api/sessions/{sid}").json()
+        assert info["lab"] == lab and info["params"][p.name] == value
+        state = live.http.post(f"/api/sessions/{sid}/run", json={"seconds": 0.1}).json()
+        for sig in spec.signals:
+            assert sig.name in state, sig.name
+            flat = np.asarray(state[sig.name], dtype=object).ravel()
+            numbers = [x for x in flat if isinstance(x, float | int)]
+            assert all(np.isfinite(numbers)), sig.name
+    finally:
+        live.http.delete(f"/api/sessions/{sid}")
