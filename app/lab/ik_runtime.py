@@ -410,7 +410,7 @@ class IKRuntime(TimedKinematicRuntime):
             "solutions": sol, "valid": valid, "residual": res,
             "damping": np.column_stack((sigma, lam)), "family": self.scene.family_q,
             "branches": "; ".join(names), "status": status,
-            "message": message + (f" ({note})" if note else "")}
+            "message": message + (f" ({note})" if note and note != message else "")}
         return self._table_value
 
     def singular_message(self) -> str:

@@ -71,7 +71,7 @@ def test_a_target_outside_the_annulus_is_unreachable_with_a_clear_message(x, y):
     s.set(x=x, y=y)
     st = s.state()
     assert st["status"] == "unreachable" and st["n_solutions"] == 0.0
-    assert "0.1 m <= r <= 0.9 m" in st["message"]
+    assert st["message"].count("0.1 m <= r <= 0.9 m") == 1   # said once, not repeated
     assert any(m.startswith("unreachable") for m in events(s, "info"))
     assert st["q"] == q_before    # the arm stays where it was
 
@@ -230,6 +230,9 @@ def test_clik_error_falls_to_e_minus_one_in_one_time_constant():
     assert h["t"][0] == 0.0 and h["t"][-1] == pytest.approx(0.2)
     assert h["e_norm"][0] > 0.5 and h["sigma_min"].min() > 0.05 and h["lam"].max() == 0.0
     assert h["e_norm"][-1] / h["e_norm"][0] == pytest.approx(math.exp(-1.0), rel=0.03)
+    # tighter: explicit Euler at Δt = 1 ms makes e_{k+1} = (1 − K Δt) e_k, 200 steps; what is
+    # left is the second-order term of the nonlinear kinematics (1.4e-5 measured)
+    assert h["e_norm"][-1] / h["e_norm"][0] == pytest.approx((1 - 5.0e-3) ** 200, rel=1e-4)
     np.testing.assert_allclose(h["e_model"], h["e_norm"][0] * np.exp(-5.0 * h["t"]), rtol=1e-12)
     slope = np.polyfit(h["t"], np.log(h["e_pos"]), 1)[0]
     assert slope == pytest.approx(-5.0, rel=0.01)

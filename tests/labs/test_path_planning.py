@@ -125,9 +125,16 @@ def test_claim3_without_obstacles_the_descent_reaches_the_goal_from_any_start():
             continue                                      # on the antipodal line: excluded
         s.set(qs1=float(q_s[0]), qs2=float(q_s[1]))
         st = s.run(0.02)
-        end = np.asarray(st["path"])[-1]
+        path = np.asarray(st["path"])
+        end = path[-1]
         d = np.linalg.norm((end - q_f + np.pi) % (2 * np.pi) - np.pi)
         assert st["success"] == 1.0 and math.degrees(d) < 0.5, q_s
+        # 0.5 deg is the descent's goal tolerance: the figure that can fail is the way there,
+        # a descent of U_att = ½ζd² (d strictly falling) in steps no longer than α
+        dist = np.linalg.norm((path - q_f + np.pi) % (2 * np.pi) - np.pi, axis=1)
+        assert np.all(np.diff(dist) < 0.0) and dist[0] > math.radians(1.0), q_s
+        steps = np.linalg.norm((np.diff(path, axis=0) + np.pi) % (2 * np.pi) - np.pi, axis=1)
+        assert steps.max() <= math.radians(s.params["alpha"]) + 1e-12
         worst, tried = max(worst, math.degrees(d)), tried + 1
     assert worst < 0.5
     s.close()
