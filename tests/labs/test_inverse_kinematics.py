@@ -71,7 +71,7 @@ def test_a_target_outside_the_annulus_is_unreachable_with_a_clear_message(x, y):
     s.set(x=x, y=y)
     st = s.state()
     assert st["status"] == "unreachable" and st["n_solutions"] == 0.0
-    assert "0.1 m <= r <= 0.9 m" in st["message"]
+    assert st["message"].count("0.1 m <= r <= 0.9 m") == 1   # said once, not repeated
     assert any(m.startswith("unreachable") for m in events(s, "info"))
     assert st["q"] == q_before    # the arm stays where it was
 
@@ -157,6 +157,31 @@ def test_theta1_is_atan2_of_y_c_x_c_not_the_seeds_printed_atan2_of_x_c_y_c():
     assert np.linalg.norm(fkine(ARM, printed)[:3, 3] - (0.3, 0.4, 0.7 + d6)) > 0.1
 
 
+def test_theta2_is_atan2_of_s_r_not_the_seeds_printed_atan2_of_r_s():
+    """Seed 001 §2.3.2 prints θ2 = atan2(r, s) − atan2(a2 + a3 c3, a3 s3) (Spong's order);
+    in the atan2(y, x) order θ2 = atan2(s, r) − atan2(a3 s3, a2 + a3 c3). Wrist centre
+    (0.3, 0.4, 0.7) m: r = 0.5, s = 0.2, c3 = −0.2840, θ2 = 75.05° (elbow up), −31.45°
+    (down); read literally the print gives −75.05° and +31.45°, off the wrist centre."""
+    d6, (d1, a2, a3) = ARM.links[5].d, (ARM.links[0].d, ARM.links[1].a, ARM.links[3].d)
+    s = Session.open(LAB, x=0.3, y=0.4, z=0.7 + d6, A=0.0, B=0.0, C=0.0)
+    r, h = math.hypot(0.3, 0.4), 0.7 - d1
+    for qi, b in zip(solutions(s), s.state()["branches"].split("; "), strict=True):
+        if not b.startswith("front"):
+            continue
+        c3, s3 = math.cos(qi[2]), math.sin(qi[2])
+        assert c3 == pytest.approx((r * r + h * h - a2 * a2 - a3 * a3) / (2 * a2 * a3),
+                                   abs=1e-12)
+        modern = math.atan2(h, r) - math.atan2(a3 * s3, a2 + a3 * c3)
+        printed = math.atan2(r, h) - math.atan2(a2 + a3 * c3, a3 * s3)
+        assert qi[1] == pytest.approx(modern, abs=1e-12)
+        assert math.degrees(qi[1]) == pytest.approx(75.05 if "up" in b else -31.45, abs=0.005)
+        assert math.degrees(printed) == pytest.approx(-75.05 if "up" in b else 31.45, abs=0.005)
+        wrong = qi.copy()
+        wrong[1] = printed
+        centre = fkine(ARM, wrong) @ [0.0, 0.0, -d6, 1.0]
+        assert np.linalg.norm(centre[:3] - (0.3, 0.4, 0.7)) > 0.3
+
+
 # -- claim 3: the wrist singularity, seed 000 Fig. 3.11 --------------------------------------
 
 
@@ -205,6 +230,9 @@ def test_clik_error_falls_to_e_minus_one_in_one_time_constant():
     assert h["t"][0] == 0.0 and h["t"][-1] == pytest.approx(0.2)
     assert h["e_norm"][0] > 0.5 and h["sigma_min"].min() > 0.05 and h["lam"].max() == 0.0
     assert h["e_norm"][-1] / h["e_norm"][0] == pytest.approx(math.exp(-1.0), rel=0.03)
+    # tighter: explicit Euler at Δt = 1 ms makes e_{k+1} = (1 − K Δt) e_k, 200 steps; what is
+    # left is the second-order term of the nonlinear kinematics (1.4e-5 measured)
+    assert h["e_norm"][-1] / h["e_norm"][0] == pytest.approx((1 - 5.0e-3) ** 200, rel=1e-4)
     np.testing.assert_allclose(h["e_model"], h["e_norm"][0] * np.exp(-5.0 * h["t"]), rtol=1e-12)
     slope = np.polyfit(h["t"], np.log(h["e_pos"]), 1)[0]
     assert slope == pytest.approx(-5.0, rel=0.01)
