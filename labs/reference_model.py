@@ -47,8 +47,8 @@ The ghost arm is $q_{ref}$, $e = q_{ref} - q$. **The same dynamics for all joint
 path tracking**: each joint keeps the same fraction $s_i = (q_i - q_{0,i})/\Delta q_i$ of its
 move (the path plot on its diagonal, the TCP trail on the dashed image of the joint-space
 line); different $T_i$ bend both. **Payload** and **model error** change only the plant:
-$r_0$ has no I-term, so an unknown load leaves an error — [cascade](/labs/cascade/) (§5.2)
-adds I-terms. With $d < 1$ on articulated-6r the motors' Coulomb friction ($M_R$, (4.7))
+$r_0$ has no I-term, so an unknown load leaves an error — the *cascade* lab (§5.2, still to
+come) adds I-terms. With $d < 1$ on articulated-6r the motors' Coulomb friction ($M_R$, (4.7))
 sticks where a joint reverses.
 
 ![Fig. 5.2/5.3: reference model, r0, inverse model, robot](/static/figures/model_based_control.svg)

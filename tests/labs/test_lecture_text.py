@@ -5,7 +5,8 @@ which the page typesets as MathML: each piece must convert with latex2mathml (th
 converter the page uses) and leave no unknown command behind (latex2mathml copies
 an unknown \\command into the MathML as text). No equation is left as a monospace
 code block, every preset says what to look for, every lab has a short list of things
-to try, and every lab module stays small (the machinery lives in app/).
+to try, every link to another lab leads to a lab that exists (not to the server's
+"No such lab" page), and every lab module stays small (the machinery lives in app/).
 """
 
 from __future__ import annotations
@@ -59,3 +60,13 @@ def test_a_lab_module_stays_under_150_lines(lab):
     assert module is not None and module.__name__.startswith(labs.__name__)
     lines = inspect.getsource(module).count("\n")
     assert lines <= 150, f"{lab}: {lines} lines"
+
+
+@pytest.mark.parametrize("lab", lab_ids())
+def test_every_link_to_a_lab_leads_to_a_lab_that_exists(lab):
+    """A lab of the catalogue still to be built (LABS.md §4) is named, not linked: the
+    page's link would open the server's "No such lab" page."""
+    spec = lab_spec(lab)
+    texts = [spec.text, spec.summary, *(p.text for p in spec.presets), *spec.tasks]
+    linked = {m for t in texts for m in re.findall(r"\(/labs/([^/)]+)/?\)", t)}
+    assert linked <= set(lab_ids()), f"{lab}: links to missing labs {linked - set(lab_ids())}"

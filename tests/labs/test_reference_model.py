@@ -313,7 +313,8 @@ def test_the_same_dynamics_for_all_joints_keeps_the_arm_on_the_joint_space_line(
 
 def test_the_page_shows_figures_5_2_and_5_3_and_points_to_cascade():
     """The structure of the model-based controller is a figure served from static/ (an SVG,
-    offline: nothing fetched), and the missing I-term points to the cascade lab."""
+    offline: nothing fetched), and the missing I-term points to the cascade lab (named: it
+    is still to be built, and a link would open "No such lab")."""
     import xml.etree.ElementTree as ET
     from pathlib import Path
 
@@ -327,4 +328,4 @@ def test_the_page_shows_figures_5_2_and_5_3_and_points_to_cascade():
     body = path.read_text()
     assert "Fig. 5.2" in body and "(5.11)" in body and "(5.14)" in body
     assert not re.search(r"(href|src)=\"https?:", body)
-    assert "/labs/cascade/" in text and "cascade" in labs.ORDER
+    assert "*cascade* lab (§5.2" in text and "cascade" in labs.ORDER  # named, linked once built
