@@ -487,3 +487,68 @@ def test_a_session_url_drives_only_its_own_browser_s_session(browser, server):
         owner.close()
         other.close()
         api.close()
+
+
+TABLES = """() => [...document.querySelectorAll('.al-mx')].map(box => {
+    const t = box.querySelector('table'), r = box.getBoundingClientRect();
+    return {caption: t.querySelector('caption')?.textContent ?? '',
+            head: [...t.rows[0].cells].map(c => c.textContent),
+            rows: [...t.rows].slice(1).map(row => [...row.cells].map(c => c.textContent)),
+            right: r.x + r.width, scroll: [box.scrollWidth, box.clientWidth],
+            overflow: getComputedStyle(box).overflowX}; })"""
+
+
+def test_dh_kinematics_on_planar_2r_shows_two_joints_and_whole_tables_in_degrees(page, server):
+    """Issue 14's dh-kinematics defects, on the page as a student meets them: on planar-2r
+    only q1, q2 (in deg, no "[deg | cm]"), the DH table with headers and units and its angle
+    columns in the sliders' degrees (the session's rad values times 180/π, computed here), J
+    with two columns, T_0_n and J inside the page (or scrolling in their own box), and no
+    rounding noise such as 3.062e-17 where an entry is zero."""
+    lab = "dh-kinematics"
+    page.goto(f"{server.url}/labs/{lab}/")
+    wait_for_panel(page, lab)
+    sid = session_of(page)
+    api = httpx.Client(base_url=server.url, timeout=30)
+    choose(page, "Robot", "planar-2r")
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["robot"]
+                      == "planar-2r", timeout=20.0)
+
+    def joint_labels() -> list[str]:
+        return [x.strip() for x in page.locator("label").all_inner_texts()
+                if x.strip()[:1] == "q" and x.strip()[1:2].isdigit()]
+
+    assert wait_until(lambda: joint_labels() == ["q1 [deg]", "q2 [deg]"], timeout=20.0), \
+        joint_labels()
+    assert "deg | cm" not in page.inner_text("body")
+    set_slider(page, lab, "q1", 0.0)  # cos 90° = 6.1e-17 in T_0_n: rounding noise to hide
+    set_slider(page, lab, "q2", 90.0)
+    assert wait_until(lambda: api.get(f"/api/sessions/{sid}").json()["params"]["q2"] == 90.0)
+    state = api.get(f"/api/sessions/{sid}").json()["state"]
+    noise = np.abs(np.asarray(state["T_0_n"], dtype=float))
+    assert ((noise > 0) & (noise < 1e-15)).any()  # there is noise to hide
+
+
+    def tables() -> dict | None:
+        got = {t["caption"]: t for t in json.loads(page.evaluate(
+            f"() => JSON.stringify(({TABLES})())"))}
+        dh = got.get("DH table at q")
+        return got if dh and len(dh["rows"]) == 2 and dh["rows"][1][1] == "90" else None
+
+    got = wait_until(tables, timeout=20.0)
+    assert got, page.evaluate(f"() => JSON.stringify(({TABLES})())")
+    dh, J, T = got["DH table at q"], got["Jacobian J (3.4)"], got["Tool pose T_0_n"]
+    assert dh["head"] == ["", "θ [deg]", "d [m]", "a [m]", "α [deg]"], dh["head"]
+    assert [r[0] for r in dh["rows"]] == ["link 1", "link 2"]
+    shown = np.array([[float(x) for x in r[1:]] for r in dh["rows"]])
+    rad = np.asarray(state["dh"], dtype=float)
+    np.testing.assert_allclose(shown[:, [0, 3]], np.degrees(rad[:, [0, 3]]), atol=0.01)
+    np.testing.assert_allclose(shown[:, [1, 2]], rad[:, [1, 2]], atol=1e-3)
+    assert J["head"] == ["", "q1", "q2"] and len(J["rows"]) == 6
+    for table in (dh, J, T):
+        assert table["right"] <= VIEWPORT["width"] + 0.5, table["caption"]
+        assert table["scroll"][0] <= table["scroll"][1] or table["overflow"] == "auto"
+        cells = [c for r in table["rows"] for c in r[1:]]
+        assert not [c for c in cells if "e-1" in c or "e-2" in c], (table["caption"], cells)
+    zeros = [c for r in T["rows"] for c in r[1:] if float(c) == 0.0]
+    assert len(zeros) >= 5 and all(c in ("0", "-0", "0.0") for c in zeros), T["rows"]
+    api.close()
