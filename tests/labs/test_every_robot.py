@@ -143,9 +143,13 @@ def test_the_shaped_page_has_no_mixed_units_and_no_missing_joint(lab, robot):
         assert "|" not in p.unit, (p.name, p.unit)
         if p.joint is not None:
             assert p.joint <= n
+    slider_units = {p.unit for p in spec.params}
     for plot in spec.plots:
         if isinstance(plot, Plot):
             assert "|" not in plot.unit, (plot.id, plot.unit)
+            # an angle is plotted in the sliders' degrees (issue 14: rad plots, deg sliders)
+            for rad, deg in (("rad", "deg"), ("rad/s", "deg/s")):
+                assert not (plot.unit == rad and deg in slider_units), (plot.id, plot.unit)
     for signal in spec.signals:
         assert "|" not in signal.unit and all("|" not in u for u in signal.units), signal.name
     if spec.shape is not None and spec.shape.n is not None:
