@@ -164,6 +164,17 @@ def test_switching_to_link_pd_brings_a_stable_gain_and_back_again():
     assert s.params["Kp"] == 15.0
 
 
+def test_the_page_states_the_geared_link_its_reflection_and_its_rigid_limit():
+    """LABS.md §5 flexible-joint item 4: seed 001 §5.2's gear ratio r enters by the
+    reflection θ_m ← θ_m/r, J_m ← r² J_m, and k → ∞ gives the rigid (r²J_m + J_l) θ'' +
+    Mgl sin θ = r u (the limit itself: tests/control/test_flexible_transmission.py)."""
+    text = " ".join(SPEC.text.split())
+    for piece in (r"\theta_m \leftarrow \theta_m/r", r"J_m \leftarrow r^2 J_m = J",
+                  r"k \to \infty", r"(r^2J_m + J_l)\ddot\theta + Mgl\sin\theta = r\,u"):
+        assert piece in text, piece
+    assert "§5.2" in SPEC.section
+
+
 def test_the_energy_signal_is_the_plants_energy():
     s = Session.open("flexible-joint", controller="link-PD", Kp=15.0)
     s.run(1.3)
@@ -208,7 +219,7 @@ def test_a_sine_sweep_of_the_mujoco_plant_finds_both_within_2_percent():
     """Seed 001 §7.7 (LABS.md §5 flexible-joint item 2): with Mgl = 0 and no friction the
     sweep (open-loop sines on a copy of the MuJoCo plant, off the real-time loop) finds the
     resonance of Θ_l/U and the antiresonance of Θ_m/U within 2 % of the closed forms
-    (measured: 0.15 % and 0.26 %), its points lie on the model's curves away from them, and
+    (measured: 0.11 % and 0.25 %), its points lie on the model's curves away from them, and
     the lab's own loop runs on undisturbed meanwhile."""
     values = SPEC.preset("sine sweep: no gravity, no friction").values
     s = Session.open("flexible-joint", **values)
