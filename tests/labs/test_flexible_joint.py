@@ -296,7 +296,7 @@ def test_the_linearising_coordinates_obey_ydot4_equals_v(controller):
     and y4' = v, the input of the chain (the FL law's v; for a PD, (u - alpha)/beta): the
     numerical derivative of the recorded y4 (a five-point stencil) against the recorded v
     delayed by half a controller sample h/2 (the zero-order hold: the held u acts, on
-    average, half a sample late), relative residual < 1e-3 (measured 3e-5 for FL); without
+    average, half a sample late), relative residual < 1e-3 (measured 9e-5 for FL); without
     the delay the residual is 1e-2 after the step."""
     s = Session.open("flexible-joint", controller=controller, B_m=0.0, period=4.0)
     s.run(3.9)

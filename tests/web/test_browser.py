@@ -22,7 +22,7 @@ import httpx
 import numpy as np
 import pytest
 
-from app.session import lab_ids, lab_spec
+from app.session import Session, lab_ids, lab_spec
 from app.web.panel import param_label
 from tests.web.conftest import SCREENSHOTS, chromium_or_skip
 
@@ -245,15 +245,33 @@ def test_the_scene_the_controls_and_the_plots_are_on_screen_together(page, serve
     assert _inside(chart, screen), chart  # a whole plot, no scrolling needed
 
 
+def awaiting_action(lab: str) -> set[str]:
+    """Labels of the series that show an action's result (`Signal.made_by`: the sine
+    sweep's points), empty until the student presses it (tested with the action)."""
+    spec = lab_spec(lab)
+    return {x.label for p in spec.plots for x in p.series
+            if any(spec.signal(pick.signal).made_by for pick in (getattr(x, "x", None),
+                                                                  getattr(x, "y", None))
+                   if pick is not None and hasattr(pick, "signal"))}
+
+
+def all_filled(chart: dict, waiting: set[str]) -> bool:
+    return all(n > 0 for label, n in zip(chart["labels"][1:], chart["finite"][1:], strict=True)
+               if label not in waiting)
+
+
 @pytest.mark.parametrize("lab", lab_ids())
 def test_no_plot_series_stays_blank(page, server, lab):
     page.goto(f"{server.url}/labs/{lab}/")
     wait_for_panel(page, lab)
-    want = len(lab_spec(lab).plots)
+    shaped = Session.open(lab)  # the page shows the defaults' shaped spec (mrac: no twin)
+    want = len(shaped.spec.plots)
+    shaped.close()
+    waiting = awaiting_action(lab)
 
     def filled():
         got = charts(page)
-        return got if len(got) >= want and all(min(c["finite"][1:]) > 0 for c in got) else None
+        return got if len(got) >= want and all(all_filled(c, waiting) for c in got) else None
 
     got = wait_until(filled, timeout=20.0)
     assert got, [(c["title"], dict(zip(c["labels"][1:], c["finite"][1:], strict=True)))
@@ -269,7 +287,7 @@ def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
     wait_for_panel(page, lab)
     sid = session_of(page)
     api = httpx.Client(base_url=server.url, timeout=30)
-    blank = {}
+    blank, waiting = {}, awaiting_action(lab)
     for robot in lab_spec(lab).param("robot").options:
         choose(page, "Robot", robot)
         assert wait_until(lambda r=robot: api.get(f"/api/sessions/{sid}").json()["params"][
@@ -278,7 +296,7 @@ def test_no_plot_series_stays_blank_on_any_catalogue_robot(page, server, lab):
 
         def filled():
             got = charts(page)
-            return got if got and all(min(c["finite"][1:]) > 0 for c in got) else None
+            return got if got and all(all_filled(c, waiting) for c in got) else None
 
         if not wait_until(filled, timeout=15.0):
             blank[robot] = [(c["title"], [label for label, n in zip(
