@@ -17,6 +17,7 @@ a few hundred cases of it in CI). Test tooling: it needs the ``[test]`` extra.
 from __future__ import annotations
 
 import argparse
+import os
 import socket
 import subprocess
 import sys
@@ -164,7 +165,10 @@ def main(argv: list[str] | None = None) -> int:
     server = subprocess.Popen(
         [sys.executable, "-m", "app.cli", "serve", "--port", str(port), "--workers", "1",
          "--max-sessions", "100", "--api-sessions-per-address", "100", "--open-burst", "100000",
-         "--open-per-minute", "100000"], stdout=subprocess.DEVNULL)
+         "--open-per-minute", "100000"], stdout=subprocess.DEVNULL,
+        # every generated request comes from the opener's address: the token is the only
+        # key, so the owner rule is what the auth checks see (Settings.script_address)
+        env={**os.environ, "ARMLAB_SCRIPT_ADDRESS": "0"})
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + 90.0

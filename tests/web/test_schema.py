@@ -20,10 +20,12 @@ CASES = 800  # generated requests over all operations and the stateful scenarios
 
 @pytest.fixture(scope="module")
 def live(live_factory):
-    # generated clients all come from 127.0.0.1: its share of sessions is lifted
+    # generated clients all come from 127.0.0.1: its share of sessions is lifted, and the
+    # token is the only key (no credential-less scripts from the opener's address), so the
+    # schema's auth checks see the owner rule itself
     return live_factory("--workers", "1", "--max-sessions", "60",
                         "--api-sessions-per-address", "60", "--open-burst", "100000",
-                        "--open-per-minute", "100000")
+                        "--open-per-minute", "100000", env={"ARMLAB_SCRIPT_ADDRESS": "0"})
 
 
 def test_every_answer_conforms_to_the_schema_and_none_is_a_server_error(live):

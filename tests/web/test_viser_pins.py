@@ -127,7 +127,8 @@ def test_direct_pose_frames_follow_the_nodes_they_move_and_carry_viser_s_owner(w
     for frame in frames:
         updates = [m for m in frame if m["type"] in poses]
         for m in frame:
-            if m["type"] in ("BatchedMeshesMessage", "BatchedAxesMessage", "LabelMessage"):
+            if m["type"] in ("BatchedMeshesMessage", "BatchedAxesMessage", "LabelMessage",
+                             "LineSegmentsMessage", "PointCloudMessage"):
                 created[m["name"]] = m["owner"]
         for m in updates:  # never a pose for a node the tab has not been sent
             assert created.get(m["name"]) == m["owner"], m["name"]
@@ -435,9 +436,11 @@ def test_a_tab_s_plots_numbers_and_status_arrive_as_one_direct_message_per_refre
     assert len(refreshes) >= 4, f"{len(refreshes)} direct refreshes in 2 s (4 Hz plots)"
     last = refreshes[-1]
     data = [m for m in last if "data" in m["updates"]]
-    from app.web.plots import time_plots
+    from app.lab.spec import Plot
 
-    assert {m["uuid"] for m in data} == uuids and len(uuids) == len(time_plots(h.spec.plots))
+    # every time plot's data in each refresh (an XY plot of state picks only when it changes)
+    time_plots = [p for p in h.spec.plots if isinstance(p, Plot)]
+    assert {m["uuid"] for m in data} <= uuids and len(data) >= len(time_plots)
     t = np.asarray(data[0]["updates"]["data"][0])
     assert t.size > 10 and np.all(np.diff(t) > 0)  # simulated time, recorded and growing
     status = [m["updates"]["content"] for m in last if "content" in m["updates"]]
