@@ -9,10 +9,14 @@ k₀ and objective (§3.3.1-3.3.2), and the signals `app.lab.ik_runtime.IKRuntim
 >>> from app.robots import load
 >>> task_rows_of(load("planar-3r"), False), task_rows_of(load("articulated-6r"), True)
 ((0, 1), (0, 1, 2, 3, 4, 5))
+>>> task_rows_of(load("tr-robot"), False), plane_axis(load("tr-robot")), plane_axis(load("rrt"))
+((0, 2), 1, None)
 >>> branch_option(("front", "stretched", "flip")), branch_option(("down",))
 ('front up flip', 'down')
->>> closed_form(load("rrt")), closed_form(load("planar-2r"))
-(False, True)
+>>> closed_form(load("rrt")), closed_form(load("planar-2r")), closed_form(load("tr-robot"))
+(False, True, True)
+>>> clik_home(load("tr-robot")).tolist()   # its hanging home is singular (sin q2 = 0)
+[0.0, 1.5707963267948966]
 >>> matches(("back", "up", "flip"), "up"), matches(("up",), "front up flip")
 (True, True)
 """
@@ -22,24 +26,27 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from app.arm.dh import fkine
 from app.arm.ik import StructureError, solve_ik
 from app.arm.robot import Robot
-from app.arm.velocity import is_planar
+from app.arm.jacobian import jacobian
 from app.lab.spec import Param, Route, Signal
-from app.lab.target import ANGLES
+from app.lab.target import ANGLES, POSITION
 from app.robots import shared
 
 __all__ = ["BRANCHES", "EPSILON", "OBJECTIVE", "PATHS", "SIGNALS", "branch_option", "choice",
-           "clik_params", "closed_form", "matches", "orientation_rows", "path_params",
-           "robot_param", "task_rows_of"]
+           "clik_home", "clik_params", "closed_form", "matches", "orientation_rows",
+           "path_params", "plane_axis", "robot_param", "task_rows_of", "zero_rows"]
 
 #: The branch picker: "nearest", an elbow alone, or shoulder, elbow and wrist together; a
-#: robot without a shoulder or wrist choice (the planar elbow) ignores those words.
-BRANCHES = ("nearest", "up", "down", *(f"{s} {e} {w}" for s in ("front", "back")
-                                      for e in ("up", "down") for w in ("noflip", "flip")))
+#: robot without a shoulder or wrist choice (the planar elbow) ignores those words. The TR
+#: robot's two solutions (`app.arm.ik.ik_tr`) are the tool ahead of or behind its carriage.
+BRANCHES = ("nearest", "up", "down", "ahead", "behind", *(
+    f"{s} {e} {w}" for s in ("front", "back") for e in ("up", "down") for w in ("noflip", "flip")))
 _CATEGORY = {"front": 0, "back": 0, "up": 1, "down": 1, "stretched": 1, "folded": 1,
-             "noflip": 2, "flip": 2}
+             "ahead": 1, "behind": 1, "noflip": 2, "flip": 2}
 _EITHER = ("stretched", "folded")  # elbow up and down coincide there
 EPSILON = 0.05         # σ_min below which the damping starts (app.arm.ik.tracking's default)
 OBJECTIVE = {"joint-limit distance": 0, "manipulability": 1}
@@ -62,17 +69,57 @@ def closed_form(robot: Robot) -> bool:
 _CLOSED: dict[Robot, bool] = {}  # robots are immutable and hash by identity
 
 
+def zero_rows(robot: Robot) -> tuple[int, ...]:
+    """The rows of [v; ω] that are zero at every q: J (seed 001 §3.2.3) sampled at 8
+    configurations in the joint ranges (a planar arm: v_z, ω_x, ω_y; the TR robot of seed
+    000 App. A: v_y, ω_x, ω_z, it moves in the x_0-z_0 plane and turns about y_0 (A4))."""
+    known = _ZERO.get(robot)
+    if known is None:
+        lo, hi = robot.q_limits
+        qs = np.random.default_rng(0).uniform(np.maximum(lo, -np.pi), np.minimum(hi, np.pi),
+                                              size=(8, robot.n))
+        peak = np.max([np.abs(jacobian(robot, q)).max(axis=1) for q in qs], axis=0)
+        known = _ZERO[robot] = tuple(int(i) for i in np.flatnonzero(peak < 1e-12))
+    return known
+
+
+_ZERO: dict[Robot, tuple[int, ...]] = {}
+
+
+def plane_axis(robot: Robot) -> int | None:
+    """The coordinate of K_0 (0 x, 1 y, 2 z) an arm moving in a plane never changes (its
+    slider is hidden, the target put on the plane), None for a spatial arm."""
+    dead = [i for i in zero_rows(robot) if i < 3]
+    return dead[0] if len(dead) == 1 else None
+
+
 def orientation_rows(robot: Robot) -> tuple[int, ...]:
-    """The orientation rows the robot can follow: yaw (ω_z) of a planar arm, all three of
-    a 6-joint arm, none for a 2- or 3-joint spatial arm."""
-    return (5,) if is_planar(robot) else (3, 4, 5) if robot.n >= 6 else ()
+    """The orientation rows the robot can follow: the one angle of an arm in a plane (yaw
+    ω_z of a planar arm, ω_y of the TR robot), all three of a 6-joint arm, none for a 2-
+    or 3-joint spatial arm."""
+    if plane_axis(robot) is None and robot.n < 6:
+        return ()
+    return tuple(i for i in (3, 4, 5) if i not in zero_rows(robot))
 
 
 def task_rows_of(robot: Robot, orientation: bool) -> tuple[int, ...]:
-    """CLIK's task rows of [v; ω]: the position rows the arm moves in, and with
-    ``orientation`` its orientation rows (seed 001 §3.3.2; a planar arm: x, y, yaw)."""
-    position = (0, 1) if is_planar(robot) else (0, 1, 2)
+    """CLIK's task rows of [v; ω]: the position rows the arm moves in (never a row that is
+    zero at every q: σ_min = 0 would damp CLIK for good), and with ``orientation`` its
+    orientation rows (seed 001 §3.3.2; a planar arm: x, y, yaw)."""
+    position = tuple(i for i in range(3) if i not in zero_rows(robot))
     return position + (orientation_rows(robot) if orientation else ())
+
+
+def clik_home(robot: Robot) -> np.ndarray:
+    """(n,) where CLIK's "home" start puts the arm: the home pose, unless the position task
+    is singular there (σ_min < `EPSILON`: the TR robot's hanging rod, sin q_2 = 0, where
+    the x_0 row of J vanishes), then the first named pose that is not."""
+    rows = list(task_rows_of(robot, False))
+    for name in ("home", *(k for k in robot.poses if k != "home")):
+        q = robot.pose(name)
+        if np.linalg.svd(jacobian(robot, q)[rows], compute_uv=False).min() >= EPSILON:
+            return q
+    return robot.pose("home")
 
 
 def robot_param(targets: Mapping[str, Mapping[str, float]], default: str) -> Param:
@@ -82,11 +129,11 @@ def robot_param(targets: Mapping[str, Mapping[str, float]], default: str) -> Par
     implies, hides = {}, {}
     for name, values in targets.items():
         robot = shared(name)
-        rows, analytic = orientation_rows(robot), closed_form(robot)
+        rows, analytic, axis = orientation_rows(robot), closed_form(robot), plane_axis(robot)
         angles = (() if not rows or robot.n < 3 else ANGLES[:1] if rows == (5,)
-                  else ANGLES)  # a planar arm: the yaw A only; the planar elbow: none
-        hidden = tuple(a for a in ANGLES if a not in angles) + (("z",) if is_planar(robot)
-                                                               else ())
+                  else ANGLES if len(rows) == 3 else ())  # planar: yaw A; 2 joints: none
+        hidden = tuple(a for a in ANGLES if a not in angles) + (
+            () if axis is None else (POSITION[axis],))
         if not angles:
             hidden += ("orientation",)
         if not analytic:

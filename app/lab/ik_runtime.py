@@ -12,7 +12,9 @@ q' = J⁻¹(Ẋ_d + K e)), seed 000 §3.5.1 (multiple solutions, the wrist singu
   (`app.lab.ik_scene`), and at a wrist singularity the family (θ4 + δ, θ6 − δ);
 - "CLIK": q' = the law of `app.arm.ik.tracking` at Δt (the compiled
   `app.control.clik_kernel.clik_sample`), explicit Euler (the seed's discrete CLIK)
-  or the midpoint rule, from the robot's home pose or from a solution of the target.
+  or the midpoint rule, from the robot's home pose (`app.lab.ik_params.clik_home`: the
+  TR robot's hanging home is singular, it starts horizontal) or from a solution of the
+  target.
 
 The target T_d is the gizmo's pose (`app.lab.target`); the path (hold / circle / line /
 through a singularity) starts there when it or the target changes. Every change of
@@ -51,15 +53,17 @@ from app.arm.ik import (
     wrap_angle,
 )
 from app.arm.robot import Robot
-from app.arm.velocity import is_planar, task_rows
+from app.arm.velocity import task_rows
 from app.control.clik_kernel import INFO, clik_sample, clik_steps, dh_arrays, path_array
 from app.lab.ik_params import (
     EPSILON,
     OBJECTIVE,
     branch_option,
+    clik_home,
     closed_form,
     matches,
     orientation_rows,
+    plane_axis,
     task_rows_of,
 )
 from app.lab.ik_scene import IKScene
@@ -138,8 +142,9 @@ class IKRuntime(TimedKinematicRuntime):
                                        "(seed 001 §2.3.2 needs a spherical wrist); use CLIK")
         orientation = bool(params["orientation"]) and bool(orientation_rows(robot))
         T_d = target_pose(params)
-        if is_planar(robot):
-            T_d[2, 3] = sum(lk.d for lk in robot.links)  # the arm's plane
+        axis = plane_axis(robot)
+        if axis is not None:  # the arm's plane (z = Σ d_i of a planar arm, y = 0 of the TR)
+            T_d[axis, 3] = fkine(robot, robot.pose("home"))[axis, 3]
         held = T_d[:3, :3] if (orientation or analytic) and robot.n >= 3 else None
         path = self._path(robot, params, T_d, held)
         home = robot.pose("home")
@@ -168,7 +173,7 @@ class IKRuntime(TimedKinematicRuntime):
     @staticmethod
     def _path(robot: Robot, params: Params, T_d: np.ndarray, R: np.ndarray | None):
         p, kind, rho, P = T_d[:3, 3], params["path"], params["radius"], params["period"]
-        normal = np.array([0.0, 0.0, 1.0])
+        normal = np.eye(3)[2 if plane_axis(robot) is None else plane_axis(robot)]
         if kind == "hold":
             return Hold(p, R)
         if kind == "circle":
@@ -219,7 +224,7 @@ class IKRuntime(TimedKinematicRuntime):
     @staticmethod
     def _start_pose(robot: Robot, params: Params, solved: Solved, T_d: np.ndarray,
                     orientation: bool) -> np.ndarray:
-        home = robot.pose("home")
+        home = clik_home(robot)
         if params["start"] == "home":
             return home
         if solved.q is not None:
@@ -455,7 +460,7 @@ class IKRuntime(TimedKinematicRuntime):
             if all(abs(v[k]) <= 1.2 for k in ("x", "y", "z")):
                 break
         if self.robot.n <= 3:
-            v = {k: v[k] for k in ("x", "y", "z")} | ({"A": v["A"]} if is_planar(robot)
+            v = {k: v[k] for k in ("x", "y", "z")} | ({"A": v["A"]} if plane_axis(robot) == 2
                                                        and robot.n == 3 else {})
         self._set(**{k: round(val, 1) if k in ANGLES else val for k, val in v.items()})
 

@@ -11,15 +11,17 @@ the family (θ4 + δ, θ6 − δ) (seed 000 Fig. 3.11); the draggable target
 spherical wrist the wrist centre o_c = p_d − d6 R_d z (seed 001 §2.3.2) and the vector
 d6 z_6 from it to p_d; for the planar elbow its reachable annulus |a1 − a2| ≤ r ≤
 a1 + a2 and, dashed, the circle inside which the joint range |q2| ≤ q2,max no longer
-reaches (seed 001 §1.4.2); in CLIK the trail of TCP iterates and the error arrow from
+reaches (seed 001 §1.4.2); for the TR robot (seed 000 App. A) its reach in the x_0-z_0
+plane, the stroke of the slide widened by the rod, |x| <= L (`app.arm.ik.ik_tr`), with
+the gizmo bound to (x, z) in that plane; in CLIK the trail of TCP iterates and the error arrow from
 the TCP to p_d; a status label at the target.
 
 >>> from app.robots import load
 >>> scene = IKScene(load("planar-2r"), analytic=True, orientation=False)
 >>> [n.name for n in scene.nodes() if n.kind in ("gizmo", "polyline")]
 ['target', 'reach_outer', 'reach_inner', 'reach_range']
->>> scene.binds
-('x', 'y')
+>>> scene.binds, IKScene(load("tr-robot"), analytic=True, orientation=False).binds
+(('x', 'y'), ('x', 'z'))
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ import numpy as np
 from app.arm.dh import world_frames
 from app.arm.robot import Robot
 from app.arm.rotations import homogeneous
-from app.arm.velocity import is_planar
+from app.arm.ik.prismatic import is_tr
+from app.lab.ik_params import plane_axis
 from app.lab.ghosts import GHOST_COLORS, GhostArms, batched_frames
 from app.lab.scene import ArmScene, arm_scale, arrow_pose
 from app.lab.spec import SceneNode
@@ -54,6 +57,20 @@ def _at(p: np.ndarray) -> np.ndarray:
     return T
 
 
+_XZ = np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0]])  # Rx(90°)
+
+
+def _stadium(robot: Robot, k: int = 48) -> tuple[tuple[float, float, float], ...]:
+    """The TR robot's reach in K_0 (seed 000 (A2): x = -L cos q_2, z = q_1 + L sin q_2
+    for theta_1 = d_1 = 0): half circles of radius L about the ends of the stroke
+    q_1 in [q_1,min, q_1,max], joined by |x| = L; (2k + 3) points, closed."""
+    L, lo, hi = robot.links[1].a, robot.links[0].q_min, robot.links[0].q_max
+    a = np.linspace(0.0, math.pi, k + 1)
+    top = [(L * math.cos(t), 0.0, hi + L * math.sin(t)) for t in a]       # (L, hi) -> (-L, hi)
+    bottom = [(-L * math.cos(t), 0.0, lo - L * math.sin(t)) for t in a]   # (-L, lo) -> (L, lo)
+    return tuple((float(x), y, float(z)) for x, y, z in (*top, *bottom, top[0]))
+
+
 def _circle(r: float, z: float, k: int = 96) -> tuple[tuple[float, float, float], ...]:
     a = np.linspace(0.0, 2.0 * math.pi, k + 1)
     return tuple((float(r * math.cos(x)), float(r * math.sin(x)), z) for x in a)
@@ -67,9 +84,14 @@ class IKScene:
         self.robot, self.mode = robot, (analytic, orientation)
         self.arm = ArmScene(robot)
         self.scale = arm_scale(robot)
-        self.planar = is_planar(robot)
-        self.binds = POSITION[:2] if self.planar else (
+        axis = plane_axis(robot)
+        self.planar = axis == 2
+        # a plane of motion: the gizmo's node x-y plane is it (K_0, or turned by Rx(90°)
+        # so that node y is z_0 for the TR robot), bound to its two coordinates
+        self.binds = POSITION[:2] if self.planar else ("x", "z") if axis == 1 else (
             TARGET if robot.n >= 6 and (analytic or orientation) else POSITION)
+        self.gizmo_frame = _XZ if axis == 1 else _I4
+        self.tr_reach = _stadium(robot) if is_tr(robot) else None
         last = robot.links[-1]
         self.r6 = (np.array([last.a, last.d * math.sin(last.alpha), last.d * math.cos(last.alpha)])
                    if robot.n == 6 and robot.kinds == "RRRRRR" else None)
@@ -134,6 +156,9 @@ class IKScene:
                               points=_circle(abs(a1 - a2), z)),
                     SceneNode("reach_range", "polyline", (0.003,), (200, 90, 30),
                               points=_circle(r_range, z), style="dashed")]
+        if self.tr_reach is not None:
+            out.append(SceneNode("reach_outer", "polyline", (0.004,), (90, 90, 90),
+                                 points=self.tr_reach))
         if not self.mode[0]:
             out += [SceneNode("trail", "polyline", (0.004,), TRAIL),
                     SceneNode("error", "arrow", (0.006 * s,), ERROR)]
@@ -172,7 +197,7 @@ class IKScene:
         if self.ghosts is not None:
             out.update(self._ghost_poses())
         X_d = W @ homogeneous(T_d[:3, :3], p_d)
-        out["target"], out["X_d"] = W.copy(), X_d
+        out["target"], out["X_d"] = W @ self.gizmo_frame, X_d
         if self.r6 is not None:
             oc = W[:3, :3] @ o_c + W[:3, 3]
             out["o_c"] = _at(oc)
@@ -180,6 +205,8 @@ class IKScene:
         if self.planar and self.robot.n == 2:
             for name in ("reach_outer", "reach_inner", "reach_range"):
                 out[name] = W.copy()
+        if self.tr_reach is not None:
+            out["reach_outer"] = W.copy()
         if not self.mode[0]:
             tcp = out["tcp"][:3, 3]
             out["trail"] = _I4.copy()

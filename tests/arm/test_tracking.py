@@ -235,8 +235,13 @@ def test_through_singularity_ends_on_the_singular_configurations(catalogue):
     np.testing.assert_allclose(ln.start - d6 * R[:, 2], frames(arm, q0)[4, :3, 3], atol=1e-12)
     with pytest.raises(ValueError, match="holds the orientation"):
         through_singularity(arm, q0, 4.0, orientation=False)
-    with pytest.raises(ValueError, match="knows planar arms"):   # joint 1 slides
-        through_singularity(catalogue("tr-robot"), catalogue("tr-robot").pose("home"), 4.0)
+    tr = catalogue("tr-robot")   # joint 1 slides: across the slide to the stretched rod
+    ln = through_singularity(tr, tr.pose("horizontal"), 4.0, orientation=False)
+    q_end = np.array([ln.end[2], 0.0])         # x = -L: q2 = 0, q1 = z (seed 000 (A2))
+    np.testing.assert_allclose(fkine(tr, q_end)[:3, 3], ln.end, atol=1e-12)
+    J = jacobian(tr, q_end)[[0, 2]]
+    assert abs(np.linalg.det(J)) < 1e-12 and abs(np.linalg.det(jacobian(tr, tr.pose(
+        "horizontal"))[[0, 2]])) > 0.5
 
 
 @pytest.mark.parametrize("name", ["rrt", "cylindrical-3"])

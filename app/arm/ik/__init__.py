@@ -3,6 +3,8 @@
 - `ik_planar_2r`: the planar elbow by the cosine theorem (seed 001 §1.4.2),
   both elbow solutions; `ik_planar_2r_robot` for a 2R `Robot` such as the
   catalogue's planar-2r.
+- `ik_tr`: the TR robot of seed 000 App. A (a slide, then a pendulum) from its
+  tool position (A2), both solutions; `ik_tr_robot` for a `Robot` of that structure.
 - `ik_articulated`: kinematic decoupling (seed 001 §2.3.2) for an
   anthropomorphic arm with a spherical wrist, up to 8 solutions.
 - `clik`: closed-loop inverse kinematics (seed 001 §3.3.2) with damped least
@@ -17,7 +19,7 @@
   X_d(t), Xd_dot(t); the null-space objectives `joint_limit_distance` and
   `manipulability_objective` (seed 001 §3.3.1).
 
-One module each (`planar`, `articulated`, `closed_loop`, `solve`, `tracking`,
+One module each (`planar`, `prismatic`, `articulated`, `closed_loop`, `solve`, `tracking`,
 `paths`, `nullspace`), with the results and errors they share in `solutions`;
 import them from here (``app.arm.ik``).
 
@@ -42,6 +44,7 @@ from app.arm.ik.nullspace import (
 )
 from app.arm.ik.paths import Circle, Hold, Line, TaskSample, singular_line, through_singularity
 from app.arm.ik.planar import ik_planar_2r, ik_planar_2r_robot
+from app.arm.ik.prismatic import ik_tr, ik_tr_robot
 from app.arm.ik.solutions import IKSolutions, StructureError, UnreachableError, wrap_angle
 from app.arm.ik.solve import IKReport, decoupled_position, solve_ik
 from app.arm.ik.tracking import CLIKRate, clik_rate, clik_step
@@ -54,6 +57,8 @@ __all__ = [
     "wrap_angle",
     "ik_planar_2r",
     "ik_planar_2r_robot",
+    "ik_tr",
+    "ik_tr_robot",
     "ik_articulated",
     "clik",
     "IKReport",

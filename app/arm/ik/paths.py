@@ -28,6 +28,7 @@ import numpy as np
 
 from app.arm.dh import fkine
 from app.arm.ik.articulated import _articulated_structure
+from app.arm.ik.prismatic import is_tr
 from app.arm.ik.solutions import StructureError
 from app.arm.robot import Robot
 
@@ -200,11 +201,16 @@ def singular_line(
       o_c = p - R r_6 goes through the axis of joint 1 to its mirror image,
       crossing the shoulder singularity x_c = y_c = 0 at t = P/4 (seed 001
       §2.3.2) and ending at the mirror point.
+    - The TR robot (`app.arm.ik.prismatic.is_tr`, seed 000 App. A): across the slide
+      (along x_0 for theta_1 = 0, z held) to |x| = a_2, where the rod stands
+      perpendicular to the slide and the columns of J, z_0 and (a_2 sin q_2, 0,
+      a_2 cos q_2), are parallel (the boundary of its reach, as for the planar elbow);
+      towards -x_0 (the hanging rod) from x = 0.
     - Any other arm whose joint 1 turns about z_0 (rrt, cylindrical-3): the tool
       point goes through the z_0 axis to its mirror image (-x, -y, z), crossing it
       at t = P/4: there column 1 of J, z_0 x (p - o_0), vanishes (seed 001 §3.2.4).
 
-    An arm whose joint 1 slides raises `StructureError`. R is held unless
+    Any other arm whose joint 1 slides raises `StructureError`. R is held unless
     ``orientation=False`` (position-only task).
 
     >>> from app.robots import load
@@ -225,6 +231,11 @@ def singular_line(
             raise ValueError(f"{robot.name}: the tool is on the base axis; no radial line")
         end = radial / np.linalg.norm(radial) * reach + np.array([0.0, 0.0, p[2]])
         return Line(p, end, period, held)
+    if is_tr(robot):
+        across = np.array([math.cos(robot.links[0].theta), math.sin(robot.links[0].theta), 0.0])
+        x = float(across @ p)
+        side = math.copysign(1.0, x) if abs(x) > 1e-12 else -1.0
+        return Line(p, p + (side * robot.links[1].a - x) * across, period, held)
     try:
         k = _articulated_structure(robot)
     except StructureError as exc:

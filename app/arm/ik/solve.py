@@ -1,8 +1,8 @@
 """All closed-form solutions of a target, checked and labelled for a page (seed 001 §1.4.2, §2.3).
 
 - `solve_ik(robot, target)`: picks the closed form for the robot's structure
-  (planar elbow: `ik_planar_2r_robot`; anthropomorphic arm with spherical wrist:
-  `ik_articulated`), returns every solution with its forward-kinematics
+  (planar elbow: `ik_planar_2r_robot`; the TR robot of seed 000 App. A:
+  `ik_tr_robot`; anthropomorphic arm with spherical wrist: `ik_articulated`), returns every solution with its forward-kinematics
   residual and joint-range flag, the one nearest to a reference, and a status
   "ok" / "outside joint range" / "unreachable" with a sentence for the student.
 - `decoupled_position(xc, yc, zc, d1, a2, a3)`: the inverse position kinematics
@@ -29,6 +29,7 @@ import numpy as np
 from app.arm.dh import fkine
 from app.arm.ik.articulated import ik_articulated
 from app.arm.ik.planar import ik_planar_2r_robot
+from app.arm.ik.prismatic import ik_tr_robot, is_tr
 from app.arm.ik.solutions import (
     STRUCT_TOL,
     IKSolutions,
@@ -67,12 +68,14 @@ def _structure(robot: Robot) -> str:
     if robot.n == 2 and robot.kinds == "RR" and all(abs(lk.alpha) <= STRUCT_TOL
                                                      for lk in robot.links):
         return "planar-2r"
+    if is_tr(robot):
+        return "tr"
     if robot.n == 6 and robot.kinds == "RRRRRR":
         return "articulated"
     raise StructureError(
         f"{robot.name}: no closed-form inverse kinematics for this structure (kinds "
-        f"{robot.kinds!r}); closed forms exist for the planar elbow (seed 001 §1.4.2) and the "
-        "anthropomorphic arm with a spherical wrist (§2.3.2); use CLIK (app.arm.ik.clik)")
+        f"{robot.kinds!r}); closed forms exist for the planar elbow (seed 001 §1.4.2), the TR "
+        "robot (seed 000 App. A) and the anthropomorphic arm with a spherical wrist (§2.3.2); use CLIK (app.arm.ik.clik)")
 
 
 def _out_of_range(robot: Robot, q: np.ndarray) -> str:
@@ -97,7 +100,8 @@ def solve_ik(
 ) -> IKReport:
     """Every closed-form solution of ``target`` with residuals, range flags and a status.
 
-    target: T_0_n (4, 4), or for the planar elbow also the tip position p (3,) [m].
+    target: T_0_n (4, 4), or for the planar elbow and the TR robot also the tip
+    position p (3,) [m] (the TR robot uses only the position of a pose).
     q_ref (n,): the configuration to stay near ("nearest" branch; at a wrist or
     shoulder singularity it also fixes the free joint, see `ik_articulated`).
     A target outside the workspace is not an error here: the report says
@@ -116,20 +120,22 @@ def solve_ik(
     """
     kind = _structure(robot)
     T = np.asarray(target, dtype=float)
-    if not (T.shape == (4, 4) or (kind == "planar-2r" and T.shape == (3,))):
-        need = "T_0_n (4, 4) or p (3,)" if kind == "planar-2r" else "T_0_6 (4, 4)"
+    point = kind in ("planar-2r", "tr")
+    if not (T.shape == (4, 4) or (point and T.shape == (3,))):
+        need = "T_0_n (4, 4) or p (3,)" if point else "T_0_6 (4, 4)"
         raise ValueError(f"target must be {need}, got shape {T.shape}")
     qr = None if q_ref is None else np.asarray(q_ref, dtype=float).reshape(robot.n)
     try:
-        sol = (ik_planar_2r_robot(robot, T) if kind == "planar-2r"
-               else ik_articulated(robot, T, q_ref=qr))
+        sol = (ik_planar_2r_robot(robot, T) if kind == "planar-2r" else ik_tr_robot(robot, T)
+               if kind == "tr" else ik_articulated(robot, T, q_ref=qr))
     except UnreachableError as exc:
         empty = IKSolutions(np.zeros((0, robot.n)), (), (), np.zeros(0, bool))
         return IKReport(empty, np.zeros(0), None, "unreachable", str(exc))
-    if T.shape == (4, 4):
+    if T.shape == (4, 4) and kind != "tr":
         residual = np.array([np.abs(fkine(robot, qi) - T).max() for qi in sol.q])
     else:
-        residual = np.array([np.linalg.norm(fkine(robot, qi)[:3, 3] - T) for qi in sol.q])
+        p = T[:3, 3] if T.shape == (4, 4) else T
+        residual = np.array([np.linalg.norm(fkine(robot, qi)[:3, 3] - p) for qi in sol.q])
     valid = np.flatnonzero(sol.within_limits)
     if valid.size == 0:
         reasons = "; ".join(f"{'/'.join(b)} needs {_out_of_range(robot, qi)}"
