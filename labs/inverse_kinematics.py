@@ -40,6 +40,7 @@ $$\cos\theta_2 = \frac{x^2 + y^2 - a_1^2 - a_2^2}{2 a_1 a_2} =: D, \qquad
 $$\theta_1 = \operatorname{atan2}(y, x) - \operatorname{atan2}(a_2 \sin\theta_2,\,
 a_1 + a_2 \cos\theta_2)$$
 two solutions (elbow up and down) for $|a_1 - a_2| < r < a_1 + a_2$, none outside.
+**TR robot** (seed 000 (A2)): $\cos q_2 = -x/L$, $q_1 = z - L \sin q_2$ (tool ahead/behind).
 
 **Kinematic decoupling** (§2.3.2): the wrist centre $o_c = o - d_6 R\, e_z$ fixes
 $\theta_1, \theta_2, \theta_3$, then $R_6^3 = (R_3^0)^T R$ gives $\theta_4, \theta_5,
@@ -69,7 +70,7 @@ ROBOT = shared("articulated-6r")
 READY = target_values(fkine(ROBOT, ROBOT.pose("ready")))
 TARGETS = {"articulated-6r": READY, "planar-2r": {"x": 0.6, "y": 0.3},
            "planar-3r": {"x": 0.6, "y": 0.4, "A": 20.0}, "rrt": {"x": 0.5, "z": -0.5},
-           "cylindrical-3": {"x": -0.8, "z": 0.3}}
+           "cylindrical-3": {"x": -0.8, "z": 0.3}, "tr-robot": {"x": -0.3, "z": 0.2}}
 CLIK = tuple(p.name for p in clik_params())
 
 
@@ -88,7 +89,6 @@ PARAMS = (
     *path_params(),
     *clik_params(),
 )
-
 
 PLOTS = (
     Plot("error", "Task error and ‖e₀‖ e^(−Kt), in decades", "", (
@@ -116,6 +116,7 @@ PRESETS = (
            "solution, the arm stays and the status says why."),
     Preset("CLIK K = 5", {"method": "CLIK"}, "From home to the ready target: ‖e‖ follows the "
            "dashed ‖e₀‖ e^(−5t), 37 % of ‖e₀‖ at t = 0.2 s."),
+    Preset("TR robot: CLIK in x-z", {"robot": "tr-robot", "method": "CLIK"}, "2 rows, e^(−5t)."),
     Preset("CLIK without feedback (K = 0): drift", {"method": "CLIK", "K": 0.0, "path": "circle",
            "start": "on target"}, "Feed-forward only: the Euler errors add up, ‖e‖ grows "
            "about linearly; with K = 5 it stays below 0.1 mm."),

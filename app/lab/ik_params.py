@@ -30,8 +30,8 @@ import numpy as np
 
 from app.arm.dh import fkine
 from app.arm.ik import StructureError, solve_ik
-from app.arm.robot import Robot
 from app.arm.jacobian import jacobian
+from app.arm.robot import Robot
 from app.lab.spec import Param, Route, Signal
 from app.lab.target import ANGLES, POSITION
 from app.robots import shared

@@ -31,11 +31,11 @@ import math
 import numpy as np
 
 from app.arm.dh import world_frames
+from app.arm.ik.prismatic import is_tr
 from app.arm.robot import Robot
 from app.arm.rotations import homogeneous
-from app.arm.ik.prismatic import is_tr
-from app.lab.ik_params import plane_axis
 from app.lab.ghosts import GHOST_COLORS, GhostArms, batched_frames
+from app.lab.ik_params import plane_axis
 from app.lab.scene import ArmScene, arm_scale, arrow_pose
 from app.lab.spec import SceneNode
 from app.lab.target import POSITION, TARGET, target_gizmo

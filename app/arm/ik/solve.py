@@ -2,8 +2,9 @@
 
 - `solve_ik(robot, target)`: picks the closed form for the robot's structure
   (planar elbow: `ik_planar_2r_robot`; the TR robot of seed 000 App. A:
-  `ik_tr_robot`; anthropomorphic arm with spherical wrist: `ik_articulated`), returns every solution with its forward-kinematics
-  residual and joint-range flag, the one nearest to a reference, and a status
+  `ik_tr_robot`; anthropomorphic arm with spherical wrist: `ik_articulated`),
+  returns every solution with its forward-kinematics residual and joint-range
+  flag, the one nearest to a reference, and a status
   "ok" / "outside joint range" / "unreachable" with a sentence for the student.
 - `decoupled_position(xc, yc, zc, d1, a2, a3)`: the inverse position kinematics
   of seed 001 §2.3.2 as printed there, with its atan2 argument order corrected.
@@ -75,7 +76,8 @@ def _structure(robot: Robot) -> str:
     raise StructureError(
         f"{robot.name}: no closed-form inverse kinematics for this structure (kinds "
         f"{robot.kinds!r}); closed forms exist for the planar elbow (seed 001 §1.4.2), the TR "
-        "robot (seed 000 App. A) and the anthropomorphic arm with a spherical wrist (§2.3.2); use CLIK (app.arm.ik.clik)")
+        "robot (seed 000 App. A) and the anthropomorphic arm with a spherical wrist (§2.3.2); "
+        "use CLIK (app.arm.ik.clik)")
 
 
 def _out_of_range(robot: Robot, q: np.ndarray) -> str:
