@@ -104,7 +104,7 @@ def orientation_rows(robot: Robot) -> tuple[int, ...]:
 
 def task_rows_of(robot: Robot, orientation: bool) -> tuple[int, ...]:
     """CLIK's task rows of [v; ω]: the position rows the arm moves in (never a row that is
-    zero at every q: σ_min = 0 would damp CLIK for good), and with ``orientation`` its
+    zero at every q: its error could not be fed back), and with ``orientation`` its
     orientation rows (seed 001 §3.3.2; a planar arm: x, y, yaw)."""
     position = tuple(i for i in range(3) if i not in zero_rows(robot))
     return position + (orientation_rows(robot) if orientation else ())

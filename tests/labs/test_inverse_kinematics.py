@@ -396,8 +396,128 @@ def test_analytic_is_refused_for_a_robot_without_a_closed_form():
     assert s.state()["e_pos"] < 0.01
 
 
+# -- the TR robot of seed 000 App. A: a slide, then a pendulum, in the x_0-z_0 plane ----------
+
+TR = load("tr-robot")
+L_ROD, STROKE = TR.links[1].a, (TR.links[0].q_min, TR.links[0].q_max)
+
+
+def test_tr_robot_solutions_are_eq_A2_inverted_and_reproduce_the_target_to_1e_9():
+    """Tool at (A2) with L: x = −L cos q2, z = q1 + L sin q2; so cos q2 = −x/L, q1 = z −
+    L sin q2, two signs of sin q2. The default (−0.3, 0.2) m: q2 = ±60°, q1 = 0.2 ∓ 0.52 m;
+    the second lies beyond the 0.5 m stroke."""
+    s = Session.open(LAB, robot="tr-robot")
+    assert s.params["method"] == "analytic" and (s.params["x"], s.params["z"]) == (-0.3, 0.2)
+    assert not any(s.spec.has(k) for k in ("y", "A", "B", "C", "orientation"))
+    st, q = s.state(), solutions(s)
+    x, z = -0.3, 0.2
+    q2 = np.arccos(-x / L_ROD)
+    np.testing.assert_allclose(q, [[z - L_ROD * np.sin(q2), q2], [z + L_ROD * np.sin(q2), -q2]],
+                               atol=1e-12)
+    for qi in q:
+        np.testing.assert_allclose(fkine(TR, qi)[:3, 3], [x, 0.0, z], atol=1e-9)
+    assert st["valid"][:2] == [1.0, 0.0] and st["status"] == "ok"
+    np.testing.assert_allclose(st["q"], q[0], atol=1e-12)
+    assert st["branches"] == "ahead; behind" and st["q"][0] < z   # tool ahead of the carriage
+    s.set(branch="behind")
+    assert s.state()["q"] == pytest.approx(q[1].tolist(), abs=1e-12)
+    assert "outside the joint ranges" in s.state()["message"]
+    with pytest.raises(ParamError, match="y: has no effect"):
+        s.set(y=0.1)
+
+
+def test_tr_robot_gizmo_drags_in_the_x0_z0_plane():
+    """The gizmo binds (x, z); its node frame's x-y plane is K_0's x-z plane: a bound value
+    pair (x, z) placed in the node's (x, y) lands on the world point T_w_0 (x, 0, z)."""
+    s = Session.open(LAB, robot="tr-robot")
+    gizmo = next(n for n in s.scene_nodes()[1] if n.kind == "gizmo")
+    assert gizmo.binds == ("x", "z")
+    node = s.scene_poses()[gizmo.name]
+    np.testing.assert_allclose(node @ [-0.3, 0.2, 0.0, 1.0], TR.T_w_0 @ [-0.3, 0.0, 0.2, 1.0],
+                               atol=1e-12)
+    np.testing.assert_allclose(s.scene_poses()["X_d"][:3, 3], (TR.T_w_0 @ [-0.3, 0, 0.2, 1])[:3],
+                               atol=1e-12)
+
+
+def test_tr_robot_reach_outline_is_the_stroke_widened_by_the_rod():
+    """The drawn reach: every point within 1e-9 of the closed form's reach (|x| ≤ L, z within
+    the stroke ± √(L² − x²)), on its boundary (1 cm further out: no solution in range)."""
+    s = Session.open(LAB, robot="tr-robot")
+    outline = next(n for n in s.scene_nodes()[1] if n.name == "reach_outer")
+    pts = np.array(outline.points)
+    assert np.abs(pts[:, 1]).max() == 0.0 and np.abs(pts[:, 0]).max() == pytest.approx(L_ROD)
+    half = np.sqrt(np.clip(L_ROD**2 - pts[:, 0] ** 2, 0.0, None))
+    lo, hi = STROKE[0] - half, STROKE[1] + half
+    assert np.all((np.abs(pts[:, 2] - lo) < 1e-9) | (np.abs(pts[:, 2] - hi) < 1e-9)
+                  | (np.abs(np.abs(pts[:, 0]) - L_ROD) < 1e-9))
+    from app.arm.ik import solve_ik
+    for p in pts[::8]:
+        assert solve_ik(TR, p).status == "ok", p
+        out = p + 0.01 * np.array([np.sign(p[0]), 0.0, np.sign(p[2])])
+        assert solve_ik(TR, out).status != "ok", out
+
+
+def test_tr_robot_clik_on_its_two_rows_converges_at_e_minus_Kt():
+    """CLIK on the rows (v_x, v_z) only (v_y is 0 at every q; the target is put on y = 0), from
+    the horizontal rod (the hanging home has sin q2 = 0, a singular start), K = 5 /s, Δt = 1
+    ms: ‖e(0.2 s)‖/‖e0‖ = e^(−1) and the discrete (1 − K Δt)^200 (3.4e-4 measured: the
+    second-order term of a 0.5 m error on a 0.6 m rod)."""
+    s = Session.open(LAB, robot="tr-robot")
+    s.preset("TR robot: CLIK in x-z")
+    assert (s.params["method"], s.params["K"], s.params["dt"]) == ("CLIK", 5.0, 1.0)
+    np.testing.assert_allclose(s.state()["q"], TR.pose("horizontal"), atol=1e-12)
+    s.run(0.2)
+    h = s.history_arrays(["e_norm", "e_pos", "e_model", "sigma_min", "lam", "tcp"])
+    assert h["e_norm"][0] == pytest.approx(0.5, abs=1e-12)   # (0, 0.6) m to (−0.3, 0.2) m
+    assert h["sigma_min"].min() > 0.05 and h["lam"].max() == 0.0
+    ratio = h["e_norm"][-1] / h["e_norm"][0]
+    assert ratio == pytest.approx(math.exp(-1.0), rel=0.03)
+    assert ratio == pytest.approx((1 - 5.0e-3) ** 200, rel=1e-3)
+    np.testing.assert_allclose(h["e_norm"], h["e_pos"], rtol=1e-12)   # y stays 0
+    assert np.abs(h["tcp"][:, 1]).max() < 1e-12
+    slope = np.polyfit(h["t"], np.log(h["e_pos"]), 1)[0]
+    assert slope == pytest.approx(-5.0, rel=0.01)
+    s.run(3.8)   # e^(−20) ‖e0‖: on the "ahead" solution, inside the stroke
+    np.testing.assert_allclose(s.state()["q"], solutions(s)[0], atol=1e-6)
+
+
+def test_a_tr_target_beyond_the_stroke_or_the_rod_is_refused_with_a_clear_message():
+    s = Session.open(LAB, robot="tr-robot")
+    q0 = s.state()["q"]
+    s.set(z=1.2)   # q1 = 1.2 ∓ 0.52 m: both beyond the 0.5 m stroke
+    st = s.state()
+    assert st["status"] == "outside joint range" and st["q"] == q0
+    assert "ahead needs q1 = 0.680 m (range -0.500..0.500 m)" in st["message"]
+    assert "behind needs q1 = 1.720 m" in st["message"]
+    assert any("q1 = 0.680 m" in m for m in events(s, "info"))
+    s.set(z=0.2, x=0.9)
+    st = s.state()
+    assert st["status"] == "unreachable" and st["q"] == q0
+    assert "x = 0.9 m is beyond the rod" in st["message"] and "|x| <= L = 0.6 m" in st["message"]
+
+
+def test_tr_robot_through_singularity_runs_to_the_stretched_rod_and_damps():
+    """X_d runs across the slide to |x| = L at t = P/2 (rod ⊥ slide, J's columns parallel):
+    σ_min falls below ε there and damped least squares takes over (λ from the law), the
+    arm lags the unreachable last millimetre (‖e‖ < 1 mm) and is back on X_d at t = P."""
+    s = Session.open(LAB, robot="tr-robot", method="CLIK", start="on target",
+                     path="through singularity", period=4.0)
+    s.run(4.0)
+    h = s.history_arrays(["sigma_min", "lam", "tcp_d", "e_pos"])
+    j = int(np.argmin(np.abs(h["t"] - 2.0)))
+    assert h["tcp_d"][j] == pytest.approx([-L_ROD, 0.0, 0.2], abs=1e-12)
+    i = int(np.argmin(h["sigma_min"]))
+    assert h["t"][i] == pytest.approx(2.0, abs=0.1) and h["sigma_min"][i] < 0.05
+    lam_max, eps = s.params["lambda_max"], 0.05
+    expect = lam_max * np.sqrt(np.clip(1 - (h["sigma_min"] / eps) ** 2, 0.0, 1.0))
+    np.testing.assert_allclose(h["lam"], expect, atol=1e-12)
+    assert h["lam"].max() > 0.5 * lam_max
+    assert 1e-4 < h["e_pos"].max() < 1e-3 and h["e_pos"][-1] < 1e-4
+
+
 @pytest.mark.parametrize("module", ["labs.inverse_kinematics", "app.lab.ik_runtime",
-                                    "app.lab.ik_params", "app.lab.ik_scene"])
+                                    "app.lab.ik_params", "app.lab.ik_scene",
+                                    "app.arm.ik.prismatic"])
 def test_docstring_examples(module):
     import doctest
     import importlib
