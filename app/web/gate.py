@@ -220,6 +220,12 @@ class Gate:
         owner = self.owners.get(sid)
         return owner is not None and owner.allows(creds)
 
+    def waits_for(self, sid: str, address: str) -> bool:
+        """True if page session ``sid`` was opened from ``address`` and no tab has come for
+        it yet: a cookie-less client following the redirect it was just given."""
+        owner = self.owners.get(sid)
+        return owner is not None and owner.pending and owner.address == address
+
     def attached(self, sid: str) -> None:
         """A tab's websocket came for ``sid``: it is no longer pending."""
         owner = self.owners.get(sid)

@@ -159,8 +159,6 @@ def test_a_page_session_is_its_browser_s_and_another_browser_gets_its_own(live):
         r = other.get(page, follow_redirects=False, headers=stranger_cookie)
         assert r.status_code == 303 and r.headers["location"] == "/labs/euler-angles/"
         assert other.patch(f"/api/sessions/{sid}/params", json={"A": 0.0}).status_code == 403
-        # a client that keeps no cookies gets the page, not a redirect to loop round
-        assert other.get(page, follow_redirects=False).status_code == 200
     assert owner.get(f"/api/sessions/{sid}").json()["params"]["A"] == 20.0
 
     async def tabs() -> tuple[list[Exception | None], int]:
@@ -198,6 +196,12 @@ def test_a_client_without_cookies_gets_a_lab_page_after_one_redirect(live):
         url = r.headers["location"]
     assert r.status_code == 200 and len(hops) == 1, hops
     assert "<title>" in r.text
+    # the same link from elsewhere, without a cookie (a browser new to the server): a
+    # session of its own, not this page
+    elsewhere = httpx.HTTPTransport(local_address="127.0.0.2")
+    with httpx.Client(base_url=live.url, timeout=30, transport=elsewhere) as fresh:
+        r = fresh.get(url, follow_redirects=False)
+        assert r.status_code == 303 and r.headers["location"] == "/labs/euler-angles/"
     sid = curl("POST", "/api/sessions", json={"lab": LAB}).json()["id"]
     assert curl("POST", f"/api/sessions/{sid}/run", json={"seconds": 0.05}).status_code == 200
     assert curl("DELETE", f"/api/sessions/{sid}").status_code == 200

@@ -11,11 +11,13 @@ The session belongs to the browser that opened it: the first lab page a browser
 opens sets the HttpOnly cookie `app.web.owners.COOKIE` (SameSite=Lax, Path=/), and
 a session page is served to that browser (a reload, the URL pasted into
 another tab of it). Any other browser that opens the URL is sent to a fresh
-session of its own: a shared link gives the lab, not someone's sliders. A client
-that keeps no cookies (``curl -L``, a link preview) gets the page itself, not a
-redirect it would follow round in a loop opening a session a lap: the page's
-websocket is the owner's only (`app.web.routes.relay` says why to a tab without the
-cookie), and the session it opened is released after ``pending_s``. A page
+session of its own: a shared link gives the lab, not someone's sliders (a browser
+new to the server, without the cookie yet, too). A client that keeps no cookies
+(``curl -L``, a link preview) and follows the redirect to the session it just opened
+(from its address, no tab yet) gets that page itself, not a redirect it would follow
+round in a loop opening a session a lap: the page's websocket is the owner's only
+(`app.web.routes.relay` says why to a tab without the cookie), and the session it
+opened is released after ``pending_s``. A page
 opened but never attached to does not play and is released after ``pending_s``;
 who may open how many is `app.web.gate`'s to say (429 with a page saying why).
 """
@@ -136,7 +138,8 @@ async def session_page(lab_id: str, sid: str, request: Request, pool: PoolDep,
     if not known(lab_id):
         return unknown_lab(lab_id)
     creds = Credentials.of(request)
-    if creds.browser is not None and not gate.owns(sid, creds):
+    if not gate.owns(sid, creds) and (creds.browser is not None or
+                                      not gate.waits_for(sid, client_address(request))):
         return RedirectResponse(f"/labs/{lab_id}/", status_code=303)
     try:
         touched = await pool.call(sid, "touch")
