@@ -3,8 +3,9 @@
 Docked beside the 3D view (right), so the arm, the controls (left) and the
 plots of the current experiment are on screen together. Its "Plots" tab holds,
 in the spec's order, a uPlot chart per time plot (`app.web.plots`) and per XY plot
-(`app.web.xyplots`), then each image panel (``gui.add_image``, a new picture only
-when `app.web.images.ImageFeed` says one is due) and matrix panel (an HTML table,
+(`app.web.xyplots`), each image panel (``gui.add_image``, a new picture only
+when `app.web.images.ImageFeed` says one is due) right after the first plot (so
+the pictures are on screen too), then each matrix panel (an HTML table,
 `app.web.matrices`), then the live numbers; its "Lecture" tab the lab's text with
 the maths typeset (`app.web.typeset`).
 
@@ -20,7 +21,7 @@ from typing import Any
 import numpy as np
 import viser
 
-from app.lab.spec import ImagePanel, LabSpec, Plot
+from app.lab.spec import ImagePanel, LabSpec, Plot, XYPlot
 from app.web.plots import uplot_config
 from app.web.refresh import Bundle
 from app.web.typeset import lecture_html
@@ -57,25 +58,31 @@ class ExperimentPanel:
         self.spec = spec
         self._shown.clear()
         self._sent.clear()
+        # the order on the page: the first plot, the pictures (on screen with it at 1440 x
+        # 900, not below every plot), the other plots, the tables, the numbers
+        plots = [("plot", i, p) for i, p in enumerate(spec.plots)]
+        panels = [("panel", i, p) for i, p in enumerate(spec.panels)]
+        images = [k for k in panels if isinstance(k[2], ImagePanel)]
+        order = [*plots[:1], *images, *plots[1:], *(k for k in panels if k not in images)]
+        made: dict[tuple[str, int], Any] = {}
         with self.tab:
-            for p in spec.plots:
+            for kind, i, p in order:
                 if isinstance(p, Plot):
                     # Never an empty x column: viser's chart keeps its x zoom relative to
                     # the data span, and the span of no data (inf - inf) would stick as NaN.
                     blank = (np.array([0.0, 1.0]),) + tuple(
                         np.full(2, np.nan) for _ in p.series)
-                    h = gui.add_uplot(blank, **uplot_config(p))
+                    made[kind, i] = gui.add_uplot(blank, **uplot_config(p))
+                elif isinstance(p, XYPlot):
+                    made[kind, i] = gui.add_uplot(xy_blank(p), **xy_config(p))
+                elif isinstance(p, ImagePanel):
+                    made[kind, i] = gui.add_image(np.full((8, 8, 3), 240, np.uint8),
+                                                label=p.title, format="png")
                 else:
-                    h = gui.add_uplot(xy_blank(p), **xy_config(p))
-                self.plots.append(h)
-            for p in spec.panels:
-                if isinstance(p, ImagePanel):
-                    h = gui.add_image(np.full((8, 8, 3), 240, np.uint8), label=p.title,
-                                      format="png")
-                else:
-                    h = gui.add_html("")
-                self.panels.append(h)
+                    made[kind, i] = gui.add_html("")
             self.numbers = gui.add_html("")
+        self.plots = [made["plot", i] for i in range(len(spec.plots))]
+        self.panels = [made["panel", i] for i in range(len(spec.panels))]
         self.handles = [*self.plots, *self.panels, self.numbers]
 
     def rebuild(self, spec: LabSpec) -> None:

@@ -17,10 +17,13 @@ import numpy as np
 
 from app.lab.spec import Plot
 
-__all__ = ["PALETTE", "PLOT_HEIGHT_PX", "history_arrays", "plot_arrays", "plot_signals",
-           "uplot_config"]
+__all__ = ["PADDING_PX", "PALETTE", "PLOT_HEIGHT_PX", "history_arrays", "plot_arrays",
+           "plot_signals", "uplot_config"]
 
 PLOT_HEIGHT_PX = 190  # a time plot in the experiment panel: several fit beside the scene
+#: a chart's padding (top, right, bottom, left) [px]: viser's default top padding of 0
+#: cuts the label of a tick at the top of the y axis in half
+PADDING_PX = (10, 24, 0, 0)
 PALETTE = ("#1c7ed6", "#e8590c", "#2f9e44", "#ae3ec9", "#f08c00", "#0c8599", "#c2255c",
            "#5c7cfa")
 
@@ -53,6 +56,7 @@ def uplot_config(plot: Plot) -> dict[str, Any]:
                                       if plot.log else plot.unit or ""}),
         "legend": {"show": True, "live": False},
         "height": PLOT_HEIGHT_PX,
+        "padding": PADDING_PX,
     }
 
 

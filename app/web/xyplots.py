@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from app.lab.spec import Pick, XYPlot
-from app.web.plots import PALETTE
+from app.web.plots import PADDING_PX, PALETTE
 
 __all__ = ["EQUAL_RATIO", "XY_HEIGHT_PX", "xy_blank", "xy_config", "xy_data", "xy_signals",
            "xy_window"]
@@ -38,7 +38,7 @@ XY_HEIGHT_PX = 300
 MARKER_PX, POINT_PX = 7.0, 3.0  # ring radii [px]
 #: a chart's plot area inside its axes in the experiment panel [px] (uPlot's bbox at the
 #: panel's width and XY_HEIGHT_PX, measured in Chromium)
-AREA_PX = (318.0, 220.0)
+AREA_PX = (318.0, 210.0)
 #: x span / y span of an equal plot, so a unit is as long on both axes
 EQUAL_RATIO = AREA_PX[0] / AREA_PX[1]
 
@@ -78,6 +78,7 @@ def xy_config(plot: XYPlot) -> dict[str, Any]:
         "legend": {"show": True, "live": False},
         "cursor": {"drag": {"x": False, "y": False}},
         "height": XY_HEIGHT_PX,
+        "padding": PADDING_PX,
     }
 
 
@@ -123,7 +124,7 @@ def xy_data(plot: XYPlot, state: Mapping[str, Any], history: Mapping[str, np.nda
     ([[0.0, 2.0], [1.0, 3.0]], [-0.5, 2.5], [0.5, 3.5])
     >>> ring_x, ring_y = data[2]  # the live marker: a ring about the last sample (2, 3)
     >>> round(sum(ring_x[:-1]) / (len(ring_x) - 1), 9), round(max(ring_y) - 3.0, 3)
-    (2.0, 0.095)
+    (2.0, 0.1)
     """
     cols: list[tuple[np.ndarray, np.ndarray]] = []
     for s in plot.series:

@@ -453,6 +453,50 @@ def test_a_refresh_bundle_holds_every_plot_panel_and_the_preset_in_force():
     assert "R" not in re.findall(r"<th>([^<\[]*)", b.numbers)  # shown in its panel only
 
 
+class _RecordingGui:
+    """Just enough of viser's GUI API for `ExperimentPanel`: records what it adds, in order."""
+
+    def __init__(self) -> None:
+        self.made: list[tuple[str, str]] = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def add_panel(self):
+        return types.SimpleNamespace(add_tab=lambda *a: self, dock_right=lambda: None,
+                                     set_width=lambda w: None)
+
+    def _add(self, kind: str, name: str):
+        self.made.append((kind, name))
+        return types.SimpleNamespace(remove=lambda: None, kind=kind, name=name)
+
+    def add_html(self, content: str):
+        return self._add("html", "")
+
+    def add_uplot(self, data, **cfg):
+        return self._add("uplot", cfg["title"])
+
+    def add_image(self, image, label: str, format: str):
+        return self._add("image", label)
+
+
+def test_the_pictures_come_right_after_the_first_plot_and_the_tables_after_every_plot():
+    from app.web.experiment import ExperimentPanel
+
+    gui = _RecordingGui()
+    panel = ExperimentPanel(gui, FIXTURE)
+    made = [m for m in gui.made if m != ("html", "")]  # the lecture text, the tables, numbers
+    assert made == [("uplot", "TCP [m]"), ("image", "C-space"), ("uplot", "Root locus"),
+                    ("uplot", "Tip path")]
+    assert gui.made[-2:] == [("html", ""), ("html", "")]  # the matrix table, the numbers
+    # the handles still go by the spec's order: plots, then panels (matrix, image)
+    assert [h.name for h in panel.plots] == ["TCP [m]", "Root locus", "Tip path"]
+    assert [h.kind for h in panel.panels] == ["html", "image"]
+
+
 # ------------------------------------------------------------------ the command line
 
 
