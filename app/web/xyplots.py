@@ -10,8 +10,10 @@ Per `XYSeries` kind: "line" a connected curve, "points" small rings, "marker"
 big rings (the live point: the last sample of a history pick, or every number of
 a state pick: the current poles). uPlot's scatter mode draws no point markers
 without a JavaScript path builder (it has no index window in mode 2), so a ring
-is a short closed polyline sized in pixels of the chart (`MARKER_PX`, `POINT_PX`),
-the rings of a series separated by gaps (null: those columns go as plain lists).
+is a short polyline sized in pixels of the chart (`MARKER_PX`, `POINT_PX`),
+the rings of a series separated by gaps (null: those columns go as plain lists) and
+laid out left to right so uPlot's gap clipping hides only what lies between them
+(`_rings`).
 Both axis ranges are set here (so a ring's size in data units is known): rounded
 outward to a few steps of the data's extent, they change only when the data
 leaves them (a changed range is a new chart options message: viser redraws the
@@ -36,6 +38,7 @@ __all__ = ["EQUAL_RATIO", "XY_HEIGHT_PX", "xy_blank", "xy_config", "xy_data", "x
 _FACETS = [{"scale": "x", "auto": True}, {"scale": "y", "auto": True}]
 XY_HEIGHT_PX = 300
 MARKER_PX, POINT_PX = 7.0, 3.0  # ring radii [px]
+MAX_RINGS = 100  # rings of a series at most (uPlot thins past 4 samples per pixel column)
 #: a chart's plot area inside its axes in the experiment panel [px] (uPlot's bbox at the
 #: panel's width and XY_HEIGHT_PX, measured in Chromium)
 AREA_PX = (318.0, 210.0)
@@ -123,7 +126,7 @@ def xy_data(plot: XYPlot, state: Mapping[str, Any], history: Mapping[str, np.nda
     >>> [a.tolist() for a in data[1]], data[0].tolist(), scales["y"]["range"]
     ([[0.0, 2.0], [1.0, 3.0]], [-0.5, 2.5], [0.5, 3.5])
     >>> ring_x, ring_y = data[2]  # the live marker: a ring about the last sample (2, 3)
-    >>> round(sum(ring_x[:-1]) / (len(ring_x) - 1), 9), round(max(ring_y) - 3.0, 3)
+    >>> round((min(ring_x) + max(ring_x)) / 2, 9), round(max(ring_y) - 3.0, 3)
     (2.0, 0.1)
     """
     cols: list[tuple[np.ndarray, np.ndarray]] = []
@@ -172,13 +175,29 @@ def _range(v: np.ndarray) -> tuple[float, float]:
 
 def _rings(x: np.ndarray, y: np.ndarray, rx: float, ry: float, sides: int
            ) -> tuple[list, list]:
-    """Closed polygons of ``sides`` corners about each point, radii rx, ry in data
-    units, one after the other with a None (a gap) between: plain lists for the wire."""
-    t = np.linspace(0.0, 2.0 * math.pi, sides + 1)
+    """Rings of ``sides`` corners about each point, radii rx, ry in data units, with a
+    None (a gap) between rings: plain lists for the wire.
+
+    uPlot hides a gap by clipping away the x band from the sample before it to the
+    sample after it, and it thins a series of more than 4 samples per pixel column as
+    if x rose: so the rings go left to right (sorted by x), each from its leftmost
+    point once round and on to its rightmost point (the band between two rings is the
+    empty space between them), and at most `MAX_RINGS` of them (evenly picked, the last
+    one kept: a history of hundreds of samples).
+
+    >>> xs, ys = _rings(np.array([5.0, 1.0]), np.array([0.0, 0.0]), 1.0, 1.0, 4)
+    >>> [v if v is None else round(v, 6) + 0.0 for v in xs]
+    [0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0, None, 4.0, 5.0, 6.0, 5.0, 4.0, 5.0, 6.0]
+    """
+    if len(x) > MAX_RINGS:
+        keep = np.unique(np.linspace(0, len(x) - 1, MAX_RINGS).round().astype(int))
+        x, y = x[keep], y[keep]
+    order = np.argsort(x, kind="stable")
+    t = math.pi + np.linspace(0.0, 3.0 * math.pi, (3 * sides) // 2 + 1)
     cx, cy = np.cos(t) * rx, np.sin(t) * ry
     out_x: list = []
     out_y: list = []
-    for px, py in zip(x.tolist(), y.tolist(), strict=True):
+    for px, py in zip(x[order].tolist(), y[order].tolist(), strict=True):
         if out_x:
             out_x.append(None)
             out_y.append(None)

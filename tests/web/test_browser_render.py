@@ -144,7 +144,7 @@ def test_an_xy_chart_draws_every_branch_and_rings_the_current_poles_on_equal_axe
     assert chart is not None, charts(tab)
     assert chart["mode"] == 2 and chart["labels"][1:] == ["branch 1", "branch 2", "poles"]
     assert chart["finite"][1] == chart["finite"][2] == 40  # every gain of the locus
-    assert chart["finite"][3] == 2 * 13  # two rings of 13 points
+    assert chart["finite"][3] == 2 * 19  # two rings of 19 points (once round and a half)
     (x0, x1), (y0, y1), (w, h) = chart["x"], chart["y"], chart["bbox"]
     assert x1 > x0 and y1 > y0, chart
     assert (x1 - x0) / w == pytest.approx((y1 - y0) / h, rel=0.03)  # a unit as long on both

@@ -148,11 +148,50 @@ def test_current_poles_are_rings_about_each_pole_with_gaps_between():
     rx, ry = data[3]
     assert rx.count(None) == 1 and ry.count(None) == 1  # two rings, one gap
     k = rx.index(None)
-    for ring_x, ring_y, (px, py) in ((rx[:k], ry[:k], (-1, 2)),
-                                     (rx[k + 1:], ry[k + 1:], (-1, -2))):
-        assert ring_x[0] == pytest.approx(ring_x[-1]) and ring_y[0] == pytest.approx(ring_y[-1])
-        assert np.mean(ring_x[:-1]) == pytest.approx(px)
-        assert np.mean(ring_y[:-1]) == pytest.approx(py)
+    centres = []
+    for ring_x, ring_y in ((rx[:k], ry[:k]), (rx[k + 1:], ry[k + 1:])):
+        assert ring_x[0] == pytest.approx(min(ring_x)) and ring_x[-1] == pytest.approx(max(ring_x))
+        centres.append(((min(ring_x) + max(ring_x)) / 2, (min(ring_y) + max(ring_y)) / 2))
+    assert sorted(centres) == pytest.approx([(-1.0, -2.0), (-1.0, 2.0)])
+
+
+def _gap_bands(xs: list) -> list[tuple[float, float]]:
+    """What uPlot clips away for the gaps of a series (alignGaps 0): per gap, the x band
+    from the sample before it to the sample after it (a reversed band clips nothing)."""
+    return [(xs[i - 1], xs[i + 1]) for i, v in enumerate(xs) if v is None
+            and xs[i + 1] >= xs[i - 1]]
+
+
+def test_points_rings_go_left_to_right_so_no_gap_band_clips_a_ring():
+    rng = np.random.default_rng(5)
+    cx, cy = rng.uniform(-5.0, 5.0, 30), rng.uniform(-5.0, 5.0, 30)  # unsorted, as a path is
+    plot = XYPlot("p", "points", "x", "", "y", "", (
+        XYSeries(Pick("cx", (None,), "state"), Pick("cy", (None,), "state"), "p", "points"),))
+    data, _ = xy_data(plot, {"cx": cx, "cy": cy}, {})
+    xs, ys = data[1]
+    bands = _gap_bands(xs)
+    assert bands == sorted(bands)  # uPlot's clip walks the bands left to right
+    rings = [[]]
+    for x, y in zip(xs, ys, strict=True):
+        rings.append([]) if x is None else rings[-1].append((x, y))
+    assert len(rings) == 30
+    for ring in rings:  # every ring whole: inside no band but at its own ends
+        for x, _ in ring:
+            assert not any(lo < x - 1e-9 and x + 1e-9 < hi for lo, hi in bands)
+    got = sorted(((min(r)[0] + max(r)[0]) / 2, (min(p[1] for p in r) + max(p[1] for p in r)) / 2)
+                 for r in rings)
+    assert got == pytest.approx(sorted(zip(cx, cy, strict=True)))
+
+
+def test_a_long_history_of_points_stays_under_uplot_s_dense_path_threshold():
+    plot = XYPlot("p", "s_j", "s_1", "", "s_j", "", (
+        XYSeries(Pick("s", (0,)), Pick("s", (1,)), "s2", "points"),))
+    s = np.linspace(0.0, 1.0, 600)
+    data, _ = xy_data(plot, {}, {"s": np.stack([s, s ** 2], axis=1)})
+    xs, _ = data[1]
+    # uPlot thins a series of 4 samples or more per pixel column as if x rose
+    assert len(xs) < 4 * 318 and xs.count(None) == 99
+    assert max(v for v in xs if v is not None) == pytest.approx(1.0, abs=0.05)  # the newest
 
 
 def test_a_history_marker_is_the_newest_sample_and_a_missing_signal_is_empty_not_an_error():
@@ -161,7 +200,8 @@ def test_a_history_marker_is_the_newest_sample_and_a_missing_signal_is_empty_not
         XYSeries(Pick("absent", (), "state"), Pick("absent", (), "state"))))
     data, _ = xy_data(plot, {}, {"e": np.array([1.0, 2.0, 5.0]), "ed": np.array([0, 0, 7.0])})
     xs, ys = data[1]
-    assert np.mean(xs[:-1]) == pytest.approx(5.0) and np.mean(ys[:-1]) == pytest.approx(7.0)
+    assert (min(xs) + max(xs)) / 2 == pytest.approx(5.0)  # one ring about the newest sample
+    assert (min(ys) + max(ys)) / 2 == pytest.approx(7.0) and None not in xs
     assert len(data[2][0]) == 0
 
 
