@@ -173,8 +173,7 @@ def test_landing_page_shows_a_card_per_lab_linking_to_its_page(page, server):
         card = page.locator(f".card[data-lab='{lab}']")
         assert card.get_attribute("href") == f"/labs/{lab}/"
         assert lab_spec(lab).title in card.inner_text()
-    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOTS / "landing.png"))
+    save_screenshot(page, "landing")
 
 
 @pytest.mark.parametrize("lab", lab_ids())
@@ -202,13 +201,24 @@ def test_lab_page_renders_follows_its_slider_and_plots(page, server, lab):
     if lab_spec(lab).plots:
         assert wait_until(lambda: max(plot_points(page), default=0) > 20), \
             f"{lab}: no plot drew any point"
-    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     close_notices(page)
     # headless Chromium's "software WebGL" notice comes back: not what a student sees
     page.add_style_tag(content=".mantine-Notification-root{display:none}")
-    time.sleep(0.5)
-    page.screenshot(path=str(SCREENSHOTS / f"{lab}.png"))
+    time.sleep(3.0)  # a few seconds of motion: the plots have a history to show
+    save_screenshot(page, lab)
     api.close()
+
+
+def save_screenshot(pg, name: str) -> None:
+    """The page as it is, in ``artifacts/screenshots/<name>.png`` (256 colours: committed)."""
+    from io import BytesIO
+
+    from PIL import Image
+
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    image = Image.open(BytesIO(pg.screenshot())).convert("RGB")
+    image.quantize(256, method=Image.Quantize.MEDIANCUT).save(SCREENSHOTS / f"{name}.png",
+                                                              optimize=True)
 
 
 def _inside(box, area) -> bool:
