@@ -217,7 +217,7 @@ def save_screenshot(pg, name: str) -> None:
 
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     image = Image.open(BytesIO(pg.screenshot())).convert("RGB")
-    image.quantize(256, method=Image.Quantize.MEDIANCUT).save(SCREENSHOTS / f"{name}.png",
+    image.quantize(256, method=Image.Quantize.FASTOCTREE).save(SCREENSHOTS / f"{name}.png",
                                                               optimize=True)
 
 
@@ -242,7 +242,7 @@ def test_the_scene_the_controls_and_the_plots_are_on_screen_together(page, serve
                 if (!best || r.width * r.height > best[2] * best[3])
                     best = [r.x, r.y, r.width, r.height]; }
             return best; }""")
-        chart = charts(page)[0]["box"]
+        chart = min((c["box"] for c in charts(page)), key=lambda b: b[1])  # the top one
         # the controls docked left, the plots docked right, the 3D view between them
         ok = control["x"] + control["width"] <= canvas[0] + 1 and \
             canvas[0] + canvas[2] <= chart[0] + 1 and canvas[2] >= 550 and canvas[3] >= 750
