@@ -109,6 +109,12 @@ class IKScene:
         Q = np.zeros((0, self.robot.n)) if sols is None else sols.q
         texts = []
         for i in range(len(Q)):
+            # a ghost outside the joint ranges by its number only (✗): eight long labels
+            # over arms that share their first links would cover each other
+            if not sols.within_limits[i] and not (i == solved.index and self.mode[0]):
+                texts.append(" · ".join([f"{i + 1} ✗"] + (
+                    ["singular: " + ", ".join(sols.singular[i])] if sols.singular[i] else [])))
+                continue
             words = [f"{i + 1} {' '.join(sols.branches[i])}"]
             if not sols.within_limits[i]:
                 words.append("out of range")

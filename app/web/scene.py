@@ -419,8 +419,10 @@ class SceneLayout:
         if not len(pts):
             return np.zeros(3), 1.0
         centre = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
-        radius = float(np.max(np.linalg.norm(pts - centre, axis=1))) + 0.25
-        return centre, max(radius, 0.4)
+        # the origins' spread, a margin for the links' and meshes' own size (a fixed 0.25 m
+        # left a small scene, the frames lab's half metre, small in the view)
+        radius = 1.05 * float(np.max(np.linalg.norm(pts - centre, axis=1))) + 0.1
+        return centre, max(radius, 0.35)
 
 
 class Frame:

@@ -117,7 +117,7 @@ def test_ready_has_8_solutions_each_reaching_T_d_2_within_the_joint_ranges():
     # all 8 drawn as ghosts, the 6 outside the ranges labelled so, the one in use highlighted
     _, nodes = s.scene_nodes()
     labels = {k: v for k, v in s.scene_data().items() if k.endswith("/label")}
-    assert len(labels) == 8 and sum("out of range" in v for v in labels.values()) == 6
+    assert len(labels) == 8 and sum(v.endswith("✗") for v in labels.values()) == 6
     assert sum("in use" in v for v in labels.values()) == 1
     assert {n.name.split("/")[0] for n in nodes if n.style == "highlight"} == {
         f"ghost{int(st['in_use'])}"}
