@@ -67,7 +67,7 @@ __all__ = ["main"]
 LAB = "reference-model"
 STREAM_HZ = 30.0
 _POSE = b"batched_wxyzs"
-_STORED = (0xFD2FB528).to_bytes(4, "little") + b"\xa0"  # a stored zstd frame (fastpath)
+_STORED = (0xFD2FB528).to_bytes(4, "little") + b"\xa0"  # a stored zstd frame (compat.direct)
 _ZSTD = zstandard.ZstdDecompressor()
 
 
@@ -504,6 +504,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--trials", type=int, default=40, help="slider moves timed")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: cores)")
     p.add_argument("--lab", default=LAB, help="the lab every simulated student opens")
+    p.add_argument("--compat", choices=("auto", "public"), default="auto",
+                   help="the server's private fast paths (auto) or viser's public API only "
+                        "(public: `app.web.compat`)")
     a = p.parse_args(argv or [])
     steps = [int(s) for s in a.steps.split(",") if s.strip()]
     if not steps or min(steps) < 1 or a.latency_at < 0 or a.window <= 0:
@@ -517,7 +520,7 @@ def main(argv: list[str] | None = None) -> int:
     # client (app.web.gate) are lifted for them
     cmd = [sys.executable, "-m", "app.cli", "serve", "--port", str(port), "--max-sessions",
            "1000", "--idle-minutes", "60", "--browser-sessions", "1000", "--open-burst",
-           "10000", "--api-sessions-per-address", "1000"] + (
+           "10000", "--api-sessions-per-address", "1000", "--compat", a.compat] + (
                ["--workers", str(a.workers)] if a.workers else [])
     server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
     base = f"http://127.0.0.1:{port}"

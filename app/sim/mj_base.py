@@ -8,16 +8,14 @@ plant they drive. State accessors return COPIES (safe to keep).
 
 from __future__ import annotations
 
-import ctypes
-import glob
 import logging
-import os
 from collections.abc import Callable, Sequence
-from functools import cache, partial
+from functools import partial
 
 import mujoco
 import numpy as np
 
+from app.sim.compat import stop_profiler_clock
 from app.sim.plant_guard import DivergenceGuard
 from app.sim.posekernels import site_frames
 
@@ -39,35 +37,6 @@ def _route_mujoco_warnings() -> None:
         mujoco.set_mju_user_warning(lambda msg: log.warning("MuJoCo: %s", msg.strip()))
 
 
-def _stop_profiler_clock() -> bool:
-    """Clear MuJoCo's timer callback ``mjcb_time``: no clock reads inside ``mj_step``.
-
-    The Python bindings install a clock as ``mjcb_time`` (``set_mjcb_time(None)`` keeps
-    it), and MuJoCo's profiler reads it at the start and end of every pipeline stage,
-    about twenty ``clock_gettime`` calls a step, a sizeable share of a step of a small
-    arm (hot: every physics step). armlab reads no profiler timer (``MjData.timer``),
-    so the pointer in libmujoco is set to NULL, which MuJoCo reads as "no profiler":
-    the physics is bit for bit the same (tests/sim/test_plant.py). Process-global,
-    idempotent; returns False (and leaves the clock) where the library or its symbol
-    cannot be found.
-    """
-    callback = _mjcb_time()
-    if callback is None:
-        return False
-    callback.value = None
-    return True
-
-
-@cache
-def _mjcb_time() -> ctypes.c_void_p | None:
-    """libmujoco's global ``mjcb_time`` (a function pointer), or None if not found."""
-    libs = glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
-    try:
-        return ctypes.c_void_p.in_dll(ctypes.CDLL(libs[0]), "mjcb_time") if libs else None
-    except (OSError, ValueError):
-        return None
-
-
 class MjPlantBase:
     """State, stepping and divergence check of one MjModel/MjData pair.
 
@@ -81,7 +50,7 @@ class MjPlantBase:
 
     def __init__(self, qacc_limit: float) -> None:
         _route_mujoco_warnings()
-        _stop_profiler_clock()
+        stop_profiler_clock()  # MuJoCo's profiler clock off (`app.sim.compat`)
         self._guard = DivergenceGuard(qacc_limit)
 
     def _bind(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:

@@ -13,7 +13,10 @@ student still types one URL and a classroom still opens one port.
 
 Front: `hand_over(ws, channel, path)`, one `HandoffChannel` per worker.
 Worker: `Adopter` (a thread that receives connections and feeds them to viser's
-websocket server, found by `viser_protocol_factory`).
+websocket server). The two places this reaches past public APIs (the transport
+under uvicorn's websocket, the protocol factory of viser's websockets server) are
+`app.web.compat.sockets`, checked at start-up; where a check fails, or with
+``ARMLAB_COMPAT=public``, the worker offers no handoff and the front relays.
 
 The relay remains the fallback, used when a connection cannot be handed: TLS
 (the front holds the session keys), a server that is not uvicorn's websocket
@@ -26,7 +29,6 @@ from __future__ import annotations
 import array
 import asyncio
 import contextlib
-import gc
 import logging
 import os
 import socket
@@ -34,7 +36,9 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["Adopter", "HandoffChannel", "hand_over", "request_head", "viser_protocol_factory"]
+from app.web.compat.sockets import transport_of
+
+__all__ = ["Adopter", "HandoffChannel", "hand_over", "request_head"]
 
 log = logging.getLogger("armlab.handoff")
 
@@ -56,33 +60,6 @@ def request_head(scope: dict[str, Any], path: str) -> bytes:
     lines = [b"GET " + path.encode("ascii") + (b"?" + qs if qs else b"") + b" HTTP/1.1"]
     lines += [name + b": " + value for name, value in scope["headers"]]
     return b"\r\n".join(lines) + b"\r\n\r\n"
-
-
-def _transport(ws: Any) -> asyncio.Transport | None:
-    """The plain TCP (or Unix) transport under a not yet accepted ASGI websocket, or None.
-
-    uvicorn's websocket protocol is the object whose bound ``receive`` the app gets
-    (``ws._receive.__self__``) and it keeps its asyncio transport as ``transport``
-    (uvicorn 0.56, every websocket implementation; tests/web pin it); its socket's
-    descriptor is what is handed over (asyncio's TransportSocket, uvloop's
-    PseudoSocket). Anything else
-    (TestClient, TLS, a transport already closing) gives None: the relay serves it.
-    """
-    proto = getattr(getattr(ws, "_receive", None), "__self__", None)
-    transport = getattr(proto, "transport", None)
-    # duck-typed: uvloop's transports (uvicorn's default loop when installed) are not
-    # asyncio.Transport subclasses
-    if not all(hasattr(transport, m) for m in ("pause_reading", "resume_reading", "abort",
-                                                "get_extra_info", "is_closing")):
-        return None
-    if transport.is_closing():
-        return None
-    if transport.get_extra_info("sslcontext") is not None:
-        return None
-    sock = transport.get_extra_info("socket")
-    if sock is None or sock.family not in (socket.AF_INET, socket.AF_INET6, socket.AF_UNIX):
-        return None
-    return transport
 
 
 class HandoffChannel:
@@ -146,7 +123,7 @@ async def hand_over(ws: Any, channel: HandoffChannel, path: str) -> bool:
     the worker refused it; True when the front is done with it (handed, or dropped
     after an unconfirmed handoff: the page then reconnects).
     """
-    transport = _transport(ws)
+    transport = transport_of(ws)
     if transport is None:
         return False
     head = request_head(ws.scope, path)
@@ -167,30 +144,12 @@ async def hand_over(ws: Any, channel: HandoffChannel, path: str) -> bool:
 
 
 # ---------------------------------------------------------------- worker side
-def viser_protocol_factory(port: int) -> Callable[[], asyncio.Protocol] | None:
-    """The protocol factory of the websockets server listening on ``port`` in this process.
-
-    viser 1.1.1 starts ``websockets.asyncio.server.serve`` inside a coroutine and keeps
-    no reference to it; the one `websockets.asyncio.server.Server` object is found among
-    the live objects once, and its asyncio server's ``_protocol_factory`` makes a
-    connection exactly as an accepted one (tests/web pin both). None if not found.
-    """
-    from websockets.asyncio.server import Server
-
-    for obj in gc.get_objects():
-        if type(obj) is Server:
-            aserver = getattr(obj, "server", None)
-            socks = getattr(aserver, "sockets", None) or ()
-            if any(s.getsockname()[1] == port for s in socks if s.family != socket.AF_UNIX):
-                return getattr(aserver, "_protocol_factory", None)
-    return None
-
-
 class Adopter:
     """The worker's end: receives connections from the front and adopts them into viser.
 
     loop:    viser's event loop (it runs the websocket server).
-    factory: `viser_protocol_factory` of that server.
+    factory: the protocol factory of that server
+             (`app.web.compat.sockets.viser_protocol_factory`).
     path:    where to listen (a Unix seqpacket socket in the front's private folder).
     """
 

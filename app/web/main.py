@@ -14,7 +14,7 @@ from fastapi import FastAPI
 from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 
-from app.web import errors
+from app.web import compat, errors
 from app.web.gate import Gate
 from app.web.guard import BodyGuard
 from app.web.pool import WorkerPool
@@ -49,6 +49,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
+        app.state.compat = compat.check(chosen, front=True)  # may this front hand tabs over
         pool = WorkerPool(chosen)
         await pool.start()
         app.state.pool = pool

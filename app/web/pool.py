@@ -82,6 +82,7 @@ class WorkerHandle:
         self.pid = 0
         self.viser_port = 0
         self.handoff: HandoffChannel | None = None  # where to give its tabs' connections
+        self.introduce = False  # relayed tabs are introduced (`app.web.compat.intro`)
         self.alive = False
         self.started = 0.0
         self.missed = 0  # watchdog pings missed in a row
@@ -124,6 +125,7 @@ class WorkerHandle:
         self.pid, self.viser_port = int(hello["pid"]), int(hello["viser_port"])
         if hello.get("handoff"):  # a worker told handoff=False (Settings) offers none
             self.handoff = HandoffChannel(str(hello["handoff"]))
+        self.introduce = bool(hello.get("introduce"))
         self._writer = writer
         self.alive = True
         self.started = time.monotonic()

@@ -7,6 +7,8 @@ connected only after its first camera message), and decodes each incoming
 frame (8-byte sizes, zstd-compressed msgpack, then raw aligned binary
 buffers for numpy arrays) into plain message dicts with arrays restored.
 It can also move a slider the way the browser does (``GuiUpdateMessage``).
+What it sends is built as plain msgpack dicts, as the browser's client does
+(tests/web/test_viser_pins.py compares them with viser's own messages).
 """
 
 from __future__ import annotations
@@ -19,10 +21,11 @@ import msgspec
 import numpy as np
 import viser
 import zstandard
-from viser import _messages
 from websockets.asyncio.client import connect
 
-__all__ = ["ViserProbe", "decode_frame"]
+from app.web.compat.intro import camera_message, introduction
+
+__all__ = ["ViserProbe", "decode_frame", "gui_value_message"]
 
 _ZSTD = zstandard.ZstdDecompressor()
 
@@ -51,11 +54,10 @@ def decode_frame(frame: bytes) -> list[dict[str, Any]]:
     return [_restore(m, buffers) for m in inner["messages"]]
 
 
-def _camera_message() -> bytes:
-    msg = _messages.ViewerCameraMessage(
-        wxyz=(1.0, 0.0, 0.0, 0.0), position=(2.0, -2.0, 1.5), fov=0.9, near=0.01, far=100.0,
-        image_height=720, image_width=1280, look_at=(0.0, 0.0, 0.5), up_direction=(0.0, 0.0, 1.0))
-    return msgspec.msgpack.encode(msg.as_serializable_dict())
+def gui_value_message(uuid: str, value: Any) -> bytes:
+    """A widget's new value as the browser sends it: a msgpack ``GuiUpdateMessage``."""
+    return msgspec.msgpack.encode({"uuid": uuid, "updates": {"value": value},
+                                   "type": "GuiUpdateMessage"})
 
 
 class ViserProbe:
@@ -74,16 +76,21 @@ class ViserProbe:
         self.last_pose_at = 0.0
 
     async def open(self, url: str, timeout: float = 20.0, keepalive: bool = True,
-                   headers: dict[str, str] | None = None) -> ViserProbe:
+                   headers: dict[str, str] | None = None,
+                   introduce: str | None = None) -> ViserProbe:
         """Connect and say hello (one camera message). ``keepalive=False``: no pings of
         our own (for a caller that takes over the transport after the handshake).
         ``headers`` go with the upgrade request: the browser's cookie (the session's
-        owner, `app.web.client.cookie_header`) or ``Authorization: Bearer <token>``."""
+        owner, `app.web.client.cookie_header`) or ``Authorization: Bearer <token>``.
+        ``introduce``: a session id, introduced first as the front's relay does for a
+        worker that cannot read the path (`app.web.compat.intro`; straight to a worker)."""
         self.ws = await connect(url, subprotocols=[f"viser-v{viser.__version__}"],
                                 max_size=None, compression=None, open_timeout=timeout,
                                 additional_headers=headers or None,
                                 **({} if keepalive else {"ping_interval": None}))
-        await self.ws.send(_camera_message())
+        if introduce is not None:
+            await self.ws.send(introduction(introduce))
+        await self.ws.send(camera_message())
         return self
 
     def _note(self, messages: list[dict[str, Any]]) -> None:
@@ -125,8 +132,7 @@ class ViserProbe:
     async def move(self, label: str, value: Any) -> None:
         """Move the slider (or set the widget) labelled ``label``, as the browser does."""
         uuid = (await self.wait_for(label))["uuid"]
-        msg = _messages.GuiUpdateMessage(uuid, {"value": value})
-        await self.ws.send(msgspec.msgpack.encode(msg.as_serializable_dict()))
+        await self.ws.send(gui_value_message(uuid, value))
 
     async def close(self) -> None:
         if self.ws is not None:

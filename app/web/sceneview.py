@@ -29,7 +29,7 @@ import numpy as np
 
 from app.lab.spec import SceneNode
 from app.web import posepack
-from app.web.fastpath import set_pose, update_scene_node
+from app.web.compat.viser_queue import set_pose, update_node
 from app.web.scene import Frame, SceneLayout, unit_mesh
 
 __all__ = ["LABEL_ANCHORS", "SceneView", "polyline_segments"]
@@ -73,6 +73,7 @@ class SceneView:
         self.layout = layout
         self.sent: Frame | None = None
         self.handles: list = []
+        self._by_name: dict[str, Any] = {}  # node handles by scene name
         self._drag = drag
         self._labels: list = []  # label handles, in layout.labels order
         self._texts = [text for _, text in layout.labels]
@@ -106,9 +107,12 @@ class SceneView:
                                        if g.translucent else None),
                     lod="off", cast_shadow=not g.translucent, receive_shadow=not g.translucent)
             self.handles.append(h)
+            self._by_name[g.name] = h
         for i in lay.singles:
             arr = frame[lay.single_name(i)]
-            self.handles.append(self._single(i, arr["position"], arr["wxyz"]))
+            h = self._single(i, arr["position"], arr["wxyz"])
+            self.handles.append(h)
+            self._by_name[lay.single_name(i)] = h
         shown = self._label_texts(frame.leaders)
         for (i, _), (text, visible, anchor) in zip(lay.labels, shown, strict=True):
             name = lay.label_name(i)
@@ -116,6 +120,7 @@ class SceneView:
                                      font_screen_scale=0.8, visible=visible, anchor=anchor)
             self._labels.append(h)
             self.handles.append(h)
+            self._by_name[name] = h
         self._shown = shown
         self._parents = frame.parents
         self.sent = Frame(lay, frame.data.copy(), frame.leaders, frame.parents)
@@ -237,11 +242,12 @@ class SceneView:
                 if lay.kinds[k] == "update":
                     # all the node's arrays in one message, each its own copy (the wire
                     # owns it)
-                    update_scene_node(self.scene, name, {
+                    update_node(self.scene, self._by_name[name], {
                         p: frame.data[a:b].reshape(shape).copy() for p, a, b, shape in props})
                 else:
                     _, a, b, _ = props[0]
-                    set_pose(self.scene, name, lay.kinds[k], frame.data[a:b].copy())
+                    set_pose(self.scene, self._by_name[name], lay.kinds[k],
+                             frame.data[a:b].copy())
         leaders = frame.leaders if labels or self.sent is None else self.sent.leaders
         self.sent = Frame(lay, sent_data, leaders, frame.parents)
         return len(picks)
@@ -280,7 +286,7 @@ class SceneView:
                 stream.send_scene(updates)
             else:
                 for name, props in updates:
-                    update_scene_node(self.scene, name, props)
+                    update_node(self.scene, self._by_name[name], props)
         return len(updates) + int(relabel)
 
     def remove(self) -> None:
@@ -290,6 +296,7 @@ class SceneView:
             except Exception:  # the client may already be gone
                 pass
         self.handles.clear()
+        self._by_name.clear()
         self._labels.clear()
         self.sent = None
 

@@ -3,7 +3,7 @@
     armlab serve [--host 127.0.0.1] [--port 8000] [--workers N] [--max-sessions M]
                  [--idle-minutes 10] [--open-burst 120] [--open-per-minute 120]
                  [--browser-sessions 6] [--api-sessions-per-address 16]
-                 [--pending-seconds 60] [--runs-per-worker 2]
+                 [--pending-seconds 60] [--runs-per-worker 2] [--compat auto|public]
 
 One uvicorn process serves the landing page, REST API, lab pages and the
 websocket handoff; N simulation worker processes (default: one per CPU this process
@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 
 from app.web.logs import configure_logging
-from app.web.settings import Settings, get_settings
+from app.web.settings import COMPAT_MODES, Settings, get_settings
 
 # option -> (Settings field, type, what it sets): the limits per client
 _LIMITS = {
@@ -54,6 +54,11 @@ def parse(argv: list[str]) -> Settings:
     for option, (field, kind, what) in _LIMITS.items():
         p.add_argument(option, type=kind, default=getattr(d, field),
                        help=f"{what} (default {getattr(d, field):g})")
+    p.add_argument("--compat", choices=COMPAT_MODES, default=d.compat,
+                   help="auto: use each private fast path of viser, websockets, uvicorn and "
+                        "asyncio whose start-up check passes; public: viser's public API "
+                        f"only (the relay, viser's message queue) (default {d.compat}; "
+                        "ARMLAB_COMPAT)")
     a = p.parse_args(argv)
     if a.workers < 0 or a.max_sessions < 0 or not 0 < a.port < 65536 or a.idle_minutes <= 0:
         p.error("--workers/--max-sessions must be >= 0, --port in 1..65535, "
@@ -64,7 +69,7 @@ def parse(argv: list[str]) -> Settings:
         p.error(f"{', '.join(_LIMITS)} must be > 0")
     return d.replace(host=a.host, port=a.port, workers=a.workers or d.workers,
                      max_sessions=a.max_sessions or d.max_sessions, idle_minutes=a.idle_minutes,
-                     **limits)
+                     compat=a.compat, **limits)
 
 
 def main(argv: list[str] | None = None) -> int:

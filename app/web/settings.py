@@ -16,7 +16,9 @@ from functools import lru_cache
 
 from app.web.cpus import available_cpus
 
-__all__ = ["Settings", "get_settings"]
+__all__ = ["COMPAT_MODES", "Settings", "get_settings"]
+
+COMPAT_MODES = ("auto", "public")  # Settings.compat
 
 
 @dataclass(frozen=True)
@@ -38,11 +40,15 @@ class Settings:
     plot_window_s:   seconds of signal history a live plot shows.
     plot_points:     most points per curve sent to a plot.
     direct_stream:   write a tab's pose frames straight onto its websocket, one message
-                     a frame (`app.web.fastpath.DirectStream`); off: every group
+                     a frame (`app.web.compat.direct.DirectStream`); off: every group
                      update goes through viser's message buffer.
     handoff:         give a tab's websocket connection to the worker hosting its session
                      (`app.web.handoff`): the front then copies none of the stream;
                      off (or where it cannot be handed, e.g. TLS): the front relays it.
+    compat:          "auto": use each private fast path of viser, websockets, uvicorn and
+                     asyncio whose start-up check passes (`app.web.compat`); "public":
+                     none of them, viser's public API only (``ARMLAB_COMPAT=public``).
+                     ``direct_stream`` and ``handoff`` switch their paths off either way.
     rpc_timeout_s:   how long the front waits for a worker's answer.
     worker_start_s:  how long a worker may take to start.
 
@@ -76,6 +82,7 @@ class Settings:
     plot_points: int = 200
     direct_stream: bool = True
     handoff: bool = True
+    compat: str = "auto"
     rpc_timeout_s: float = 30.0
     worker_start_s: float = 60.0
     max_body_bytes: int = 64 * 1024
@@ -87,6 +94,11 @@ class Settings:
     max_pending: int = 0
     runs_per_worker: int = 2
     run_queue: int = 6
+
+    def __post_init__(self) -> None:
+        if self.compat not in COMPAT_MODES:
+            raise ValueError(f"compat must be one of {', '.join(COMPAT_MODES)}, got "
+                             f"{self.compat!r}")
 
     @staticmethod
     def cpus() -> float:

@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 
 from app.lab.spec import LabSpec, SceneNode
+from app.web.compat.viser_queue import gui_uuid, update_gui
 from app.web.experiment import ExperimentPanel
-from app.web.fastpath import update_gui
 from app.web.gizmo import bound_values
 from app.web.panel import Panel, PanelHost
 from app.web.refresh import Bundle
@@ -179,7 +179,7 @@ class LabView:
         updates += self.panel.content_updates(bundle.status)
         stream = self.stream
         if updates and stream is not None and not stream.backed_up() and stream.ready():
-            stream.send_gui([(handle._impl.uuid, props) for handle, props in updates])
+            stream.send_gui([(gui_uuid(handle), props) for handle, props in updates])
             updates = []
         with self.client.atomic():
             for handle, props in updates:

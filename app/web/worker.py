@@ -16,15 +16,17 @@ ticks at ``realtime_hz``: every playing session steps by the wall time since
 its own last step (at most ``MAX_TICK_S``, the rest repaid later) and, on
 passes the ``stream_hz`` clock marks, pushes its pose frame right after (a
 change's frame goes at once), each tab's as one direct websocket message
-(`app.web.fastpath`); plots and numbers go at ``plot_hz`` (one direct message
+(`app.web.compat.direct`); plots and numbers go at ``plot_hz`` (one direct message
 per tab as well), and idle sessions are closed, as are page sessions no tab
 attached to within ``pending_s``.
 
 A tab's websocket arrives at ``/s/<session id>``: handed over by the front
-(`app.web.handoff.Adopter`, the browser's own connection) or through its relay;
-viser 1.1.1 keeps the raw connection (with its request path) in
-``WebsockServer._live_connections[client_id]`` while the connect callbacks
-run: that is how a tab finds its session (tests/web pin it).
+(`app.web.handoff.Adopter`, the browser's own connection) or through its relay.
+Its session is found by that request path (`app.web.compat.viser_queue.client_path`)
+or, where that fast path is off, by the relay's introduction (`app.web.compat.intro`).
+Which private fast paths a worker uses is decided once, by `app.web.compat.check`,
+when it starts; the hello tells the front whether it adopts handed connections and
+whether its tabs must be introduced.
 """
 
 from __future__ import annotations
@@ -47,13 +49,16 @@ from typing import Any
 
 from app.lab.runtime import jsonable
 from app.lab.spec import excerpt
-from app.web.fastpath import (
-    DirectStream,
-    Outbox,
+from app.web import compat
+from app.web.compat.direct import DirectStream, Outbox
+from app.web.compat.intro import introduced
+from app.web.compat.sockets import viser_protocol_factory
+from app.web.compat.viser_queue import (
+    client_path,
     thread_safe_message_events,
     tolerant_message_consumer,
 )
-from app.web.handoff import Adopter, viser_protocol_factory
+from app.web.handoff import Adopter
 from app.web.host import HostedSession
 from app.web.logs import configure_logging
 from app.web.rpc import encode, recv_frame, send_frame
@@ -171,8 +176,12 @@ class Worker:
         self.sessions: dict[str, HostedSession] = {}
         self._wake = threading.Event()
         self._stop = threading.Event()
-        thread_safe_message_events()  # before the server makes its first message buffer
-        tolerant_message_consumer()  # a garbage frame from a tab: one debug line, no traceback
+        self.paths = compat.check(settings)  # the private fast paths this worker may use
+        if self.paths.events:  # before the server makes its first message buffer
+            thread_safe_message_events()
+        if self.paths.consumer:  # a garbage frame from a tab: one debug line, no traceback
+            tolerant_message_consumer()
+        self._tabs = ThreadPoolExecutor(max_workers=32)  # builds connecting tabs' pages
         with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own URL banner
             self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         self.port = self.server.get_port()
@@ -180,7 +189,7 @@ class Worker:
         self._posts: list = []
         self.outbox = Outbox()  # direct pose frames, written on the loop per flush
         self._posts_lock = threading.Lock()
-        self.server.on_client_connect(self.on_connect)
+        self.server.on_client_connect(self._connected)
         self.server.on_client_disconnect(self.on_disconnect)
         self.frames_sent = 0
         self.stalled_s = 0.0  # wall time of pass intervals beyond STALL_S
@@ -193,13 +202,21 @@ class Worker:
         self.adopter: Adopter | None = None  # tabs' connections handed over by the front
 
     # ------------------------------------------------------------- tabs
-    def _client_path(self, client) -> str:
-        conn = self.server._websock_server._live_connections.get(client.client_id)
-        return conn.request.path if conn is not None and conn.request is not None else ""
+    def session_of(self, client) -> str:
+        """The id of the session ``client`` (a tab, in viser's connect callback) asks for:
+        from its request path, or (without that fast path) its introduction; "" if none."""
+        if self.paths.path:
+            return session_id_from_path(client_path(self.server, client))
+        return introduced(client, list(self.sessions)) or ""
 
-    def on_connect(self, client) -> None:
-        """A tab's websocket opened (after its first camera message): attach its session."""
-        sid = session_id_from_path(self._client_path(client))
+    async def _connected(self, client) -> None:
+        """viser's connect callback, on its loop inside the handling of the tab's first
+        camera message: which session it is is read now (an introduction is in that
+        message), the page is built on a thread (`on_connect`)."""
+        self._tabs.submit(self.on_connect, client, self.session_of(client))
+
+    def on_connect(self, client, sid: str) -> None:
+        """A tab of session ``sid`` connected (after its first camera message): attach it."""
         h = self.sessions.get(sid)
         if h is None or h.closed:
             client.add_notification(
@@ -213,8 +230,8 @@ class Worker:
             with h.lock:
                 params = h.s.params
             layout, packed, extent = h.snapshot()
-            stream = (DirectStream(self.server, client, self.outbox)
-                      if self.settings.direct_stream else None)
+            stream = DirectStream(self.server, client, self.outbox) if self.paths.direct \
+                else None
             view = LabView(client, h.spec, sid, h, params, layout, packed, extent, stream)
         except Exception:
             traceback.print_exc()
@@ -522,6 +539,7 @@ class Worker:
                 "stalled_s": self.stalled_s,
                 "tick_busy_s": self.tick_busy_s, "loop_cpu": dict(self.cpu),
                 "adopted": self.adopter.adopted if self.adopter is not None else None,
+                "compat": self.paths.names(),
                 "threads": thread_cpu(), "sessions": sessions}
 
     def op_play(self, sid: str, playing: bool) -> dict[str, Any]:
@@ -559,6 +577,7 @@ class Worker:
                 self._close(sid)
         with contextlib.suppress(Exception), contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
+        self._tabs.shutdown(wait=False, cancel_futures=True)
 
 
 def serve(sock: socket.socket, worker: Worker) -> None:
@@ -623,16 +642,20 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # the front gave up waiting for us (or is gone): nothing to serve
         print(f"armlab worker: cannot reach the front at {args.socket}: {exc}", file=sys.stderr)
         return 1
+    if compat.public_forced(settings):  # before the first plant: MuJoCo's clock stays
+        from app.sim import compat as mujoco_compat
+
+        mujoco_compat.use_public()
     warm_up()
     worker = Worker(settings)
     worker.start()
     handoff = None
-    factory = viser_protocol_factory(worker.port) if settings.handoff else None
+    factory = viser_protocol_factory(worker.port) if worker.paths.adopt else None
     if factory is not None:  # else the front relays this worker's tabs
         worker.adopter = Adopter(worker._viser_loop, factory, args.socket + ".h")
         handoff = worker.adopter.path
     send_frame(sock, {"hello": True, "pid": os.getpid(), "viser_port": worker.port,
-                      "handoff": handoff})
+                      "handoff": handoff, "introduce": not worker.paths.path})
     try:
         serve(sock, worker)
     finally:

@@ -359,7 +359,7 @@ def test_hot_accessors_step_exactly_as_the_plant_and_follow_a_rebuild():
 def test_mujoco_profiler_clock_is_off_and_the_physics_unchanged():
     """A plant clears MuJoCo's timer callback (no clock reads per step); with the
     bindings' clock back in place the same steps give the same state, bit for bit."""
-    from app.sim import mj_base
+    from app.sim import compat as mj_base
 
     robot = load("articulated-6r")
     u = np.array([2.0, -1.5, 1.0, 0.5, -0.5, 0.3])
@@ -386,4 +386,32 @@ def test_mujoco_profiler_clock_is_off_and_the_physics_unchanged():
         assert data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration > 0.0
         np.testing.assert_array_equal(np.r_[data.qpos, data.qvel], off)
     finally:
-        mj_base._stop_profiler_clock()
+        mj_base.stop_profiler_clock()
+
+
+def test_forced_public_mujoco_keeps_its_profiler_clock_and_the_same_physics(monkeypatch):
+    """ARMLAB_COMPAT=public: no ctypes on libmujoco; the bindings' clock stays and is read
+    (the profiler times a step), the state after the same steps is the same, bit for bit."""
+    from app.sim import compat
+
+    robot = load("articulated-6r")
+    u = np.array([2.0, -1.5, 1.0, 0.5, -0.5, 0.3])
+
+    def run() -> tuple[np.ndarray, float]:
+        plant = Plant(robot)
+        plant.reset(robot.pose("ready"))
+        plant.step(u, nsteps=300)
+        return np.r_[plant.q, plant.qd], plant.data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration
+
+    fast, _ = run()
+    monkeypatch.setenv("ARMLAB_COMPAT", "public")
+    mujoco.set_mjcb_time(time.perf_counter)
+    try:
+        assert compat.check() is False and compat.stop_profiler_clock() is False
+        public, duration = run()
+        assert compat._mjcb_time().value is not None  # the clock is still there
+        assert duration > 0.0  # ... and the profiler read it
+        np.testing.assert_array_equal(public, fast)
+    finally:
+        monkeypatch.delenv("ARMLAB_COMPAT")
+        assert compat.stop_profiler_clock() is True

@@ -1,138 +1,47 @@
-"""The viser 1.1.1 internals armlab streams through (pinned by tests/web/test_viser_pins.py).
+"""viser 1.1.1's wire format and websockets' connection internals: the direct stream.
 
-A handle's property setter sends one message per property and type-checks
-the value through ``typing`` on every call (for a uPlot's data, more than the data).
-At 30 frames per second for dozens of sessions that is the budget, so the
-streaming path queues the very messages the setters would queue, directly:
+Through viser's buffer every pose message pays its bookkeeping (redundancy keys,
+locks, a window loop that awaits a timer per window, a task per window, then a
+serialise-compress-send): per tab and frame about as much of the event loop as the
+physics of the session costs. A frame's pose updates are all of one kind
+(SceneNodeUpdateMessage, arrays of one float32 vector), so `DirectStream` writes
+them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
+msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers, as viser's own
+``infra._infra._append_aligned_buffers`` lays them out), straight onto the tab's
+connection (`write_binary`, `Outbox`); a refresh's GUI updates likewise
+(`gui_message`). Everything else (creating and removing nodes and widgets, widget
+values, notifications) still goes through viser, in order: after queueing such
+messages a view calls `DirectStream.hold`, and the direct path waits until viser's
+producer has taken them.
 
-- `update_scene_node`: ONE ``SceneNodeUpdateMessage`` carrying several
-  properties of a node (positions, orientations, scales of a batched mesh),
-  through the scene API's owner-stamping ``_queue_scene_message``;
-- `update_gui`: ONE ``GuiUpdateMessage`` for a GUI element (a plot's data);
-- `set_pose`: a ``SetPositionMessage`` or ``SetOrientationMessage`` of a node (a
-  label, a single node): viser's client moves a node only through these (a
-  position inside a props update is ignored).
-
-The server-side props of those handles are not kept in step: armlab never
-reads them back, and client-scoped elements are not replayed by viser.
-
-Both messages also serialise themselves (`wire_dict`): viser's generic
-``as_serializable_dict`` walks the type hints of every field (for every
-message: most of a frame's cost on the event loop); these carry only
-strings, numbers and contiguous arrays, so the wire dict is built directly:
-the same dict, field for field (pinned against viser's own output).
-
-The pose frames themselves bypass viser's message buffer: `DirectStream`
-writes a tab's whole frame as one websocket message in viser's wire format
-(see the section below), and `Outbox` writes a batch of them (`write_binary`).
-So does a tab's plot-rate refresh (`gui_message`: the plots' data, the live
-numbers and the status line as GuiUpdateMessages in one websocket message).
-
-`thread_safe_message_events` makes viser's per-tab message event safe to set from the
-threads that build pages and queue updates (`LoopEvent`); `tolerant_message_consumer`
-makes a tab's unreadable frame a dropped frame (one debug line), not the end of its
-connection with a traceback in the server log.
+Private pieces used: ``ViserServer._websock_server._live_connections`` (the tab's
+websockets connection), ``ClientHandle._websock_connection`` (its message buffer:
+``message_counter``, ``generator_cursors``, ``done``), ``SceneApi._owner_id`` (the
+owner stamped on its scene messages), and of websockets' asyncio connection
+``send_in_progress``, ``protocol.send_binary`` and ``send_data``. `check_direct`
+verifies them, and the wire format against viser's own, once at start-up; without
+it (`app.web.compat.paths.Fastpaths.direct` False) no `DirectStream` is made.
 """
 
 from __future__ import annotations
 
-import asyncio
-import logging
 import time
-from functools import partial
 from typing import Any
 
 import msgspec
 import numpy as np
-from viser import _messages
-from viser.infra._infra import _append_aligned_buffers
-from viser.infra._messages import wire_field_names
 from websockets.protocol import State
 
-__all__ = ["DirectStream", "LoopEvent", "Outbox", "frame_message", "gui_message",
-           "plan_message", "scene_message", "set_pose", "thread_safe_message_events",
-           "tolerant_message_consumer", "update_gui", "update_scene_node", "wire_dict",
-           "write_binary", "zstd_stored"]
+from app.web.compat.viser_queue import _wire
 
-_log = logging.getLogger("armlab.worker")
+__all__ = ["DirectStream", "Outbox", "check_direct", "frame_message", "gui_message",
+           "plan_message", "scene_message", "write_binary", "zstd_stored"]
 
 _OPEN = State.OPEN
 
-
-def _wire(value: Any, buffers: list | None) -> Any:
-    """A value as viser's wire format has it: an array as a reference {"__binary_index",
-    "dtype"} into the frame's raw buffers (or inline)."""
-    if isinstance(value, np.ndarray):
-        data = value.data if value.flags.c_contiguous else value.copy().data
-        if buffers is None:
-            return data
-        buffers.append(data)
-        return {"__binary_index": len(buffers) - 1, "dtype": value.dtype.str}
-    if isinstance(value, (tuple, list)):
-        return type(value)(_wire(v, buffers) for v in value)
-    return value
-
-
-def wire_dict(message: Any, fields: tuple[str, ...], buffers: list | None = None) -> dict:
-    """``message.as_serializable_dict(buffers)`` for a message of plain fields and arrays."""
-    out = {}
-    for name in fields:
-        value = getattr(message, name)
-        out[name] = ({k: _wire(v, buffers) for k, v in value.items()}
-                     if isinstance(value, dict) else _wire(value, buffers))
-    out["type"] = type(message).__name__
-    return out
-
-
-_SCENE_FIELDS = wire_field_names(_messages.SceneNodeUpdateMessage)  # name, updates, owner
-_GUI_FIELDS = wire_field_names(_messages.GuiUpdateMessage)  # uuid, updates
-_POSE = {"position": (_messages.SetPositionMessage,
-                      wire_field_names(_messages.SetPositionMessage)),  # name, position, owner
-         "wxyz": (_messages.SetOrientationMessage,
-                  wire_field_names(_messages.SetOrientationMessage))}  # name, wxyz, owner
-
-
-def update_scene_node(scene: Any, name: str, updates: dict[str, Any]) -> None:
-    """Queue one update of scene node ``name`` on ``scene`` (a ClientHandle's SceneApi)."""
-    msg = _messages.SceneNodeUpdateMessage(name, updates)
-    msg.as_serializable_dict = partial(wire_dict, msg, _SCENE_FIELDS)
-    scene._queue_scene_message(msg)
-
-
-def set_pose(scene: Any, name: str, prop: str, value: np.ndarray) -> None:
-    """Queue a node's new position (``prop`` "position", (3,)) or orientation ("wxyz",
-    (4,)) on ``scene``: one SetPositionMessage / SetOrientationMessage."""
-    cls, fields = _POSE[prop]
-    msg = cls(name, value)
-    msg.as_serializable_dict = partial(wire_dict, msg, fields)
-    scene._queue_scene_message(msg)
-
-
-def update_gui(handle: Any, updates: dict[str, Any]) -> None:
-    """Queue one update of the GUI element behind ``handle`` (e.g. {"data": arrays})."""
-    impl = handle._impl
-    msg = _messages.GuiUpdateMessage(impl.uuid, updates)
-    msg.as_serializable_dict = partial(wire_dict, msg, _GUI_FIELDS)
-    impl.gui_api._websock_interface.queue_message(msg)
-
-
-# ---------------------------------------------------------------- the direct stream
-# Through viser's buffer every pose message pays its bookkeeping (redundancy keys,
-# locks, a window loop that awaits a timer per window, a task per window, then a
-# serialise-compress-send): per tab and frame about as much of the event loop as the
-# physics of the session costs. A frame's pose updates are all of one kind
-# (SceneNodeUpdateMessage, arrays of one float32 vector), so `DirectStream` writes
-# them as ONE websocket message in viser's own wire format (8-byte sizes, zstd
-# msgpack (stored, `zstd_stored`), 8-byte aligned raw buffers, as viser's own
-# `_append_aligned_buffers` lays them out),
-# straight onto the tab's connection; a refresh's GUI updates likewise (`gui_message`).
-# Everything else (creating and removing nodes and widgets, widget values,
-# notifications) still goes through viser, in order: after
-# queueing such messages a view calls `DirectStream.hold`, and the direct path waits
-# until viser's producer has taken them.
-
-_SCENE_UPDATE = _messages.SceneNodeUpdateMessage.__name__
-_GUI_UPDATE = _messages.GuiUpdateMessage.__name__
+_SCENE_UPDATE = "SceneNodeUpdateMessage"  # viser's message type names (`check_direct`)
+_GUI_UPDATE = "GuiUpdateMessage"
+_POSE_TYPES = {"position": "SetPositionMessage", "wxyz": "SetOrientationMessage"}
 _ZSTD_MAGIC = (0xFD2FB528).to_bytes(4, "little")
 _ZSTD_BLOCK = 128 * 1024  # Block_Maximum_Size
 _PADDING = tuple(b"\0" * i for i in range(8))
@@ -162,82 +71,6 @@ def zstd_stored(data: bytes) -> bytes:
         out += [(int(last) | (len(block) << 3)).to_bytes(3, "little"), block]  # type 0: raw
         if last:
             return b"".join(out)
-
-
-class LoopEvent(asyncio.Event):
-    """An asyncio.Event whose ``set`` from another thread is handed to its event loop.
-
-    viser's message buffer sets its ``message_event`` directly from whichever thread
-    queues a message (the tab-connect thread pool builds a whole lab page that way)
-    and again through ``call_soon_threadsafe``. asyncio events are not thread-safe:
-    a direct ``set`` iterates the waiters while the loop thread adds or removes one,
-    and under load it raised "deque mutated during iteration" in a connecting tab's
-    page build (the tab then got no stream). Here a foreign thread only schedules
-    the set; on the loop thread it is the plain set.
-    """
-
-    def __init__(self, loop: asyncio.AbstractEventLoop) -> None:
-        super().__init__()
-        self._owner_loop = loop
-
-    def set(self) -> None:
-        try:
-            here = asyncio.get_running_loop()
-        except RuntimeError:
-            here = None
-        if here is self._owner_loop:
-            super().set()
-            return
-        try:
-            self._owner_loop.call_soon_threadsafe(super().set)
-        except RuntimeError:  # the loop is closed: nobody is waiting any more
-            pass
-
-
-def thread_safe_message_events() -> None:
-    """Give every viser message buffer made from now on a `LoopEvent` (idempotent).
-
-    Installed before the ViserServer is created, so the buffer of every tab (and the
-    broadcast buffer) has it before its producer first waits on it."""
-    from viser.infra._async_message_buffer import AsyncMessageBuffer
-
-    if getattr(AsyncMessageBuffer, "_armlab_loop_event", False):
-        return
-    init = AsyncMessageBuffer.__init__
-
-    def init_with_loop_event(self, *args: Any, **kwargs: Any) -> None:
-        init(self, *args, **kwargs)
-        self.message_event = LoopEvent(self.event_loop)
-
-    AsyncMessageBuffer.__init__ = init_with_loop_event
-    AsyncMessageBuffer._armlab_loop_event = True
-
-
-async def _tolerant_consumer(websocket: Any, handle_message: Any, message_class: Any) -> None:
-    """viser's ``_message_consumer`` loop, except that a frame it cannot read (text, not
-    msgpack, not a message) is dropped with one debug line: viser's own asserts and
-    raises, which ends the tab's connection with a traceback in the log."""
-    dropped = 0
-    while True:
-        raw = await websocket.recv()
-        try:
-            if not isinstance(raw, bytes):
-                raise TypeError("a text frame (viser speaks binary msgpack)")
-            message = message_class.deserialize(raw)
-        except Exception as exc:
-            dropped += 1
-            _log.debug("dropped a websocket frame from a tab (%d on this connection): %s: %s",
-                       dropped, type(exc).__name__, str(exc)[:80])
-            continue
-        handle_message(message)
-
-
-def tolerant_message_consumer() -> None:
-    """Install `_tolerant_consumer` as viser's per-connection reader (idempotent; viser's
-    connection handler looks the function up when a tab connects)."""
-    from viser.infra import _infra
-
-    _infra._message_consumer = _tolerant_consumer
 
 
 def write_binary(conn: Any, data: bytes) -> bool:
@@ -277,6 +110,19 @@ class Outbox:
                 pass
 
 
+def _aligned(parts: list, buffers: list, offset: int) -> None:
+    """Append ``buffers`` to ``parts``, each at an 8-byte aligned offset from the start of
+    the message (``offset``: the bytes before them), as viser's producer lays them out
+    (``infra._infra._append_aligned_buffers``; `check_direct` compares the two)."""
+    for buf in buffers:
+        pad = (8 - offset % 8) % 8
+        if pad:
+            parts.append(_PADDING[pad])
+            offset += pad
+        parts.append(buf)
+        offset += buf.nbytes
+
+
 def _head(messages: Any, lengths: list[int]) -> bytes:
     """A message's part before its raw buffers: the 8-byte msgpack size, the 8-byte
     stored-zstd size, then the stored-zstd msgpack of the messages and buffer lengths."""
@@ -294,7 +140,7 @@ def plan_message(frame: Any, picks: list[int], owner: Any) -> tuple:
     entries go, so it is planned once per choice.
 
     Every prop array is a slice of the frame's data. viser's wire format puts each raw
-    buffer at an 8-byte aligned offset (`_append_aligned_buffers`); the gather index
+    buffer at an 8-byte aligned offset (`_aligned`); the gather index
     lays them out so, with padding elements (their values are never read: the lengths
     say where each buffer ends).
     """
@@ -314,7 +160,7 @@ def plan_message(frame: Any, picks: list[int], owner: Any) -> tuple:
                              "type": _SCENE_UPDATE})
         else:  # a position or orientation of its own: SetPositionMessage / ...Orientation...
             messages.append({"name": name, **wire, "owner": owner,
-                             "type": _POSE[kinds[k]][0].__name__})
+                             "type": _POSE_TYPES[kinds[k]]})
     return (frame.layout, msgspec.Raw(msgspec.msgpack.encode(messages)), lengths,
             np.asarray(take, dtype=np.intp))
 
@@ -331,13 +177,13 @@ def frame_message(frame: Any, plan: tuple) -> bytes:
 def gui_message(updates: list[tuple[str, dict[str, Any]]]) -> bytes:
     """The websocket message of GuiUpdateMessages, one per (uuid, {prop: value}), in
     viser's wire format: arrays (a plot's data) as 8-byte aligned raw buffers after the
-    stored-zstd msgpack part, laid out by viser's own ``_append_aligned_buffers``."""
+    stored-zstd msgpack part, laid out as viser's producer lays them out (`_aligned`)."""
     buffers: list = []
     messages = [{"uuid": uuid, "updates": {k: _wire(v, buffers) for k, v in props.items()},
                  "type": _GUI_UPDATE} for uuid, props in updates]
     head = _head(messages, [b.nbytes for b in buffers])
     parts: list = [head]
-    _append_aligned_buffers(parts, buffers, len(head))
+    _aligned(parts, buffers, len(head))
     return b"".join(parts)
 
 
@@ -349,7 +195,7 @@ def scene_message(updates: list[tuple[str, dict[str, Any]]], owner: Any) -> byte
                  "owner": owner, "type": _SCENE_UPDATE} for name, props in updates]
     head = _head(messages, [b.nbytes for b in buffers])
     parts: list = [head]
-    _append_aligned_buffers(parts, buffers, len(head))
+    _aligned(parts, buffers, len(head))
     return b"".join(parts)
 
 
@@ -415,3 +261,48 @@ class DirectStream:
     def send_scene(self, updates: list[tuple[str, dict[str, Any]]]) -> None:
         """One websocket message of scene node prop updates (`scene_message`)."""
         self._outbox.put(self._conn, scene_message(updates, self._owner))
+
+
+def check_direct() -> None:
+    """Raise unless the pieces `DirectStream` and `write_binary` use are where they were:
+    viser's client handle keeps its connection (its message buffer: ``message_counter``,
+    ``generator_cursors``, ``done``), its scene API an ``_owner_id``, websockets'
+    connection ``send_in_progress``, ``send_data`` and a sans-I/O ``protocol`` with
+    ``send_binary``; the message type names are viser's; and a direct GUI message lays
+    its raw buffers out as viser's own producer does."""
+    import asyncio
+
+    from viser import _messages
+    from viser._scene_api import SceneApi
+    from viser._viser import ClientHandle
+    from viser.infra import WebsockClientConnection
+    from viser.infra._async_message_buffer import AsyncMessageBuffer
+    from viser.infra._infra import _append_aligned_buffers
+    from websockets.asyncio.connection import Connection
+    from websockets.protocol import Protocol
+
+    assert "_websock_connection" in ClientHandle.__init__.__code__.co_names, \
+        "ClientHandle keeps no _websock_connection"
+    assert callable(getattr(WebsockClientConnection, "get_message_buffer", None)), \
+        "WebsockClientConnection has no get_message_buffer"
+    assert "_owner_id" in SceneApi.__init__.__code__.co_names, "SceneApi has no _owner_id"
+    loop = asyncio.new_event_loop()
+    try:
+        buf = AsyncMessageBuffer(loop, persistent_messages=False)
+        for name in ("message_counter", "generator_cursors", "done"):
+            assert hasattr(buf, name), f"AsyncMessageBuffer has no {name}"
+    finally:
+        loop.close()
+    assert "send_in_progress" in Connection.__init__.__code__.co_names, \
+        "websockets' Connection has no send_in_progress"
+    assert callable(getattr(Connection, "send_data", None)), "Connection has no send_data"
+    assert callable(getattr(Protocol, "send_binary", None)), "Protocol has no send_binary"
+    for name in (_SCENE_UPDATE, _GUI_UPDATE, *_POSE_TYPES.values()):
+        assert isinstance(getattr(_messages, name, None), type), f"viser has no {name}"
+    buffers = [np.arange(3, dtype=np.float32).data, np.arange(5.0).data]
+    for offset in (16, 21):
+        ours: list = []
+        theirs: list = []
+        _aligned(ours, buffers, offset)
+        _append_aligned_buffers(theirs, buffers, offset)
+        assert b"".join(ours) == b"".join(theirs), "viser aligns its raw buffers otherwise"

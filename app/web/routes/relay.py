@@ -5,9 +5,11 @@ session page ``/labs/<id>/s/<sid>/`` opens ``/labs/<id>/s/<sid>``. The front
 looks up the worker hosting ``sid`` and gives it the connection itself
 (`app.web.handoff`: the worker's viser server answers the handshake and
 streams to the browser; the front is out of the stream). Where that cannot
-be done (TLS, TestClient, ``handoff`` off) it relays: it opens a websocket to that worker's
+be done (TLS, TestClient, ``handoff`` off, ``ARMLAB_COMPAT=public`` or a failed
+`app.web.compat` check) it relays: it opens a websocket to that worker's
 loopback viser server at ``/s/<sid>`` (the path tells the worker which
-session to attach), passes the ``viser-v<version>`` subprotocol through and
+session to attach; a worker that cannot read it gets an introduction first,
+`app.web.compat.intro`), passes the ``viser-v<version>`` subprotocol through and
 copies frames both ways until either side closes; a close code and reason
 from viser (e.g. a version mismatch) reach the browser unchanged.
 """
@@ -22,6 +24,7 @@ import websockets
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from websockets.asyncio.client import connect
 
+from app.web.compat.intro import introduction
 from app.web.deps import client_address
 from app.web.handoff import hand_over
 from app.web.owners import Credentials
@@ -64,7 +67,9 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
                       "this session belongs to another browser: reload for your own")
         return
     gate.attached(sid)
-    if worker.handoff is not None and await hand_over(ws, worker.handoff, f"/s/{sid}"):
+    paths = getattr(ws.app.state, "compat", None)
+    if worker.handoff is not None and paths is not None and paths.hand \
+            and await hand_over(ws, worker.handoff, f"/s/{sid}"):
         pool.streams["handed"] += 1
         return
     pool.streams["relayed"] += 1
@@ -76,6 +81,8 @@ async def relay(ws: WebSocket, lab_id: str, sid: str) -> None:
     except (OSError, TimeoutError, websockets.InvalidHandshake):
         await _refuse(ws, proto, 1011, "the session's worker is not reachable")
         return
+    if worker.introduce:  # the worker cannot read the path: this says which session it is
+        await upstream.send(introduction(sid))
     await ws.accept(subprotocol=upstream.subprotocol)
 
     async def browser_to_worker() -> None:
