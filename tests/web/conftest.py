@@ -38,7 +38,7 @@ class LiveServer:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.ws = f"ws://127.0.0.1:{self.port}"
-        env = dict(os.environ, PYTHONPATH=str(REPO), **(env or {}))
+        env = {**os.environ, "PYTHONPATH": str(REPO), **(env or {})}  # env may extend it
         self.log = log
         self._out = open(log, "w")  # noqa: SIM115 (closed in stop)
         self.proc = subprocess.Popen(

@@ -22,7 +22,8 @@ import httpx
 import pytest
 import viser
 
-from app.web.handoff import Adopter, HandoffChannel, viser_protocol_factory
+from app.web.compat.sockets import viser_protocol_factory
+from app.web.handoff import Adopter, HandoffChannel
 from app.web.probe import ViserProbe
 
 

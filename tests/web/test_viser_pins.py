@@ -1,12 +1,15 @@
-"""Pins on viser 1.1.1 internals the web layer relies on (DESIGN.md, web front).
+"""Pins on the viser 1.1.1 internals of `app.web.compat` (DESIGN.md, web front).
 
-If a viser upgrade moves any of these, these tests say which one:
+Every private piece the web layer uses is in app/web/compat/, checked at start-up
+(`app.web.compat.check`, which falls back to viser's public API where one fails).
+These tests pin the same assumptions end to end; if a viser upgrade moves any of
+them, they say which one:
 - the client page is one self-contained index.html titled "Viser";
 - a tab's raw websocket connection (and its request path, which carries the
   session id through the relay) is in ``WebsockServer._live_connections``
   while the connect callbacks run;
 - ``SceneApi._queue_scene_message`` and ``GuiUpdateMessage`` carry several
-  properties in one message (`app.web.fastpath`);
+  properties in one message (`app.web.compat.viser_queue`);
 - that connection is a websockets asyncio ServerConnection whose sans-I/O
   ``protocol`` frames a message and ``send_data`` writes it (`write_binary`).
 - ``infra._infra._append_aligned_buffers`` lays out a message's raw buffers as
@@ -25,6 +28,8 @@ import pytest
 import viser
 
 from app.session import lab_spec
+from app.web import compat
+from app.web.compat.viser_queue import client_path
 from app.web.panel import param_label
 from app.web.probe import ViserProbe
 from app.web.settings import Settings
@@ -81,7 +86,8 @@ def test_the_websocket_path_reaches_the_connect_callback_and_picks_the_session(w
     a = worker.op_open("euler-angles", live=False)["id"]
     b = worker.op_open("euler-angles", {"A": 50.0}, live=False)["id"]
     seen: list[str] = []
-    worker.server.on_client_connect(lambda client: seen.append(worker._client_path(client)))
+    worker.server.on_client_connect(
+        lambda client: seen.append(client_path(worker.server, client)))
     probe = _connect(worker, f"/s/{b}")
     assert f"/s/{b}" in seen
     # the tab got session b's panel (A = 50), not a's
@@ -159,7 +165,7 @@ def test_without_the_direct_stream_poses_go_through_viser_s_buffer():
 def test_the_fast_wire_dict_is_what_viser_itself_would_send(binary):
     from viser import _messages
 
-    from app.web.fastpath import _GUI_FIELDS, _POSE, _SCENE_FIELDS, wire_dict
+    from app.web.compat.viser_queue import _fields, wire_dict
 
     rng = np.random.default_rng(0)
     scene = _messages.SceneNodeUpdateMessage("/lab/v1/solid_sphere", {
@@ -170,8 +176,8 @@ def test_the_fast_wire_dict_is_what_viser_itself_would_send(binary):
     label.owner = "client-3"
     turn = _messages.SetOrientationMessage("/lab/v1/gizmo_4", np.ones(4, np.float32))
     plot = _messages.GuiUpdateMessage("uuid-1", {"data": (np.arange(5.0), rng.random(5))})
-    for msg, fields in ((scene, _SCENE_FIELDS), (label, _POSE["position"][1]),
-                        (turn, _POSE["wxyz"][1]), (plot, _GUI_FIELDS)):
+    for msg in (scene, label, turn, plot):
+        fields = _fields(type(msg))
         ours, theirs = ([] if binary else None), ([] if binary else None)
         assert wire_dict(msg, fields, ours) == type(msg).as_serializable_dict(msg, theirs)
         assert ours == theirs  # the same binary buffers, in the same order
@@ -269,7 +275,7 @@ def test_a_session_closed_while_its_tab_streams_pushes_nothing_and_raises_nothin
 
 
 def test_write_binary_puts_one_message_on_an_open_tab_and_nothing_on_a_closed_one(worker):
-    from app.web.fastpath import write_binary
+    from app.web.compat.direct import write_binary
 
     sid = worker.op_open("euler-angles", live=False)["id"]
     loop = worker._viser_loop
@@ -306,7 +312,7 @@ async def _call(fn):
 def test_message_buffers_hand_a_foreign_thread_s_wake_up_to_their_loop(worker):
     # viser sets a tab buffer's message event from whichever thread queues a message;
     # a plain asyncio.Event iterates its waiters there while the loop changes them
-    from app.web.fastpath import LoopEvent
+    from app.web.compat.viser_queue import LoopEvent
 
     sid = worker.op_open("euler-angles", live=False)["id"]
     loop = worker._viser_loop
@@ -344,7 +350,7 @@ def test_a_direct_frame_message_decodes_to_the_frame_s_arrays_in_viser_s_layout(
     from viser.infra._infra import _append_aligned_buffers
 
     from app.session import Session
-    from app.web.fastpath import frame_message, plan_message
+    from app.web.compat.direct import frame_message, plan_message
     from app.web.probe import decode_frame
     from app.web.scene import SceneLayout
 
@@ -385,7 +391,7 @@ def test_a_direct_gui_message_decodes_as_viser_s_own_serialisation_of_the_same_u
     from viser import _messages
     from viser.infra._infra import _append_aligned_buffers
 
-    from app.web.fastpath import gui_message
+    from app.web.compat.direct import gui_message
     from app.web.probe import decode_frame
 
     updates = [("plot-1", {"data": (np.linspace(0.0, 1.0, 7), np.array([1.0, np.nan, 3.0] * 2
@@ -442,3 +448,35 @@ def test_a_tab_s_plots_numbers_and_status_arrive_as_one_direct_message_per_refre
     assert t.size > 10 and np.all(np.diff(t) > 0)  # simulated time, recorded and growing
     status = [m["updates"]["content"] for m in last if "content" in m["updates"]]
     assert any("running" in c and "t = " in c for c in status)
+
+
+def test_every_compat_check_passes_on_the_pinned_libraries(caplog):
+    # each fast path's start-up check holds for the pinned viser, websockets, uvicorn
+    worker_side = compat.check(Settings())
+    front_side = compat.check(Settings(), front=True)
+    assert worker_side.names() == ["fused", "direct", "path", "events", "consumer", "adopt"]
+    assert front_side.names() == ["hand"]
+    assert not [r for r in caplog.records if r.name == "armlab.compat"]
+    # the Settings flags switch their paths off on top of the checks
+    off = compat.check(Settings(direct_stream=False, handoff=False))
+    assert not off.direct and not off.adopt and off.fused and off.path
+    compat.check(Settings())
+
+
+def test_the_plain_messages_a_tab_sends_are_viser_s_own():
+    # the probe and the relay's introduction build viser's client messages as msgpack
+    # dicts; viser's own deserialiser reads them as its message classes
+    from viser import _messages
+
+    from app.web.compat.intro import camera_message, introduction, ticket
+    from app.web.probe import gui_value_message
+
+    cam = _messages.Message.deserialize(camera_message(width=640, height=480))
+    assert isinstance(cam, _messages.ViewerCameraMessage)
+    assert (cam.image_width, cam.image_height, cam.look_at) == (640, 480, (0.0, 0.0, 0.5))
+    intro = _messages.Message.deserialize(introduction("AbC_12-x"))
+    assert isinstance(intro, _messages.ViewerCameraMessage)
+    assert intro.image_width == ticket("AbC_12-x")
+    gui = _messages.Message.deserialize(gui_value_message("u-1", 0.25))
+    assert isinstance(gui, _messages.GuiUpdateMessage)
+    assert (gui.uuid, gui.updates) == ("u-1", {"value": 0.25})

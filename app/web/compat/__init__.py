@@ -50,9 +50,29 @@ from collections.abc import Callable
 
 from app.web.compat.paths import PUBLIC, Fastpaths, active, use
 
-__all__ = ["PUBLIC", "Fastpaths", "active", "check", "public_forced"]
+__all__ = ["PRIVATE", "PUBLIC", "Fastpaths", "active", "check", "public_forced"]
 
 log = logging.getLogger("armlab.compat")
+
+# Every function (or class) of the compatibility modules that reaches into a private
+# internal, as "module:name": with compat="public" none of them is called
+# (tests/web/test_compat.py makes each raise and runs a page; tests/test_house.py checks
+# that nothing outside these touches a private internal, and that this list is whole).
+PRIVATE = (
+    "app.web.compat.viser_queue:_fields", "app.web.compat.viser_queue:_messages",
+    "app.web.compat.viser_queue:_fused_node", "app.web.compat.viser_queue:_fused_pose",
+    "app.web.compat.viser_queue:_fused_gui", "app.web.compat.viser_queue:gui_uuid",
+    "app.web.compat.viser_queue:client_path",
+    "app.web.compat.viser_queue:thread_safe_message_events",
+    "app.web.compat.viser_queue:tolerant_message_consumer",
+    "app.web.compat.viser_queue:check_fused", "app.web.compat.viser_queue:check_path",
+    "app.web.compat.viser_queue:check_events", "app.web.compat.viser_queue:check_consumer",
+    "app.web.compat.direct:DirectStream", "app.web.compat.direct:write_binary",
+    "app.web.compat.direct:check_direct",
+    "app.web.compat.sockets:transport_of", "app.web.compat.sockets:viser_protocol_factory",
+    "app.web.compat.sockets:check_front", "app.web.compat.sockets:check_worker",
+    "app.sim.compat:_mjcb_time",
+)
 
 # fast path -> (what was checked, what is used instead)
 _FALLBACK = {

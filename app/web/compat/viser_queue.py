@@ -88,12 +88,16 @@ def _messages() -> Any:
 def update_node(scene: Any, handle: Any, updates: dict[str, Any]) -> None:
     """Send new properties of the scene node of ``handle`` (in ``scene``, a ClientHandle's
     SceneApi): one fused message, or (public) one property setter each."""
-    if not active().fused:
-        for prop, value in updates.items():
-            setattr(handle, prop, value)
+    if active().fused:
+        _fused_node(scene, handle.name, updates)
         return
+    for prop, value in updates.items():
+        setattr(handle, prop, value)
+
+
+def _fused_node(scene: Any, name: str, updates: dict[str, Any]) -> None:
     m = _messages()
-    msg = m.SceneNodeUpdateMessage(handle.name, updates)
+    msg = m.SceneNodeUpdateMessage(name, updates)
     msg.as_serializable_dict = partial(wire_dict, msg, _fields(m.SceneNodeUpdateMessage))
     scene._queue_scene_message(msg)
 
@@ -102,12 +106,16 @@ def set_pose(scene: Any, handle: Any, prop: str, value: np.ndarray) -> None:
     """Send a node's new position (``prop`` "position", (3,)) or orientation ("wxyz",
     (4,)): a SetPositionMessage / SetOrientationMessage (public: the handle's setter,
     which sends the same message after its type checks)."""
-    if not active().fused:
-        setattr(handle, prop, value)
+    if active().fused:
+        _fused_pose(scene, handle.name, prop, value)
         return
+    setattr(handle, prop, value)
+
+
+def _fused_pose(scene: Any, name: str, prop: str, value: np.ndarray) -> None:
     m = _messages()
     cls = {"position": m.SetPositionMessage, "wxyz": m.SetOrientationMessage}[prop]
-    msg = cls(handle.name, value)
+    msg = cls(name, value)
     msg.as_serializable_dict = partial(wire_dict, msg, _fields(cls))
     scene._queue_scene_message(msg)
 
@@ -115,10 +123,14 @@ def set_pose(scene: Any, handle: Any, prop: str, value: np.ndarray) -> None:
 def update_gui(handle: Any, updates: dict[str, Any]) -> None:
     """Send new properties of the GUI element behind ``handle`` (e.g. {"data": arrays}):
     one fused GuiUpdateMessage, or (public) one property setter each."""
-    if not active().fused:
-        for prop, value in updates.items():
-            setattr(handle, prop, value)
+    if active().fused:
+        _fused_gui(handle, updates)
         return
+    for prop, value in updates.items():
+        setattr(handle, prop, value)
+
+
+def _fused_gui(handle: Any, updates: dict[str, Any]) -> None:
     m = _messages()
     impl = handle._impl
     msg = m.GuiUpdateMessage(impl.uuid, updates)
