@@ -36,10 +36,11 @@ _public = False
 _warned = False
 
 
-def use_public() -> None:
-    """Use MuJoCo's public API only in this process (no ctypes on libmujoco)."""
+def use_public(public: bool = True) -> None:
+    """Use MuJoCo's public API only in this process (no ctypes on libmujoco), or (False)
+    the fast path again unless ``ARMLAB_COMPAT=public``."""
     global _public
-    _public = True
+    _public = public
 
 
 def _forced() -> bool:

@@ -121,10 +121,10 @@ def check(settings: object | None = None, *, front: bool = False) -> Fastpaths:
         from app.web.settings import get_settings
 
         settings = get_settings()
-    if public_forced(settings):
-        from app.sim import compat as mujoco_compat
+    from app.sim import compat as mujoco_compat
 
-        mujoco_compat.use_public()  # MuJoCo's profiler clock stays too
+    mujoco_compat.use_public(public_forced(settings))  # MuJoCo's profiler clock: the same
+    if public_forced(settings):
         log.info("armlab compat: compat=public: viser's public API only (no fused messages, "
                  "direct stream or handoff; the relay introduces every tab)")
         use(PUBLIC)
