@@ -59,8 +59,8 @@ def progress_plot(id: str, title: str, progress: str, joints: int = 6,
     j = 2 .. ``joints``, over the last ``window_s`` seconds, and s_1 against itself: the
     diagonal, on which they lie while the joints move in step; equal axes. The page's
     shape drops the joints the robot lacks."""
-    def joint(j: int) -> XYSeries:
-        return XYSeries(Pick(progress, (0,)), Pick(progress, (j,)), f"s{j + 1}", "points")
+    def joint(j: int) -> XYSeries:  # lines: a ring per point would cost a class its plot rate
+        return XYSeries(Pick(progress, (0,)), Pick(progress, (j,)), f"s{j + 1}")
 
     line = XYSeries(Pick(progress, (0,)), Pick(progress, (0,)), "s_j = s_1", dashed=True)
     return XYPlot(id, title, "s_1", "", "s_j", "", (*map(joint, range(1, joints)), line),
