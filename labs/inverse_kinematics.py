@@ -19,14 +19,7 @@ import numpy as np
 
 from app.arm.dh import fkine
 from app.lab.charts import curve_marker_plot, joints_plot
-from app.lab.ik_params import (
-    BRANCHES,
-    SIGNALS,
-    choice,
-    clik_params,
-    path_params,
-    robot_param,
-)
+from app.lab.ik_params import BRANCHES, SIGNALS, choice, clik_params, path_params, robot_param
 from app.lab.ik_runtime import IKRuntime
 from app.lab.spec import DEG, Action, LabSpec, MatrixPanel, Plot, Preset, Series
 from app.lab.target import target_params, target_values
@@ -116,7 +109,8 @@ PRESETS = (
            "solution, the arm stays and the status says why."),
     Preset("CLIK K = 5", {"method": "CLIK"}, "From home to the ready target: ‖e‖ follows the "
            "dashed ‖e₀‖ e^(−5t), 37 % of ‖e₀‖ at t = 0.2 s."),
-    Preset("TR robot: CLIK in x-z", {"robot": "tr-robot", "method": "CLIK"}, "2 rows, e^(−5t)."),
+    Preset("TR robot: CLIK in x-z", {"robot": "tr-robot", "method": "CLIK"},
+           "Its task has 2 rows (x, z): ‖e‖ falls as e^(−5t)."),
     Preset("CLIK without feedback (K = 0): drift", {"method": "CLIK", "K": 0.0, "path": "circle",
            "start": "on target"}, "Feed-forward only: the Euler errors add up, ‖e‖ grows "
            "about linearly; with K = 5 it stays below 0.1 mm."),
