@@ -23,6 +23,7 @@ TCP image of the line as the reference path.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import Any
 
 import numpy as np
@@ -75,11 +76,12 @@ def reference_gains(params: Params, n: int) -> dict[str, Any]:
             "b1": params["b1"] * 2.0 * np.asarray(d) / np.asarray(T)}
 
 
-class JointLine:
+class JointLine(ABC):
     """The move q_a -> q_b a lab names with ``ends(params, model)``, for an ArmSimRuntime."""
 
+    @abstractmethod
     def ends(self, params: Params, model: Any) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
+        """(q_a, q_b) (n,) of the move for ``params`` and the controller's ``model``."""
 
     def line(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(q_a, q_b, moving (n,) bool, TCP points (41, 3)) for the current parameters."""

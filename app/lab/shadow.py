@@ -24,6 +24,7 @@ The twin costs about as much as the lab's own loop.
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Mapping
 from typing import Any
 
@@ -159,9 +160,9 @@ class ShadowedArmRuntime(ArmSimRuntime):
     #: signals that exist only with the twin (hidden from the page while it is off)
     twin_signals: tuple[str, ...] = RMS_SIGNALS[1:]
 
+    @abstractmethod
     def own_sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
         """The lab's own recorded values (``signal_names`` without RMS_SIGNALS)."""
-        raise NotImplementedError
 
     def sample(self, meas: Measurement, ref: Setpoint, u: np.ndarray) -> tuple:
         rms = self.rms()
